@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 import boomplan
-from boomplan.cases import CASES
 from boomplan.metrics import motion_profile
+from boomplan.paper.cases import CASES
 
 #: (label, method, formulation, options); * marks the baselines.
 ROWS: list[tuple[str, str, str | None, dict]] = [

@@ -22,10 +22,10 @@ import pinocchio as pin
 from common import markdown_table
 
 import boomplan
-from boomplan.cases import CASES
-from boomplan.planner import make_step_solver
-from boomplan.policies import WorkingSetPolicy, method_settings
-from boomplan.step import check_solution
+from boomplan.methods.paper import WorkingSetPolicy, method_settings
+from boomplan.paper.cases import CASES
+from boomplan.solvers.registry import make_step_solver
+from boomplan.step.problem import check_solution
 
 
 def parts(

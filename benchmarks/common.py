@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 import boomplan
-import boomplan.planner
+import boomplan.planning.planner
 
 #: The folder of the benchmark scripts, and where their tables go by default.
 HERE = Path(__file__).resolve().parent
@@ -205,7 +205,7 @@ class SubTrajectoryClock:
     @contextlib.contextmanager
     def running(self) -> Iterator[SubTrajectoryClock]:
         marks = self.marks
-        make_policy = boomplan.planner.make_policy
+        make_policy = boomplan.planning.planner.make_policy
 
         def clocked_policy(*args: object, **kwargs: object):
             policy = make_policy(*args, **kwargs)
@@ -218,11 +218,11 @@ class SubTrajectoryClock:
             policy.begin_target = begin  # the planner runs unchanged
             return policy
 
-        boomplan.planner.make_policy = clocked_policy
+        boomplan.planning.planner.make_policy = clocked_policy
         try:
             yield self
         finally:
-            boomplan.planner.make_policy = make_policy
+            boomplan.planning.planner.make_policy = make_policy
 
 
 def timed_plan(*args: object, **kwargs: object) -> tuple[boomplan.PlanResult, dict[int, float]]:

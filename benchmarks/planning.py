@@ -28,7 +28,7 @@ is reported as the median over sub-trajectories of time / floor.
 
 It also times the whole reproduction of the paper's experiments (cases 3–6 with
 NI, WNI, AWNI in closed form and WNI, AWNI as QPs, and the two nine-point
-threshold sweeps of cases 1 and 2), or ``boomplan.experiments.reproduce`` when
+threshold sweeps of cases 1 and 2), or ``boomplan.paper.experiments.reproduce`` when
 that exists.
 """
 
@@ -59,13 +59,13 @@ from common import (
 )
 
 import boomplan
-from boomplan.backends import BACKENDS
-from boomplan.cases import CASES
-from boomplan.planner import make_step_solver
-from boomplan.step import StepProblem, StepSolution
+from boomplan.paper.cases import CASES
+from boomplan.solvers.persistent import BACKENDS
+from boomplan.solvers.registry import make_step_solver
+from boomplan.step.problem import StepProblem, StepSolution
 
 METHODS = ("ni", "wni", "awni", "wln", "sns", "minke")
-#: Baselines, not part of the paper (boomplan.baselines): timed with their default
+#: Baselines, not part of the paper (boomplan.methods.baselines): timed with their default
 #: formulations only (SNS is its own step; MinKE's closed form is the WLN variant).
 BASELINES = {"wln", "sns", "minke"}
 CLOSED_FORMS = ("wln", "paper")
@@ -259,7 +259,7 @@ def reproduction_plans(boom: boomplan.BoomModel) -> list[tuple[np.ndarray, objec
 def time_reproduction(repeats: int) -> tuple[str, float, float]:
     """(what was timed, CPU s, wall s): medians over ``repeats``."""
     try:
-        experiments = importlib.import_module("boomplan.experiments")
+        experiments = importlib.import_module("boomplan.paper.experiments")
         reproduce = experiments.reproduce
     except (ImportError, AttributeError):
         reproduce = None
@@ -275,7 +275,7 @@ def time_reproduction(repeats: int) -> tuple[str, float, float]:
         cpu.append(time.process_time() - c0)
         wall.append(time.perf_counter() - w0)
     what = (
-        "boomplan.experiments.reproduce()"
+        "boomplan.paper.experiments.reproduce()"
         if reproduce is not None
         else "cases 3–6 × {NI, WNI, AWNI closed form, WNI-QP, AWNI-QP} + cases 1/2 AWNI "
         "threshold sweeps (1°…9°), default solvers"

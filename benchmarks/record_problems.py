@@ -28,9 +28,9 @@ import step_problems
 from common import SubTrajectoryClock
 
 import boomplan
-from boomplan.cases import CASES
-from boomplan.planner import make_step_solver
-from boomplan.step import StepProblem, StepSolution
+from boomplan.paper.cases import CASES
+from boomplan.solvers.registry import make_step_solver
+from boomplan.step.problem import StepProblem, StepSolution
 
 
 class Recorder:

@@ -48,8 +48,8 @@ from common import (
 from planning import Counting, bare_daqp_time, bare_fk_time
 
 import boomplan
-from boomplan.planner import make_step_solver
-from boomplan.urdf_builder import boom_urdf, uniform_boom_sections
+from boomplan.model.urdf_builder import boom_urdf, uniform_boom_sections
+from boomplan.solvers.registry import make_step_solver
 
 #: (label, method, formulation) of the timed methods.
 METHODS = (

@@ -53,9 +53,9 @@ from common import (
     write_report,
 )
 
-from boomplan.backends import BACKENDS, make_backend
-from boomplan.qp import SOLVER_SETTINGS, QPStepSolver
-from boomplan.step import BOUND_TOLERANCE, EQUALITY_TOLERANCE
+from boomplan.solvers.persistent import BACKENDS, make_backend
+from boomplan.solvers.qp import SOLVER_SETTINGS, QPStepSolver
+from boomplan.step.problem import BOUND_TOLERANCE, EQUALITY_TOLERANCE
 
 #: Optimality: |f(x) − f*| ≤ OPTIMALITY_TOLERANCE·f* + OPTIMALITY_FLOOR, f = ½xᵀPx. The floor
 #: (in weighted rad²) lets the tiny correction steps of later Newton iterations (f* down

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import qpsolvers
 
-from boomplan.qp import bounded_fit_residual
-from boomplan.step import StepProblem
+from boomplan.solvers.qp import bounded_fit_residual
+from boomplan.step.problem import StepProblem
 
 #: The committed test set.
 DEFAULT_PATH = Path(__file__).resolve().parent / "data" / "step_problems.npz"

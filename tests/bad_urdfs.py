@@ -15,8 +15,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from boomplan import BoomFileError, BoomModelError, UnknownFrameError, UnknownJointError
-from boomplan.model import bundled_urdf
-from boomplan.urdf_check import MAX_URDF_BYTES
+from boomplan.model.boom import bundled_urdf
+from boomplan.model.urdf_check import MAX_URDF_BYTES
 
 __all__ = ["BAD_URDFS", "BASE_TEXT", "BadUrdf"]
 

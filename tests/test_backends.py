@@ -15,11 +15,11 @@ import pytest
 import scipy.sparse as sparse
 
 import boomplan
-from boomplan.backends import BACKENDS, DEFAULT_QP_BACKEND, DAQPBackend, make_backend
-from boomplan.cases import CASES
-from boomplan.closed_form import ClosedFormSolver
-from boomplan.planner import make_step_solver
-from boomplan.step import StepProblem, StepStatus
+from boomplan.paper.cases import CASES
+from boomplan.solvers.closed_form import ClosedFormSolver
+from boomplan.solvers.persistent import BACKENDS, DEFAULT_QP_BACKEND, DAQPBackend, make_backend
+from boomplan.solvers.registry import make_step_solver
+from boomplan.step.problem import StepProblem, StepStatus
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
@@ -210,4 +210,5 @@ def test_joint_a_hair_from_its_limit_is_held_not_weighted_to_1e11(boom5, solver)
     path = boomplan.line(boom5.tip_position(q0), [-0.9899925, 0.14112, 0.0])
     result = boomplan.plan(boom5, q0, path, "awni", "qp", solver)
     assert result.ok, result.message
-    assert result.status is boomplan.plan(boom5, q0, path, "awni", "qp", "quadprog").status
+    # ProxQP (a required dependency; quadprog is an optional extra) as the other solver.
+    assert result.status is boomplan.plan(boom5, q0, path, "awni", "qp", "proxqp").status

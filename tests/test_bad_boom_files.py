@@ -74,7 +74,7 @@ def test_a_chain_longer_than_the_joint_cap_never_reaches_pinocchio(tmp_path):
         )
     path = tmp_path / "chain.urdf"
     path.write_text('<robot name="chain">\n' + "\n".join(links) + "\n</robot>\n")
-    cap = boomplan.urdf_check.MAX_JOINTS
+    cap = boomplan.model.urdf_check.MAX_JOINTS
     with pytest.raises(BoomFileError, match=f"more than {cap} joints") as info:
         boomplan.load_boom(path)
     # Line 1 is <robot>, line 2 the root link, joint i on line 2 + i: joint cap + 1 is refused.
@@ -82,4 +82,4 @@ def test_a_chain_longer_than_the_joint_cap_never_reaches_pinocchio(tmp_path):
 
 
 def test_urdf_text_check_returns_the_text():
-    assert boomplan.urdf_check.check_urdf_text(BASE_TEXT.encode()) == BASE_TEXT
+    assert boomplan.model.urdf_check.check_urdf_text(BASE_TEXT.encode()) == BASE_TEXT

@@ -9,13 +9,19 @@ from invariants import assert_plan_invariants
 from scipy.optimize import linprog
 
 import boomplan
-from boomplan.baselines import MinKEPolicy, MinKESettings, SNSPolicy, SNSSettings, wln_weights
-from boomplan.cases import CASES
-from boomplan.cli import main
-from boomplan.closed_form import ClosedFormSolver
-from boomplan.qp import QPStepSolver
-from boomplan.sns import SNSStepSolver
-from boomplan.step import StepProblem, StepStatus
+from boomplan.cli.main import main
+from boomplan.methods.baselines import (
+    MinKEPolicy,
+    MinKESettings,
+    SNSPolicy,
+    SNSSettings,
+    wln_weights,
+)
+from boomplan.paper.cases import CASES
+from boomplan.solvers.closed_form import ClosedFormSolver
+from boomplan.solvers.qp import QPStepSolver
+from boomplan.solvers.sns import SNSStepSolver
+from boomplan.step.problem import StepProblem, StepStatus
 
 BASELINES = [
     ("wln", "closed-form"),

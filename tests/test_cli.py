@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 
-from boomplan.cli import main
+from boomplan.cli.main import main
 
 
 def test_plan_case_writes_csv_and_json(tmp_path, capsys):

@@ -13,10 +13,10 @@ import pytest
 import qpsolvers
 
 import boomplan
-from boomplan.backends import BACKENDS
-from boomplan.cases import CASES
-from boomplan.closed_form import ClosedFormSolver
-from boomplan.planner import make_step_solver
+from boomplan.paper.cases import CASES
+from boomplan.solvers.closed_form import ClosedFormSolver
+from boomplan.solvers.persistent import BACKENDS
+from boomplan.solvers.registry import make_step_solver
 
 # The qpsolvers backends installed, and boomplan's persistent backends.
 SOLVERS = [

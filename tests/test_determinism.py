@@ -13,7 +13,7 @@ import pytest
 import qpsolvers
 
 import boomplan
-from boomplan.cases import CASES
+from boomplan.paper.cases import CASES
 
 COMBINATIONS = [
     ("ni", "closed-form", "wln"),

@@ -13,7 +13,7 @@ from invariants import assert_plan_invariants
 
 import boomplan
 from boomplan import EventKind, PlanStatus
-from boomplan.urdf_builder import boom_urdf, uniform_boom_sections
+from boomplan.model.urdf_builder import boom_urdf, uniform_boom_sections
 
 COMBINATIONS = [
     (method, formulation)

@@ -7,7 +7,7 @@ import pytest
 
 import boomplan
 from boomplan.result import PlanResult, PlanStatus
-from boomplan.weights import adaptive_weights
+from boomplan.weights.adaptive import adaptive_weights
 
 
 def hand_plan(boom, q0, boom6_steps):

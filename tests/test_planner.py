@@ -7,7 +7,7 @@ import pytest
 from invariants import assert_plan_invariants
 
 import boomplan
-from boomplan.cases import CASES
+from boomplan.paper.cases import CASES
 
 METHODS = [
     ("ni", "closed-form"),

@@ -18,9 +18,9 @@ from invariants import assert_plan_invariants
 
 import boomplan
 from boomplan import PlanStatus
-from boomplan.closed_form import ClosedFormSolver
-from boomplan.qp import QPStepSolver
-from boomplan.step import OPTIMALITY_TOLERANCE, StepProblem, StepStatus
+from boomplan.solvers.closed_form import ClosedFormSolver
+from boomplan.solvers.qp import QPStepSolver
+from boomplan.step.problem import OPTIMALITY_TOLERANCE, StepProblem, StepStatus
 
 BOOMS = {"pump_boom_6": boomplan.paper_boom(), "pump_boom_5": boomplan.second_boom()}
 COMBINATIONS = [(m, f) for m in ("ni", "wni", "awni") for f in ("closed-form", "qp")]
@@ -115,7 +115,7 @@ def test_every_step_answer_is_checked(solver, problem):
 def test_paper_form_without_redundancy_is_the_plain_inverse():
     # Found by test_every_step_answer_is_checked: with three free joints N = I - J⁺J is
     # rounding noise, which the literal eq. (15) solve used to amplify into a wrong step.
-    from boomplan.closed_form import paper_step
+    from boomplan.solvers.closed_form import paper_step
 
     rng = np.random.default_rng(5)
     for _ in range(50):

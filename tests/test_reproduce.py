@@ -10,9 +10,9 @@ import pytest
 from invariants import assert_plan_invariants
 
 import boomplan
-from boomplan.claims import CLAIM_IDS, spearman, verdict
-from boomplan.cli import main
-from boomplan.experiments import TABLE_METHODS, MethodSpec, run_reproduction, write_outputs
+from boomplan.cli.main import main
+from boomplan.paper.claims import CLAIM_IDS, spearman, verdict
+from boomplan.paper.experiments import TABLE_METHODS, MethodSpec, run_reproduction, write_outputs
 from boomplan.result import PlanResult, PlanStatus
 
 CASES = (3, 4)

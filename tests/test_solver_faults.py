@@ -15,8 +15,8 @@ from invariants import assert_plan_invariants
 
 import boomplan
 from boomplan import EventKind, PlanStatus
-from boomplan.qp import QPStepSolver
-from boomplan.step import StepProblem, StepSolution, StepStatus
+from boomplan.solvers.qp import QPStepSolver
+from boomplan.step.problem import StepProblem, StepSolution, StepStatus
 
 #: What the planner's message must say for each fault.
 STEP_SOLVER_FAULTS = {

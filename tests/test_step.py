@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import qpsolvers
 
-from boomplan.backends import BACKENDS
-from boomplan.closed_form import ClosedFormSolver, paper_step, weighted_least_norm_step
-from boomplan.planner import make_step_solver
-from boomplan.qp import QPStepSolver
-from boomplan.step import StepProblem, StepStatus
+from boomplan.solvers.closed_form import ClosedFormSolver, paper_step, weighted_least_norm_step
+from boomplan.solvers.persistent import BACKENDS
+from boomplan.solvers.qp import QPStepSolver
+from boomplan.solvers.registry import make_step_solver
+from boomplan.step.problem import StepProblem, StepStatus
 
 # The qpsolvers backends installed, and boomplan's persistent backends.
 SOLVERS = [

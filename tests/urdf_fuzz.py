@@ -26,7 +26,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from boomplan.model import bundled_urdf
+from boomplan.model.boom import bundled_urdf
 
 __all__ = ["BASES", "LoadOutcome", "LoadWorker", "mutate"]
 

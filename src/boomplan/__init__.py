@@ -14,7 +14,7 @@ AWNI, each step solved in the paper's closed form or as a weighted QP.
     >>> report = boomplan.evaluate(result)
 """
 
-from .errors import (
+from boomplan.errors import (
     BoomFileError,
     BoomModelError,
     BoomplanError,
@@ -23,13 +23,14 @@ from .errors import (
     UnknownFrameError,
     UnknownJointError,
 )
-from .metrics import Evaluation, evaluate
-from .model import BoomModel, bundled_urdf, load_boom, paper_boom, second_boom
-from .paths import TipPath, line, polyline
-from .planner import make_step_solver, plan
-from .policies import METHODS, MethodSettings, method_settings
-from .result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
-from .step import StepProblem, StepSolution, StepStatus
+from boomplan.methods.paper import METHODS, MethodSettings, method_settings
+from boomplan.metrics import Evaluation, evaluate
+from boomplan.model.boom import BoomModel, bundled_urdf, load_boom, paper_boom, second_boom
+from boomplan.paths import TipPath, line, polyline
+from boomplan.planning.planner import plan
+from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
+from boomplan.solvers.registry import make_step_solver
+from boomplan.step.problem import StepProblem, StepSolution, StepStatus
 
 __version__ = "0.1.0"
 

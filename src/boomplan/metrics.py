@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InvalidInputError
-from .result import EventKind, PlanResult
+from boomplan.errors import InvalidInputError
+from boomplan.result import EventKind, PlanResult
 
 __all__ = ["DEFAULT_TIP_SPEED", "MOTION_EPSILON", "Evaluation", "evaluate", "motion_profile"]
 

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InvalidInputError
-from .validation import finite_array
+from boomplan.errors import InvalidInputError
+from boomplan.validation import finite_array
 
 __all__ = ["DEFAULT_STEP", "TipPath", "line", "polyline"]
 

@@ -8,10 +8,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .paths import TipPath
+from boomplan.paths import TipPath
 
 if TYPE_CHECKING:
-    from .model import BoomModel
+    from boomplan.model.boom import BoomModel
 
 __all__ = ["Event", "EventKind", "PlanResult", "PlanStatus", "SubTrajectory"]
 

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InvalidInputError
+from boomplan.errors import InvalidInputError
 
 __all__ = ["finite_array", "integer", "names", "positive_number"]
 

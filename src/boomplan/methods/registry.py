@@ -2,8 +2,8 @@
 
 :func:`boomplan.plan` looks a method up here, builds its policy and checks that
 the chosen step formulation suits it. A policy is any object with the hooks of
-:class:`Policy`; :class:`boomplan.policies.WorkingSetPolicy` (the paper's
-methods) and the policies of :mod:`boomplan.baselines` are the ones provided.
+:class:`Policy`; :class:`boomplan.methods.paper.WorkingSetPolicy` (the paper's
+methods) and the policies of :mod:`boomplan.methods.baselines` are the ones provided.
 """
 
 from __future__ import annotations
@@ -14,7 +14,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from .baselines import (
+from boomplan.errors import InvalidInputError
+from boomplan.methods.baselines import (
     MinKEPolicy,
     MinKESettings,
     SNSPolicy,
@@ -23,11 +24,10 @@ from .baselines import (
     WLNSettings,
     baseline_settings,
 )
-from .errors import InvalidInputError
-from .model import BoomModel
-from .policies import METHODS, MethodSettings, WorkingSetPolicy, method_settings
-from .result import Event
-from .step import StepProblem, StepSolver
+from boomplan.methods.paper import METHODS, MethodSettings, WorkingSetPolicy, method_settings
+from boomplan.model.boom import BoomModel
+from boomplan.result import Event
+from boomplan.step.problem import StepProblem, StepSolver
 
 __all__ = [
     "BASELINE_METHODS",
@@ -41,7 +41,7 @@ __all__ = [
 
 
 class Policy(Protocol):
-    """What the planner asks of a method (see :mod:`boomplan.planner`)."""
+    """What the planner asks of a method (see :mod:`boomplan.planning.planner`)."""
 
     #: The method's settings: ``name`` and ``as_dict()`` go into the result.
     settings: Any

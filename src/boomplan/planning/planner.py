@@ -18,34 +18,24 @@ from typing import Any
 
 import numpy as np
 
-from .backends import BACKENDS, DEFAULT_QP_BACKEND, make_backend
-from .closed_form import ClosedFormSolver
-from .diagnostics import explain_stop
-from .errors import InvalidInputError
-from .methods import check_step_solver, make_policy, method_spec
-from .model import BoomModel
-from .newton import DEFAULT_MAX_ITERATIONS, DEFAULT_MAX_STEP, DEFAULT_TOLERANCE, reach_target
-from .paths import TipPath
-from .policies import MethodSettings
-from .qp import QPStepSolver
-from .result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
-from .sns import SNSStepSolver
-from .step import StepSolver, StepStatus
-from .validation import integer, positive_number
+from boomplan.errors import InvalidInputError
+from boomplan.methods.paper import MethodSettings
+from boomplan.methods.registry import check_step_solver, make_policy, method_spec
+from boomplan.model.boom import BoomModel
+from boomplan.paths import TipPath
+from boomplan.planning.diagnostics import explain_stop
+from boomplan.planning.newton import (
+    DEFAULT_MAX_ITERATIONS,
+    DEFAULT_MAX_STEP,
+    DEFAULT_TOLERANCE,
+    reach_target,
+)
+from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
+from boomplan.solvers.registry import as_step_solver, make_step_solver
+from boomplan.step.problem import StepSolver, StepStatus
+from boomplan.validation import integer, positive_number
 
-__all__ = ["FORMULATIONS", "make_step_solver", "plan"]
-
-#: Formulation names, with accepted aliases.
-FORMULATIONS = {
-    "closed-form": "closed-form",
-    "closed_form": "closed-form",
-    "closed": "closed-form",
-    "qp": "qp",
-    "sns": "sns",
-}
-
-#: Closed-form variants (a fallback named so is a closed-form solver).
-CLOSED_FORM_VARIANTS = ("wln", "paper")
+__all__ = ["plan"]
 
 #: Largest gap between the path's start and the tip at q0, m.
 START_TOLERANCE = 1e-3
@@ -59,64 +49,8 @@ _STATUS_OF_STEP = {
 }
 
 
-def make_step_solver(
-    formulation: str = "qp",
-    solver: str | None = None,
-    settings: Mapping[str, Any] | None = None,
-) -> StepSolver:
-    """The step solver for a formulation and backend.
-
-    Args:
-        formulation: ``"qp"``, ``"closed-form"`` or ``"sns"`` (the SNS method's
-            own step, :mod:`boomplan.sns`).
-        solver: For ``"qp"``, a persistent backend of :data:`boomplan.backends.BACKENDS`
-            (``"daqp-native"``, the default, ``"proxqp-persistent"``,
-            ``"osqp-persistent"``) or any qpsolvers backend (``"daqp"``, ``"proxqp"``...); for
-            ``"closed-form"``, ``"wln"`` (default) or ``"paper"``; for ``"sns"``, ``"sns"``.
-        settings: Backend settings (QP only).
-
-    Raises:
-        InvalidInputError: unknown formulation or closed-form variant.
-        SolverUnavailableError: unknown or missing QP backend (with the pip command).
-    """
-    key = FORMULATIONS.get(str(formulation).lower())
-    if key is None:
-        raise InvalidInputError(
-            f"unknown formulation {formulation!r}; choose 'qp', 'closed-form' or 'sns'"
-        )
-    if key == "sns":
-        if settings or solver not in (None, "sns"):
-            raise InvalidInputError("the SNS step takes no solver or solver settings")
-        return SNSStepSolver()
-    if key == "closed-form":
-        if settings:
-            raise InvalidInputError("solver settings apply to the QP formulation only")
-        return ClosedFormSolver(solver or "wln")
-    name = solver or DEFAULT_QP_BACKEND
-    if name in BACKENDS:
-        return make_backend(name, settings)
-    return QPStepSolver(name, settings)
-
-
 #: Most Newton iterations allowed per sub-trajectory (bounds the time of a failing plan).
 MAX_ITERATIONS_CAP = 1000
-
-
-def _as_step_solver(candidate: Any, what: str) -> StepSolver:
-    """A step solver given by object, or (fallback) by name: a QP backend, 'wln' or 'paper'."""
-    if isinstance(candidate, str):
-        formulation = "closed-form" if candidate in CLOSED_FORM_VARIANTS else "qp"
-        return make_step_solver(formulation, candidate)
-    if not (
-        callable(getattr(candidate, "solve", None))
-        and isinstance(getattr(candidate, "name", None), str)
-        and isinstance(getattr(candidate, "formulation", None), str)
-    ):
-        raise InvalidInputError(
-            f"{what} must be a step solver (an object with solve(problem), name and "
-            f"formulation, e.g. boomplan.make_step_solver(...)), got {type(candidate).__name__}"
-        )
-    return candidate
 
 
 def plan(
@@ -142,7 +76,7 @@ def plan(
         q0: Start configuration, rad (``boom.q_from_degrees(...)``).
         path: Tip path starting at the tip of ``q0`` (:func:`boomplan.line`).
         method: ``"ni"``, ``"wni"``, ``"awni"``, or a baseline (not the paper's,
-            :mod:`boomplan.baselines`): ``"wln"``, ``"sns"``, ``"minke"`` (any
+            :mod:`boomplan.methods.baselines`): ``"wln"``, ``"sns"``, ``"minke"`` (any
             case); or method settings.
         formulation: ``"qp"`` or ``"closed-form"``; ``"sns"`` for SNS. None:
             the method's default (``"qp"``; SNS: ``"sns"``).
@@ -158,8 +92,8 @@ def plan(
             returns nothing, or returns a step that fails the checks (not when
             the step is infeasible or singular).
         step_solver: A ready step solver, overriding ``formulation``/``solver``.
-        **options: Method options (see :class:`boomplan.policies.MethodSettings`
-            and :mod:`boomplan.baselines`), e.g. ``threshold=np.radians(4)``,
+        **options: Method options (see :class:`boomplan.methods.paper.MethodSettings`
+            and :mod:`boomplan.methods.baselines`), e.g. ``threshold=np.radians(4)``,
             ``max_working=4``, ``weights=[...]``.
 
     Returns:
@@ -192,14 +126,14 @@ def plan(
     policy = make_policy(boom, method, **options)
     settings = policy.settings
     primary = (
-        _as_step_solver(step_solver, "step_solver")
+        as_step_solver(step_solver, "step_solver")
         if step_solver is not None
         else make_step_solver(
             formulation or method_spec(method).default_formulation, solver, solver_settings
         )
     )
     if fallback is not None:
-        fallback = _as_step_solver(fallback, "fallback")
+        fallback = as_step_solver(fallback, "fallback")
     for chosen in (primary, fallback):
         if chosen is not None:
             check_step_solver(method, chosen)

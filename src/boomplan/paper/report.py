@@ -1,8 +1,8 @@
 """REPORT.md of ``boomplan reproduce``: our figures beside the paper's, for a boom engineer.
 
 Everything the report states about results is computed from the JSON document
-of :meth:`boomplan.experiments.Reproduction.as_dict` (verdicts from
-:mod:`boomplan.claims`); the fixed text describes the set-up and how the
+of :meth:`boomplan.paper.experiments.Reproduction.as_dict` (verdicts from
+:mod:`boomplan.paper.claims`); the fixed text describes the set-up and how the
 paper's ambiguous points were read.
 """
 
@@ -14,14 +14,14 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InvalidInputError
-from .paper_data import (
+from boomplan.errors import InvalidInputError
+from boomplan.paper.published import (
     PAPER_E1_J_PER_M,
     PAPER_E2_RAD_S3,
     PAPER_RECOMMENDED_THRESHOLD_DEG,
     PAPER_VARIATION_DEG,
 )
-from .weights import PAPER_CONSTANT_WEIGHTS
+from boomplan.weights.adaptive import PAPER_CONSTANT_WEIGHTS
 
 __all__ = ["render_report", "write_report"]
 
@@ -72,7 +72,7 @@ def _cases(data: dict) -> list[tuple[int, dict]]:
 
 # --------------------------------------------------------------------- sections
 def _header(data: dict) -> list[str]:
-    from . import __version__
+    from boomplan import __version__
 
     s = data["settings"]
     cases = ", ".join(str(c) for c, _ in _cases(data)) or "none"
@@ -334,7 +334,7 @@ def _why(data: dict) -> list[str]:
         "E1 and E2 are sums over the sub-trajectories, so each splits exactly into the terms "
         "of the start from rest (E1: the first sub-trajectory; E2: the first two jerk terms), "
         "of the switching windows (each switch event and the S_i ramp after it) and of the "
-        "rest of the path (`boomplan.breakdown`); the along-path part of E1 splits into the "
+        "rest of the path (`boomplan.paper.breakdown`); the along-path part of E1 splits into the "
         "net change of the total kinetic energy and the energy passed between joints. KE is "
         "Σ ½ J_i ω_i², the kinetic energy E1 counts.",
         "",

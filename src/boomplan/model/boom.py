@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .errors import InvalidInputError, UnknownJointError
-from .urdf_check import build_pinocchio_model, check_model
+from boomplan.errors import InvalidInputError, UnknownJointError
+from boomplan.model.urdf_check import build_pinocchio_model, check_model
 
 __all__ = [
     "BoomModel",
@@ -275,7 +275,7 @@ def bundled_urdf(name: str) -> Path:
     filename = name if name.endswith(".urdf") else f"{name}.urdf"
     candidates = [
         Path(str(resources.files("boomplan") / "urdf" / filename)),
-        Path(__file__).resolve().parents[2] / "urdf" / filename,
+        Path(__file__).resolve().parents[3] / "urdf" / filename,
     ]
     for candidate in candidates:
         if candidate.is_file():

@@ -18,13 +18,13 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .backends import DAQPBackend, OSQPBackend, ProxQPDenseBackend
-from .closed_form import ClosedFormSolver
-from .errors import BoomplanError
-from .model import BoomModel
-from .qp import QPStepSolver
-from .sns import SNSStepSolver
-from .step import StepProblem, StepSolution, StepSolver, StepStatus, check_solution
+from boomplan.errors import BoomplanError
+from boomplan.model.boom import BoomModel
+from boomplan.solvers.closed_form import ClosedFormSolver
+from boomplan.solvers.persistent import DAQPBackend, OSQPBackend, ProxQPDenseBackend
+from boomplan.solvers.qp import QPStepSolver
+from boomplan.solvers.sns import SNSStepSolver
+from boomplan.step.problem import StepProblem, StepSolution, StepSolver, StepStatus, check_solution
 
 __all__ = [
     "DEFAULT_MAX_ITERATIONS",
@@ -187,7 +187,7 @@ def solve_checked(solver: StepSolver, problem: StepProblem) -> StepSolution:
 
     A solver that raises (other than a BoomplanError, which is bad input and
     propagates), returns something other than a StepSolution, or says SOLVED
-    with a step that fails :func:`~boomplan.step.check_solution` (shape,
+    with a step that fails :func:`~boomplan.step.problem.check_solution` (shape,
     finiteness, equality, bounds, optimality) is reported as failed, so that its
     step is never used and the planner can fall back or stop.
     """

@@ -11,7 +11,7 @@ A baseline, **not part of Liu et al. (2023)**. The algorithm is that of
 written there for joint velocities and used here at the position-step level:
 the unknown is the joint step Δθ of one Newton iteration, the task is the tip
 error e, and the box lb ≤ Δθ ≤ ub carries the joint-limit room (and, with the
-SNS method, per-joint step limits; see :mod:`boomplan.baselines`).
+SNS method, per-joint step limits; see :mod:`boomplan.methods.baselines`).
 
     free = every joint not pinned (lb = ub);  Δθ_N = 0 (pinned joints: their bound)
     repeat
@@ -50,9 +50,15 @@ from dataclasses import replace
 
 import numpy as np
 
-from .closed_form import weighted_least_norm_step
-from .errors import InvalidInputError
-from .step import MAX_CONDITION, StepProblem, StepSolution, StepStatus, check_solution
+from boomplan.errors import InvalidInputError
+from boomplan.solvers.closed_form import weighted_least_norm_step
+from boomplan.step.problem import (
+    MAX_CONDITION,
+    StepProblem,
+    StepSolution,
+    StepStatus,
+    check_solution,
+)
 
 __all__ = ["MIN_TASK_SCALE", "SNSStepSolver", "task_scaling_factor"]
 

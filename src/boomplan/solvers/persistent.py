@@ -2,7 +2,7 @@
 
 Every step problem of a plan has the same shape, n variables (the joints),
 3 equalities (J Δθ = e) and n box bounds, and consecutive problems differ only
-a little. The one-shot path (:class:`boomplan.qp.QPStepSolver`) builds a
+a little. The one-shot path (:class:`boomplan.solvers.qp.QPStepSolver`) builds a
 ``qpsolvers.Problem`` and sets a solver up from scratch at every Newton
 iteration; the backends here set the solver up once and afterwards only update
 its data, starting each solve from the previous answer:
@@ -16,10 +16,10 @@ its data, starting each solve from the previous answer:
 
 They are step solvers like any other (``formulation = "qp"``, ``name``,
 ``solve(problem)``), selectable by name through
-:func:`boomplan.planner.make_step_solver`, and every answer goes through
-:func:`boomplan.qp.solve_checked`: the singular-Jacobian test before the solve,
+:func:`boomplan.solvers.registry.make_step_solver`, and every answer goes through
+:func:`boomplan.solvers.qp.solve_checked`: the singular-Jacobian test before the solve,
 boomplan's own infeasibility test when the backend finds nothing, and the
-residual checks of :func:`boomplan.step.check_solution` when it finds a step.
+residual checks of :func:`boomplan.step.problem.check_solution` when it finds a step.
 After a failed solve the workspace is dropped, so that a bad answer never
 warm-starts the next problem.
 """
@@ -34,9 +34,15 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sparse
 
-from .errors import InvalidInputError, SolverUnavailableError
-from .qp import SOLVER_SETTINGS, solve_checked
-from .step import BOUND_TOLERANCE, MAX_CONDITION, StepProblem, StepSolution, StepStatus
+from boomplan.errors import InvalidInputError, SolverUnavailableError
+from boomplan.solvers.qp import SOLVER_SETTINGS, solve_checked
+from boomplan.step.problem import (
+    BOUND_TOLERANCE,
+    MAX_CONDITION,
+    StepProblem,
+    StepSolution,
+    StepStatus,
+)
 
 __all__ = [
     "BACKENDS",
@@ -69,7 +75,7 @@ class PersistentBackend:
     """
 
     formulation = "qp"
-    #: Backend name, as given to :func:`boomplan.planner.make_step_solver`.
+    #: Backend name, as given to :func:`boomplan.solvers.registry.make_step_solver`.
     name = ""
     #: The Python package the backend needs (for the install hint).
     package = ""
@@ -89,7 +95,7 @@ class PersistentBackend:
         self.cold_retries = 0
 
     def solve(self, problem: StepProblem) -> StepSolution:
-        """Solve ``problem`` and check the answer (see :func:`boomplan.qp.solve_checked`).
+        """Solve ``problem`` and check the answer (see :func:`boomplan.solvers.qp.solve_checked`).
 
         A warm-started solve that fails (no answer, or one that fails the
         checks) is repeated once from a fresh workspace, so that a warm start
@@ -161,7 +167,7 @@ class DAQPBackend(PersistentBackend):
     The constraints are DAQP's: the first n rows of ``blower ≤ (x; A x) ≤ bupper``
     are the box bounds on Δθ (``lb = ub`` holds a joint), the last 3 the
     equalities J Δθ = e. Settings are DAQP's (``primal_tol``, ``iter_limit``...);
-    boomplan's defaults (:data:`boomplan.qp.SOLVER_SETTINGS`) tighten
+    boomplan's defaults (:data:`boomplan.solvers.qp.SOLVER_SETTINGS`) tighten
     ``primal_tol`` to 1e-10 rad, below the planner's bound tolerance.
     """
 
@@ -224,7 +230,7 @@ class ProxQPDenseBackend(PersistentBackend):
     """ProxQP's dense solver, box constraints native: ``QP(n, 3, 0, box_constraints=True)``.
 
     Settings are attributes of ``proxqp.Settings``; boomplan's defaults
-    (:data:`boomplan.qp.SOLVER_SETTINGS`) tighten ``eps_abs`` to 1e-10 because
+    (:data:`boomplan.solvers.qp.SOLVER_SETTINGS`) tighten ``eps_abs`` to 1e-10 because
     ProxQP's 1e-5 leaves micrometre residuals. The warm-start mode is set
     before ``init()``: setting it between ``init()`` and the first ``solve()``
     crashed proxsuite 0.8.0.
@@ -320,7 +326,7 @@ class OSQPBackend(PersistentBackend):
     upper triangle of P = W, and for A = [J; I] every entry of J plus the
     identity, with zeros stored explicitly; every update is checked for length.
 
-    Settings are OSQP's; boomplan's defaults (:data:`boomplan.qp.SOLVER_SETTINGS`)
+    Settings are OSQP's; boomplan's defaults (:data:`boomplan.solvers.qp.SOLVER_SETTINGS`)
     tighten eps_abs and eps_rel to 1e-10 with polishing, because OSQP's 1e-3
     is a millimetre here.
     """

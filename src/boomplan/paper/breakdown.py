@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from .metrics import DEFAULT_TIP_SPEED, motion_profile
-from .result import EventKind, PlanResult
+from boomplan.metrics import DEFAULT_TIP_SPEED, motion_profile
+from boomplan.result import EventKind, PlanResult
 
 __all__ = ["Breakdown", "breakdown"]
 

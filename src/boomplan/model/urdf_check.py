@@ -26,7 +26,7 @@ from xml.parsers import expat
 import numpy as np
 import pinocchio as pin
 
-from .errors import BoomFileError, BoomModelError, UnknownFrameError, UnknownJointError
+from boomplan.errors import BoomFileError, BoomModelError, UnknownFrameError, UnknownJointError
 
 __all__ = [
     "MAX_ELEMENT_DEPTH",

@@ -1,6 +1,6 @@
 """The claims of Liu et al. (2023), §5, checked against a reproduction's figures.
 
-Each check reads the JSON document of :meth:`boomplan.experiments.Reproduction.as_dict`
+Each check reads the JSON document of :meth:`boomplan.paper.experiments.Reproduction.as_dict`
 (so a saved ``report.json`` can be re-checked) and returns a verdict computed
 from the numbers:
 
@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .paper_data import (
+from boomplan.paper.published import (
     PAPER_E1_J_PER_M,
     PAPER_E2_RAD_S3,
     PAPER_SWEEP_TREND,

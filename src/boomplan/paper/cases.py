@@ -10,9 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InvalidInputError
-from .model import BoomModel
-from .paths import DEFAULT_STEP, TipPath, line
+from boomplan.errors import InvalidInputError
+from boomplan.model.boom import BoomModel
+from boomplan.paths import DEFAULT_STEP, TipPath, line
 
 __all__ = ["CASES", "PaperCase", "paper_case"]
 

@@ -29,7 +29,7 @@ lb = θ_min − θ ≤ Δθ ≤ θ_max − θ = ub.
   variants) and QP.
 * **SNS** — saturation in the null space, Flacco, De Luca and Khatib (ICRA
   2012; IEEE T-RO 31(3), 2015), unit weights, at the position-step level
-  (:mod:`boomplan.sns`). Its own step algorithm: formulation ``"sns"`` only.
+  (:mod:`boomplan.solvers.sns`). Its own step algorithm: formulation ``"sns"`` only.
   Bounds: the joint-limit room and, with ``step_limit`` (rad, one number or
   one per joint), the net motion of each joint over one sub-trajectory,
   |θ − θ_start| ≤ step_limit (a joint-speed limit ω_max is
@@ -57,12 +57,12 @@ from typing import Any
 
 import numpy as np
 
-from .closed_form import weighted_least_norm_step
-from .errors import InvalidInputError
-from .model import BoomModel
-from .policies import default_weights
-from .result import Event
-from .step import StepProblem
+from boomplan.errors import InvalidInputError
+from boomplan.methods.paper import default_weights
+from boomplan.model.boom import BoomModel
+from boomplan.result import Event
+from boomplan.solvers.closed_form import weighted_least_norm_step
+from boomplan.step.problem import StepProblem
 
 __all__ = [
     "MinKEPolicy",
@@ -188,7 +188,7 @@ def wln_weights(
 class _AllJointsPolicy:
     """All joints work, no direction rule, no switching; bounds: the joint-limit room.
 
-    Implements the planner's policy hooks (see :mod:`boomplan.methods`).
+    Implements the planner's policy hooks (see :mod:`boomplan.methods.registry`).
     """
 
     def __init__(self, boom: BoomModel, settings: BaselineSettings) -> None:
@@ -304,7 +304,7 @@ class WLNPolicy(_AllJointsPolicy):
 
 
 class SNSPolicy(_AllJointsPolicy):
-    """Bounds and unit weights for the SNS step (:mod:`boomplan.sns`)."""
+    """Bounds and unit weights for the SNS step (:mod:`boomplan.solvers.sns`)."""
 
     def __init__(self, boom: BoomModel, settings: SNSSettings) -> None:
         super().__init__(boom, settings)

@@ -24,12 +24,12 @@ matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .metrics import motion_profile
-from .paper_data import PAPER_E1_J_PER_M, PAPER_E2_RAD_S3, PAPER_TABLE_METHODS
+from boomplan.metrics import motion_profile
+from boomplan.paper.published import PAPER_E1_J_PER_M, PAPER_E2_RAD_S3, PAPER_TABLE_METHODS
 
 if TYPE_CHECKING:
-    from .experiments import CaseRun, Reproduction
-    from .result import PlanResult
+    from boomplan.paper.experiments import CaseRun, Reproduction
+    from boomplan.result import PlanResult
 
 __all__ = ["POSTURE_EVERY", "write_figures"]
 
@@ -51,7 +51,7 @@ def _grid(n: int, ncols: int = 3) -> tuple[int, int]:
 
 
 def _postures(case: int, runs: dict[str, CaseRun], out: Path) -> str:
-    from .experiments import joint_points
+    from boomplan.paper.experiments import joint_points
 
     rows, cols = _grid(len(runs))
     fig, axes = plt.subplots(rows, cols, figsize=(4.4 * cols, 3.0 * rows), squeeze=False)
@@ -93,7 +93,7 @@ def _postures(case: int, runs: dict[str, CaseRun], out: Path) -> str:
 
 
 def _switch_lines(ax: plt.Axes, result: PlanResult) -> None:
-    from .experiments import replacements
+    from boomplan.paper.experiments import replacements
 
     for swap in replacements(result):
         ax.axvline(swap["distance_m"], color="k", ls=":", lw=1)

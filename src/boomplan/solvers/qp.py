@@ -6,7 +6,7 @@ The box bounds carry the joint-limit room, the fixed direction of each working
 joint and the mask of non-working joints (lb = ub = 0). Any backend qpsolvers
 knows can be named; those below get settings that make the step exact enough
 for the closed-form cross-check (equality residual ≤ 1e-9 m where the solver can
-reach it). Every answer is checked (:func:`boomplan.step.check_solution`) before
+reach it). Every answer is checked (:func:`boomplan.step.problem.check_solution`) before
 it is used: a solver that says "found" but returns a wrong step is a failure.
 """
 
@@ -21,8 +21,8 @@ import numpy as np
 import qpsolvers
 import scipy.sparse as sparse
 
-from .errors import SolverUnavailableError
-from .step import (
+from boomplan.errors import SolverUnavailableError
+from boomplan.step.problem import (
     MAX_CONDITION,
     StepProblem,
     StepSolution,
@@ -40,7 +40,7 @@ __all__ = [
 ]
 
 #: The default qpsolvers backend: exact active-set solver, handles lb = ub natively.
-#: (The planner's default QP backend is DAQP called directly: boomplan.backends.)
+#: (The planner's default QP backend is DAQP called directly: boomplan.solvers.persistent.)
 DEFAULT_QP_SOLVER = "daqp"
 
 #: Settings per backend. Defaults are kept where they are already exact.
@@ -177,7 +177,7 @@ def solve_checked(
     joints' Jacobian is too ill-conditioned; a backend that raises is a failure;
     one that reports no solution gets its infeasibility decided here
     (:func:`bounded_fit_residual`), not taken from it; one that reports a
-    solution has it checked by :func:`boomplan.step.check_solution`.
+    solution has it checked by :func:`boomplan.step.problem.check_solution`.
 
     Args:
         problem: The step problem.

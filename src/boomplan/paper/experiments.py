@@ -31,17 +31,17 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .breakdown import Breakdown, breakdown
-from .cases import CASES, PaperCase
-from .errors import InvalidInputError
-from .metrics import DEFAULT_TIP_SPEED, MOTION_EPSILON, Evaluation, evaluate
-from .model import BoomModel, paper_boom
-from .newton import DEFAULT_TOLERANCE
-from .paper_data import PAPER_START_TIP_MM
-from .paths import DEFAULT_STEP
-from .planner import plan
-from .policies import METHODS, MethodSettings
-from .result import EventKind, PlanResult
+from boomplan.errors import InvalidInputError
+from boomplan.methods.paper import METHODS, MethodSettings
+from boomplan.metrics import DEFAULT_TIP_SPEED, MOTION_EPSILON, Evaluation, evaluate
+from boomplan.model.boom import BoomModel, paper_boom
+from boomplan.paper.breakdown import Breakdown, breakdown
+from boomplan.paper.cases import CASES, PaperCase
+from boomplan.paper.published import PAPER_START_TIP_MM
+from boomplan.paths import DEFAULT_STEP
+from boomplan.planning.newton import DEFAULT_TOLERANCE
+from boomplan.planning.planner import plan
+from boomplan.result import EventKind, PlanResult
 
 __all__ = [
     "SWEEP_METHOD",
@@ -105,7 +105,7 @@ TABLE_METHODS: tuple[MethodSpec, ...] = (
     MethodSpec("AWNI-QP", "awni", "qp", {"solver": "daqp"}),
     # Algorithm 2 read literally: a joint is switched off as soon as it passes its threshold.
     MethodSpec("AWNI-switch", "awni", "closed-form", {"threshold_rule": "switch"}),
-    # Baselines, not part of the paper (boomplan.baselines):
+    # Baselines, not part of the paper (boomplan.methods.baselines):
     MethodSpec("WLN", "wln", "closed-form"),
     MethodSpec("SNS", "sns", "sns"),
     MethodSpec("MinKE", "minke", "closed-form"),
@@ -303,7 +303,7 @@ class Reproduction:
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON document of ``boomplan reproduce --json`` (claims included)."""
-        from .claims import check_claims
+        from boomplan.paper.claims import check_claims
 
         data: dict[str, Any] = {
             "cases": {
@@ -540,7 +540,7 @@ def write_outputs(
     """
     data = repro.as_dict()
     if out_dir is not None:
-        from .report import write_report
+        from boomplan.paper.report import write_report
 
         out = Path(out_dir)
         try:
@@ -549,7 +549,7 @@ def write_outputs(
             raise InvalidInputError(f"cannot create {out}: {error.strerror}") from None
         figure_files: dict[str, list[str]] = {}
         if figures:
-            from .plots import write_figures
+            from boomplan.paper.plots import write_figures
 
             if progress is not None:
                 progress(f"writing figures to {out}")
@@ -584,7 +584,7 @@ def _float_list(text: str) -> list[float]:
 
 
 def add_reproduce_parser(commands: argparse._SubParsersAction) -> None:
-    """Register ``boomplan reproduce`` (see :data:`boomplan.cli.COMMANDS`)."""
+    """Register ``boomplan reproduce`` (see :data:`boomplan.cli.main.COMMANDS`)."""
     p = commands.add_parser(
         "reproduce",
         help="reproduce the paper's cases 1-6 (Tables 2-3, Figs. 4-8) with a report",

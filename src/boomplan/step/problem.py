@@ -10,7 +10,7 @@ For one Newton iteration at configuration Θ, with tip error e = P_goal − P
 The bounds carry the policy: the room left to each joint limit, the fixed
 direction of motion of a working joint (lb = 0 or ub = 0), and the mask of
 non-working joints (lb = ub = 0). Two formulations solve it: the paper's closed
-form (:mod:`boomplan.closed_form`) and a QP (:mod:`boomplan.qp`). Both return a
+form (:mod:`boomplan.solvers.closed_form`) and a QP (:mod:`boomplan.solvers.qp`). Both return a
 :class:`StepSolution` that has been checked here: a step is used only if its
 equality residual and bound violation are within tolerance.
 """

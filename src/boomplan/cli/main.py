@@ -20,8 +20,8 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from .errors import BoomplanError, InvalidInputError
-from .experiments import add_reproduce_parser
+from boomplan.errors import BoomplanError, InvalidInputError
+from boomplan.paper.experiments import add_reproduce_parser
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_INCOMPLETE", "EXIT_OK", "main"]
 
@@ -63,7 +63,7 @@ def _add_boom_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _load(args: argparse.Namespace):
-    from .model import bundled_urdf, load_boom
+    from boomplan.model.boom import bundled_urdf, load_boom
 
     slew = None if str(args.slew).lower() == "none" else args.slew
     # --tip and --slew apply to the bundled boom too, rather than being ignored.
@@ -136,8 +136,8 @@ def _add_plan_parser(commands: argparse._SubParsersAction) -> None:
 
 
 def _build_path(args: argparse.Namespace, boom, q0):
-    from .cases import paper_case
-    from .paths import line, polyline
+    from boomplan.paper.cases import paper_case
+    from boomplan.paths import line, polyline
 
     step = args.step_mm / 1000.0
     if args.case is not None and args.move is None and not args.via:
@@ -155,9 +155,9 @@ def _build_path(args: argparse.Namespace, boom, q0):
 
 
 def _run_plan(args: argparse.Namespace) -> int:
-    from .cases import paper_case
-    from .metrics import evaluate
-    from .planner import plan
+    from boomplan.metrics import evaluate
+    from boomplan.paper.cases import paper_case
+    from boomplan.planning.planner import plan
 
     if args.case is not None and args.urdf is not None:
         raise InvalidInputError("--case plans the bundled boom; do not combine it with --urdf")
@@ -293,7 +293,7 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``boomplan`` argument parser."""
-    from . import __version__
+    from boomplan import __version__
 
     parser = _Parser(prog="boomplan", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"boomplan {__version__}")

@@ -1,7 +1,7 @@
 """Planner policies: which joints work, in which direction, with what weights.
 
 NI, WNI and AWNI differ only in policy; they share the Newton iteration
-(:mod:`boomplan.newton`) and the step formulations. A policy turns the pose at
+(:mod:`boomplan.planning.newton`) and the step formulations. A policy turns the pose at
 each Newton iteration into a step problem (weights and bounds), and after each
 sub-trajectory decides which joints work next (Liu et al. 2023, Algorithms 1
 and 2).
@@ -59,13 +59,13 @@ from math import radians
 
 import numpy as np
 
-from .closed_form import weighted_least_norm_step
-from .errors import InvalidInputError
-from .model import BoomModel
-from .result import Event, EventKind
-from .step import StepProblem
-from .validation import finite_array, integer, names, positive_number
-from .weights import (
+from boomplan.errors import InvalidInputError
+from boomplan.model.boom import BoomModel
+from boomplan.result import Event, EventKind
+from boomplan.solvers.closed_form import weighted_least_norm_step
+from boomplan.step.problem import StepProblem
+from boomplan.validation import finite_array, integer, names, positive_number
+from boomplan.weights.adaptive import (
     PAPER_CONSTANT_WEIGHTS,
     adaptive_weights,
     boundary_towards,

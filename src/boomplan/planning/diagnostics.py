@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .policies import WorkingSetPolicy
+from boomplan.methods.paper import WorkingSetPolicy
 
 __all__ = ["NEAR_AXIS_RADIUS", "NEAR_SINGULAR_CONDITION", "explain_stop", "reach_bound"]
 

@@ -31,8 +31,14 @@ import time
 import numpy as np
 from scipy.linalg import lapack
 
-from .errors import InvalidInputError
-from .step import MAX_CONDITION, StepProblem, StepSolution, StepStatus, check_solution
+from boomplan.errors import InvalidInputError
+from boomplan.step.problem import (
+    MAX_CONDITION,
+    StepProblem,
+    StepSolution,
+    StepStatus,
+    check_solution,
+)
 
 __all__ = [
     "ClosedFormSolver",
