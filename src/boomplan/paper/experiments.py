@@ -20,7 +20,6 @@ keyword arguments of :func:`boomplan.plan`.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -53,7 +52,6 @@ __all__ = [
     "MethodSpec",
     "Reproduction",
     "SweepPoint",
-    "add_reproduce_parser",
     "joint_points",
     "replacements",
     "reproduce",
@@ -569,53 +567,3 @@ def write_outputs(
 
 
 # --------------------------------------------------------------------- command line
-def _int_list(text: str) -> list[int]:
-    try:
-        return [int(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise InvalidInputError(f"expected comma-separated integers, got {text!r}") from None
-
-
-def _float_list(text: str) -> list[float]:
-    try:
-        return [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise InvalidInputError(f"expected comma-separated numbers, got {text!r}") from None
-
-
-def add_reproduce_parser(commands: argparse._SubParsersAction) -> None:
-    """Register ``boomplan reproduce`` (see :data:`boomplan.cli.main.COMMANDS`)."""
-    p = commands.add_parser(
-        "reproduce",
-        help="reproduce the paper's cases 1-6 (Tables 2-3, Figs. 4-8) with a report",
-        description="Run the paper's experiments on the bundled pump_boom_6 and write a "
-        "report with the published figures beside ours.",
-    )
-    p.add_argument("--out", type=Path, help="directory for REPORT.md and the PNG figures")
-    p.add_argument("--json", type=Path, help="write the figures as JSON")
-    p.add_argument("--cases", default="3,4,5,6", help="table cases (default 3,4,5,6)")
-    p.add_argument("--sweep-cases", default="1,2", help="threshold-sweep cases (default 1,2)")
-    p.add_argument(
-        "--thresholds-deg",
-        default=",".join(f"{d:g}" for d in SWEEP_THRESHOLDS_DEG),
-        help="sweep values of the threshold margin, deg (default 1..9)",
-    )
-    p.add_argument("--no-figures", action="store_true", help="write the report without PNGs")
-    p.set_defaults(run=_run_reproduce)
-
-
-def _run_reproduce(args: argparse.Namespace) -> int:
-    if args.out is None and args.json is None:
-        raise InvalidInputError("give --out DIR and/or --json FILE")
-    started = time.perf_counter()
-    reproduce(
-        args.out,
-        args.json,
-        cases=_int_list(args.cases),
-        sweep_cases=_int_list(args.sweep_cases),
-        thresholds_deg=_float_list(args.thresholds_deg),
-        figures=not args.no_figures,
-        progress=lambda line: print(line, flush=True),
-    )
-    print(f"done in {time.perf_counter() - started:.1f} s", flush=True)
-    return 0
