@@ -3,7 +3,8 @@
 ``data/reproduce_before_restructure.json`` is ``boomplan reproduce --json`` as written
 by the flat layout (commit e1c9e18), with the wall-clock fields removed. Any change of
 behaviour since then shows here as a difference; a deliberate one replaces the file in
-the same commit and says why.
+the same commit and says why. Additions (new keys: a new method row, a new reading)
+are allowed; every figure that was there must come out the same.
 """
 
 from __future__ import annotations
@@ -34,8 +35,10 @@ def _differences(new, old, where="", out=None):
     out = [] if out is None else out
     if isinstance(old, dict) and isinstance(new, dict):
         for key in sorted(set(old) | set(new)):
-            if key not in old or key not in new:
-                out.append(f"{where}/{key}: only in {'new' if key in new else 'reference'}")
+            if key not in new:
+                out.append(f"{where}/{key}: missing (in the reference)")
+            elif key not in old:
+                continue  # an addition (a new method row or figure) changes nothing before it
             else:
                 _differences(new[key], old[key], f"{where}/{key}", out)
     elif isinstance(old, list) and isinstance(new, list) and len(old) == len(new):
