@@ -27,6 +27,7 @@ from boomplan.methods.paper import METHODS, MethodSettings, method_settings
 from boomplan.metrics import Evaluation, evaluate
 from boomplan.model.boom import BoomModel, bundled_urdf, load_boom, paper_boom, second_boom
 from boomplan.paths import TipPath, line, polyline
+from boomplan.planning.batch import BatchResults, plan_many
 from boomplan.planning.planner import plan
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
 from boomplan.solvers.registry import make_step_solver
@@ -36,6 +37,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "METHODS",
+    "BatchResults",
     "BoomFileError",
     "BoomModel",
     "BoomModelError",
@@ -63,6 +65,7 @@ __all__ = [
     "method_settings",
     "paper_boom",
     "plan",
+    "plan_many",
     "polyline",
     "second_boom",
 ]
