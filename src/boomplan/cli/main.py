@@ -1,4 +1,4 @@
-"""Command line: ``boomplan plan``, ``info``, ``reproduce`` (also ``python -m boomplan``).
+"""Command line: ``boomplan plan``, ``info``, ``reproduce``, ``sweep`` (``python -m boomplan``).
 
 Angles and lengths on the command line are in degrees and millimetres where the
 flag says so (``--start-deg``, ``--step-mm``); moves are in metres.
@@ -14,7 +14,7 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 
-from boomplan.cli import info, plan, reproduce
+from boomplan.cli import info, plan, reproduce, sweep
 from boomplan.cli.common import EXIT_BAD_INPUT, EXIT_INCOMPLETE, EXIT_OK, Parser
 from boomplan.errors import BoomplanError
 
@@ -26,6 +26,7 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     plan.register,
     info.register,
     reproduce.register,
+    sweep.register,
 ]
 
 
