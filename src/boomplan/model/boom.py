@@ -168,11 +168,12 @@ class BoomModel:
         This is the call the Newton iterations make: one forward-kinematics pass
         serves both the error ΔP of eq. (7) and the Jacobian J(Θ) of eq. (3).
         """
-        model, data = self._model, self._data
-        pin.computeJointJacobians(model, data, q)
-        position = pin.updateFramePlacement(model, data, self._tip_id).translation.copy()
-        jacobian = pin.getFrameJacobian(model, data, self._tip_id, pin.LOCAL_WORLD_ALIGNED)[:3]
-        return position, jacobian.copy()
+        model, data, tip = self._model, self._data, self._tip_id
+        pin.computeJointJacobians(model, data, q)  # FK and every joint's Jacobian, one pass
+        # The translation lives in data (copied out); the 6 × n frame Jacobian is a new
+        # array, of which the position rows are returned as a view rather than copied.
+        position = pin.updateFramePlacement(model, data, tip).translation.copy()
+        return position, pin.getFrameJacobian(model, data, tip, pin.LOCAL_WORLD_ALIGNED)[:3]
 
     # ---------------------------------------------------------------- dynamics
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:

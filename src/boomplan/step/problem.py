@@ -293,17 +293,86 @@ def check_solution(
             violation=violation,
         )
     clipped = np.minimum(np.maximum(x, problem.lower), problem.upper)  # np.clip, cheaper
-    stationarity = 0.0 if optimality_tolerance is None else problem.stationarity_residual(clipped)
-    if optimality_tolerance is not None and not stationarity <= optimality_tolerance:
-        return StepSolution.failed(
-            StepStatus.SOLVER_FAILED,
-            solver,
-            solve_time,
-            f"solver's step is not the minimiser: distance from stationarity "
-            f"{stationarity:.3g} (tolerance {optimality_tolerance:g})",
-            equality=equality,
-            violation=violation,
-        )
+    # Stationarity: first an explicit multiplier from a 3 × 3 solve (O(n) work); a step it
+    # does not show stationary gets the full check (least squares), which decides.
+    if optimality_tolerance is not None and not _stationary_by_multiplier(
+        problem, clipped, optimality_tolerance
+    ):
+        stationarity = problem.stationarity_residual(clipped)
+        if not stationarity <= optimality_tolerance:
+            return StepSolution.failed(
+                StepStatus.SOLVER_FAILED,
+                solver,
+                solve_time,
+                f"solver's step is not the minimiser: distance from stationarity "
+                f"{stationarity:.3g} (tolerance {optimality_tolerance:g})",
+                equality=equality,
+                violation=violation,
+            )
     return StepSolution(
         StepStatus.SOLVED, clipped, equality, violation, solver, solve_time, saturated=saturated
     )
+
+
+def _stationary_by_multiplier(problem: StepProblem, dtheta: np.ndarray, tolerance: float) -> bool:
+    """True when some multipliers λ show ``dtheta`` within ``tolerance`` of stationarity.
+
+    The quantity is that of :meth:`StepProblem.stationarity_residual`: on the free
+    joints F, ‖(WΔθ)_F + J_Fᵀλ‖ / ‖WΔθ‖ (the KKT condition of eq. (10)'s loss under
+    J Δθ = e). That method takes the minimum over λ; any one λ gives an upper bound,
+    so a λ from the normal equations J_F J_Fᵀ λ = −J_F (WΔθ)_F, solved here in closed
+    form on the rows of J_F that are not zero (a planar move leaves the slew's row
+    empty), certifies the step when its residual is within tolerance. False means
+    "not shown", never "not stationary": the caller then runs the full check.
+    Diagonal W only; O(n) work and a dozen small array operations.
+    """
+    if problem.weights.ndim != 1:
+        return False
+    gradient = problem.weights * dtheta
+    # The free set exactly as stationarity_residual draws it.
+    inside = (dtheta > problem.lower + ACTIVE_BOUND_TOLERANCE) & (
+        dtheta < problem.upper - ACTIVE_BOUND_TOLERANCE
+    )
+    J = problem.jacobian[:, inside]
+    g = gradient[inside]
+    multipliers = _solve_gram(J @ J.T, J @ g)
+    if multipliers is None:
+        return False
+    remainder = g - J.T @ multipliers  # λ = −multipliers solves the normal equations
+    return bool(remainder @ remainder <= tolerance * tolerance * (gradient @ gradient))
+
+
+def _solve_gram(gram: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    """x with G x = r on the rows of the 3 × 3 Gram matrix G that are not negligible.
+
+    By Cramer's rule on those rows (plain floats: cheaper than a LAPACK call at this
+    size); zero on the others. None when the kept rows are (near) singular.
+    """
+    G, r = gram.tolist(), rhs.tolist()
+    if len(G) != 3:
+        return None
+    trace = G[0][0] + G[1][1] + G[2][2]
+    keep = [i for i in range(3) if G[i][i] > 1e-12 * trace]
+    x = [0.0, 0.0, 0.0]
+    if len(keep) == 3:
+        (a, b, c), (_, d, f), (_, _, h) = G
+        A, B, C = d * h - f * f, c * f - b * h, b * f - c * d
+        det = a * A + b * B + c * C
+        if not det > 1e-14 * trace**3:
+            return None
+        u, v, t = r
+        x = [
+            (A * u + B * v + C * t) / det,
+            (B * u + (a * h - c * c) * v + (b * c - a * f) * t) / det,
+            (C * u + (b * c - a * f) * v + (a * d - b * b) * t) / det,
+        ]
+    elif len(keep) == 2:
+        i, j = keep
+        a, b, d = G[i][i], G[i][j], G[j][j]
+        det = a * d - b * b
+        if not det > 1e-14 * trace**2:
+            return None
+        x[i], x[j] = (d * r[i] - b * r[j]) / det, (a * r[j] - b * r[i]) / det
+    elif len(keep) == 1:
+        x[keep[0]] = r[keep[0]] / G[keep[0]][keep[0]]
+    return np.array(x)

@@ -1,0 +1,251 @@
+"""Speed against the floors and against pink, side by side in one run (issue 14).
+
+On the paper's four 10 m moves (cases 3–6: 100 targets 0.1 m apart, Newton
+tolerance 0.1 mm) it times, interleaved within each round so that machine noise
+hits all of them alike:
+
+* boomplan AWNI-QP (the default: DAQP called natively, warm-started);
+* boomplan WNI in the closed form (the weighted least-norm step);
+* pink (``pin-pink``): ``solve_ik`` with a position-only ``FrameTask`` on the tip
+  and DAQP, iterated per target like a Newton loop (at most 10 iterations);
+* the floors of ``../shared/bench/bare_loops.py``: the bare Pinocchio + DAQP loop
+  and the bare Pinocchio + WLN loop (imported from there, not copied).
+
+It prints the median per path of each, over ``--rounds`` rounds, and the ratios the
+issue sets targets for: pink / AWNI-QP (≥ 3×), AWNI-QP / bare QP loop (≤ 2×),
+WNI closed form / bare WLN loop (≤ 1.5×); then plan_many's throughput on 2
+processes against serial plans (≥ 1.6×), and a profile of one AWNI-QP path.
+
+Usage (from the repository root):
+
+    python benchmarks/speed.py [--rounds 7] [--bare-loops PATH] [--no-profile]
+
+Without the shared floors (``--bare-loops``, ``$BOOMPLAN_BARE_LOOPS``, or a
+``shared/bench/bare_loops.py`` beside or above the checkout), it says so and exits.
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import cProfile
+import importlib.util
+import io
+import os
+import pstats
+import statistics
+import sys
+import time
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+import pinocchio as pin
+
+import boomplan
+from boomplan.paper.cases import CASES
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE_NUMBERS = (3, 4, 5, 6)
+
+#: Newton iterations per target in the pink loop, as in the bare loops.
+PINK_ITERATIONS = 10
+
+
+def find_bare_loops(given: str | None) -> Path | None:
+    """The shared floors' file: the flag, the environment, or a shared/ folder up the tree."""
+    candidates = [given, os.environ.get("BOOMPLAN_BARE_LOOPS")]
+    candidates += [str(p / "shared" / "bench" / "bare_loops.py") for p in ROOT.parents]
+    for candidate in candidates:
+        if candidate and Path(candidate).is_file():
+            return Path(candidate)
+    return None
+
+
+def import_by_path(path: Path) -> ModuleType:
+    spec = importlib.util.spec_from_file_location("bare_loops", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def pink_runner(urdf: Path):
+    """A function move -> (final q, targets missed) running pink's solve_ik per target."""
+    import pink
+    from pink.tasks import FrameTask
+
+    model = pin.buildModelFromUrdf(str(urdf))
+    data = model.createData()
+    task = FrameTask("tip", position_cost=1.0, orientation_cost=0.0)
+
+    def run(q0: np.ndarray, move, step: float = 0.1, tol: float = 1e-4):
+        configuration = pink.Configuration(model, data, q0.copy())
+        p0 = configuration.get_transform_frame_to_world("tip").translation.copy()
+        n = round(float(np.linalg.norm(move)) / step)
+        d = np.asarray(move, float) / np.linalg.norm(move)
+        missed = 0
+        for k in range(1, n + 1):
+            target = p0 + step * k * d
+            task.set_target(pin.SE3(np.eye(3), target))
+            for _ in range(PINK_ITERATIONS):
+                e = target - configuration.get_transform_frame_to_world("tip").translation
+                if e @ e < tol * tol:
+                    break
+                velocity = pink.solve_ik(configuration, [task], 1.0, solver="daqp")
+                configuration.integrate_inplace(velocity, 1.0)
+            else:
+                e = target - configuration.get_transform_frame_to_world("tip").translation
+                missed += int(e @ e >= tol * tol)
+        return configuration.q, missed
+
+    return run
+
+
+def timed(fn, *args, **kwargs) -> float:
+    started = time.perf_counter()
+    fn(*args, **kwargs)
+    return time.perf_counter() - started
+
+
+def per_path_times(bare: ModuleType, rounds: int) -> dict[str, dict[int, float]]:
+    """Median wall time per path, s, of every contender on every case, interleaved."""
+    boom = boomplan.paper_boom()
+    urdf = boomplan.bundled_urdf("pump_boom_6")
+    model, data, fid, q_bare = bare._setup(str(urdf))
+    pink_run = pink_runner(urdf)
+    runs = {}
+    for c in CASE_NUMBERS:
+        case = CASES[c]
+        q0, path, move = case.start(boom), case.path(boom), list(case.move)
+        assert np.allclose(q0, q_bare), "bare_loops starts from the paper's pose"
+        runs[c] = {
+            "AWNI-QP": (boomplan.plan, boom, q0, path, "awni", "qp", "daqp-native"),
+            "WNI closed form": (boomplan.plan, boom, q0, path, "wni", "closed-form", "wln"),
+            "pink": (pink_run, q0, move),
+            "bare QP loop": (bare.bare_qp_loop, model, data, fid, q0, move),
+            "bare WLN loop": (bare.bare_wln_loop, model, data, fid, q0, move),
+        }
+        for name, (fn, *args) in runs[c].items():  # warm up, and check each does the job
+            outcome = fn(*args)
+            if name == "pink" and outcome[1]:
+                print(f"note: pink missed {outcome[1]} targets of case {c}")
+            if name in ("AWNI-QP", "WNI closed form") and not outcome.ok:
+                print(f"note: {name} case {c}: {outcome.status}")
+    samples: dict[str, dict[int, list[float]]] = {}
+    for _ in range(rounds):
+        for c, contenders in runs.items():
+            for name, (fn, *args) in contenders.items():
+                samples.setdefault(name, {}).setdefault(c, []).append(timed(fn, *args))
+    return {n: {c: statistics.median(t) for c, t in by.items()} for n, by in samples.items()}
+
+
+def print_ratios(medians: dict[str, dict[int, float]]) -> None:
+    print(f"\nmedian per 10 m path, ms ({', '.join(f'case {c}' for c in CASE_NUMBERS)}; mean)")
+    for name, by_case in medians.items():
+        values = [by_case[c] * 1e3 for c in CASE_NUMBERS]
+        cells = "  ".join(f"{v:7.2f}" for v in values)
+        print(f"  {name:<16} {cells}   {np.mean(values):7.2f}")
+
+    def ratio(a: str, b: str) -> float:
+        return float(np.mean([medians[a][c] / medians[b][c] for c in CASE_NUMBERS]))
+
+    print("\nratios (mean over the four cases of the per-case ratio of medians)")
+    for a, b, target, better in (
+        ("pink", "AWNI-QP", 3.0, "high"),
+        ("AWNI-QP", "bare QP loop", 2.0, "low"),
+        ("WNI closed form", "bare WLN loop", 1.5, "low"),
+    ):
+        value = ratio(a, b)
+        met = value >= target if better == "high" else value <= target
+        sign = "≥" if better == "high" else "≤"
+        print(
+            f"  {a} / {b}: {value:.2f}×  (target {sign} {target}×: {'met' if met else 'NOT met'})"
+        )
+
+
+def throughput(rounds: int) -> None:
+    """plan_many on 2 processes (a warm pool, and its own pool) against serial plans."""
+    boom = boomplan.paper_boom()
+    starts, paths = [], []
+    for c in CASE_NUMBERS:
+        for _ in range(4):
+            starts.append(CASES[c].start(boom))
+            paths.append(CASES[c].path(boom))
+    serial, warm, cold = [], [], []
+    with cf.ProcessPoolExecutor(2) as pool:
+        boomplan.plan_many(boom, starts[:2], paths[:2], executor=pool, progress=False)
+        for _ in range(max(1, rounds // 2)):
+            serial.append(
+                timed(
+                    lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)]
+                )
+            )
+            warm.append(
+                timed(boomplan.plan_many, boom, starts, paths, executor=pool, progress=False)
+            )
+            cold.append(timed(lambda: boomplan.plan_many(boom, starts, paths, progress=False)))
+    s, w, c = (statistics.median(x) for x in (serial, warm, cold))
+    print(
+        f"\nplan_many, {len(paths)} plans of 10 m: serial {s:.3f} s; 2 processes "
+        f"(warm pool) {w:.3f} s = {s / w:.2f}× throughput (target ≥ 1.6×); "
+        f"own pool incl. start-up {c:.3f} s = {s / c:.2f}×"
+    )
+    print(
+        f"  cores available: {len(os.sched_getaffinity(0))}; load average "
+        f"{', '.join(f'{v:.1f}' for v in os.getloadavg())}"
+    )
+
+
+def profile_one_path() -> None:
+    """cProfile of one AWNI-QP path (case 3): where the time goes."""
+    boom = boomplan.paper_boom()
+    q0, path = CASES[3].start(boom), CASES[3].path(boom)
+    boomplan.plan(boom, q0, path)
+    profiler = cProfile.Profile()
+    profiler.enable()
+    result = boomplan.plan(boom, q0, path)
+    profiler.disable()
+    iterations = int(result.iterations.sum())
+    stats = pstats.Stats(profiler, stream=(text := io.StringIO()))
+    total = stats.total_tt  # type: ignore[attr-defined]
+    stats.sort_stats("tottime").print_stats(18)
+    print(
+        f"\nprofile of one AWNI-QP path (case 3; times under cProfile): {total * 1e3:.1f} ms, "
+        f"{path.n_steps} sub-trajectories, {iterations} Newton iterations (with the final "
+        f"check: {iterations + path.n_steps} kinematics calls) -> "
+        f"{total / path.n_steps * 1e6:.0f} µs per sub-trajectory, "
+        f"{total / iterations * 1e6:.0f} µs per Newton iteration"
+    )
+    print("\n".join(text.getvalue().splitlines()[6:32]))
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=7, help="rounds; medians are quoted")
+    parser.add_argument("--bare-loops", help="path of shared/bench/bare_loops.py")
+    parser.add_argument("--no-profile", action="store_true")
+    parser.add_argument("--no-throughput", action="store_true")
+    args = parser.parse_args()
+    found = find_bare_loops(args.bare_loops)
+    if found is None:
+        print(
+            "speed.py: the floors shared/bench/bare_loops.py are not here (give --bare-loops "
+            "or $BOOMPLAN_BARE_LOOPS); nothing measured."
+        )
+        return 0
+    bare = import_by_path(found)
+    print(
+        f"floors from {found}; boomplan {boomplan.__version__}, pin {pin.__version__}, "
+        f"{args.rounds} rounds"
+    )
+    print_ratios(per_path_times(bare, args.rounds))
+    if not args.no_throughput:
+        throughput(args.rounds)
+    if not args.no_profile:
+        profile_one_path()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
