@@ -45,6 +45,18 @@ iyy = izz = m*l^2/12 about the centre, ixx = 1e-3*m. The tip frame is "tip".
       <mass value="3600"/>
       <inertia ixx="3.6" ixy="0" ixz="0" iyy="30000" iyz="0" izz="30000"/>
     </inertial>
+    <visual>
+      <origin xyz="5 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="10"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="5 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="10"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="boom1" type="revolute">
     <parent link="turret"/>
@@ -59,6 +71,18 @@ iyy = izz = m*l^2/12 about the centre, ixx = 1e-3*m. The tip frame is "tip".
       <mass value="2300"/>
       <inertia ixx="2.3" ixy="0" ixz="0" iyy="15525" iyz="0" izz="15525"/>
     </inertial>
+    <visual>
+      <origin xyz="4.5 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="9"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="4.5 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="9"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="boom2" type="revolute">
     <parent link="link1"/>
@@ -73,6 +97,18 @@ iyy = izz = m*l^2/12 about the centre, ixx = 1e-3*m. The tip frame is "tip".
       <mass value="1500"/>
       <inertia ixx="1.5" ixy="0" ixz="0" iyy="9245" iyz="0" izz="9245"/>
     </inertial>
+    <visual>
+      <origin xyz="4.3 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="8.6"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="4.3 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="8.6"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="boom3" type="revolute">
     <parent link="link2"/>
@@ -87,6 +123,18 @@ iyy = izz = m*l^2/12 about the centre, ixx = 1e-3*m. The tip frame is "tip".
       <mass value="900"/>
       <inertia ixx="0.9" ixy="0" ixz="0" iyy="5043" iyz="0" izz="5043"/>
     </inertial>
+    <visual>
+      <origin xyz="4.1 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="8.2"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="4.1 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="8.2"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="boom4" type="revolute">
     <parent link="link3"/>
@@ -101,6 +149,18 @@ iyy = izz = m*l^2/12 about the centre, ixx = 1e-3*m. The tip frame is "tip".
       <mass value="380"/>
       <inertia ixx="0.38" ixy="0" ixz="0" iyy="1217.26666667" iyz="0" izz="1217.26666667"/>
     </inertial>
+    <visual>
+      <origin xyz="3.1 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="6.2"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="3.1 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="6.2"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="boom5" type="revolute">
     <parent link="link4"/>

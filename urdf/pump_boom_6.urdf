@@ -50,6 +50,18 @@ iyy = izz = m*l^2/12 about the centre, ixx = 1e-3*m. The tip frame is "tip".
       <mass value="4800"/>
       <inertia ixx="4.8" ixy="0" ixz="0" iyy="57600" iyz="0" izz="57600"/>
     </inertial>
+    <visual>
+      <origin xyz="6 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="12"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="6 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="12"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="boom1" type="revolute">
     <parent link="turret"/>
@@ -64,6 +76,18 @@ iyy = izz = m*l^2/12 about the centre, ixx = 1e-3*m. The tip frame is "tip".
       <mass value="3240"/>
       <inertia ixx="3.24" ixy="0" ixz="0" iyy="31492.8" iyz="0" izz="31492.8"/>
     </inertial>
+    <visual>
+      <origin xyz="5.4 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="10.8"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="5.4 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="10.8"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="boom2" type="revolute">
     <parent link="link1"/>
@@ -78,6 +102,18 @@ iyy = izz = m*l^2/12 about the centre, ixx = 1e-3*m. The tip frame is "tip".
       <mass value="2354"/>
       <inertia ixx="2.354" ixy="0" ixz="0" iyy="22459.1216667" iyz="0" izz="22459.1216667"/>
     </inertial>
+    <visual>
+      <origin xyz="5.35 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="10.7"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="5.35 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="10.7"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="boom3" type="revolute">
     <parent link="link2"/>
@@ -92,6 +128,18 @@ iyy = izz = m*l^2/12 about the centre, ixx = 1e-3*m. The tip frame is "tip".
       <mass value="1500"/>
       <inertia ixx="1.5" ixy="0" ixz="0" iyy="12500" iyz="0" izz="12500"/>
     </inertial>
+    <visual>
+      <origin xyz="5 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="10"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="5 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="10"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="boom4" type="revolute">
     <parent link="link3"/>
@@ -106,6 +154,18 @@ iyy = izz = m*l^2/12 about the centre, ixx = 1e-3*m. The tip frame is "tip".
       <mass value="950"/>
       <inertia ixx="0.95" ixy="0" ixz="0" iyy="7144.79166667" iyz="0" izz="7144.79166667"/>
     </inertial>
+    <visual>
+      <origin xyz="4.75 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="9.5"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="4.75 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="9.5"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="boom5" type="revolute">
     <parent link="link4"/>
@@ -120,6 +180,18 @@ iyy = izz = m*l^2/12 about the centre, ixx = 1e-3*m. The tip frame is "tip".
       <mass value="410"/>
       <inertia ixx="0.41" ixy="0" ixz="0" iyy="1356.075" iyz="0" izz="1356.075"/>
     </inertial>
+    <visual>
+      <origin xyz="3.15 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="6.3"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="3.15 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry>
+        <cylinder radius="0.3" length="6.3"/>
+      </geometry>
+    </collision>
   </link>
   <joint name="boom6" type="revolute">
     <parent link="link5"/>

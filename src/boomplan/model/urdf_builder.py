@@ -33,6 +33,8 @@ class Section:
         upper_deg: Upper joint limit in degrees.
         effort: Joint effort limit in N·m (informative only).
         velocity: Joint velocity limit in rad/s (informative only).
+        radius: Radius of the section's ``<visual>`` and ``<collision>``
+            cylinder, m (joint to joint along the link); None writes no geometry.
     """
 
     length: float
@@ -41,6 +43,7 @@ class Section:
     upper_deg: float
     effort: float = 5.0e6
     velocity: float = 0.2
+    radius: float | None = None
 
 
 def _rod_inertial(length: float, mass: float) -> str:
@@ -55,6 +58,18 @@ def _rod_inertial(length: float, mass: float) -> str:
         f'iyz="0" izz="{transverse:.12g}"/>\n'
         "    </inertial>\n"
     )
+
+
+def _rod_geometry(length: float, radius: float) -> str:
+    """Visual and collision cylinder of a section: joint to joint along +x, ``radius`` m."""
+    # A URDF cylinder lies along its own z: turn it onto the link's +x.
+    body = (
+        f'      <origin xyz="{length / 2:.12g} 0 0" rpy="0 {pi / 2:.17g} 0"/>\n'
+        "      <geometry>\n"
+        f'        <cylinder radius="{radius:.12g}" length="{length:.12g}"/>\n'
+        "      </geometry>\n"
+    )
+    return f"    <visual>\n{body}    </visual>\n    <collision>\n{body}    </collision>\n"
 
 
 def boom_urdf(
@@ -121,8 +136,10 @@ def boom_urdf(
     previous_length = None
     for index, section in enumerate(sections, start=1):
         link = f"link{index}"
+        geometry = "" if section.radius is None else _rod_geometry(section.length, section.radius)
         lines.append(
-            f'  <link name="{link}">\n{_rod_inertial(section.length, section.mass)}  </link>'
+            f'  <link name="{link}">\n{_rod_inertial(section.length, section.mass)}'
+            f"{geometry}  </link>"
         )
         if previous_length is None:
             origin = f'<origin xyz="{ox:.12g} {oy:.12g} {oz:.12g}" rpy="0 0 0"/>'
