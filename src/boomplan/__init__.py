@@ -26,6 +26,7 @@ from boomplan.errors import (
 from boomplan.methods.paper import METHODS, MethodSettings, method_settings
 from boomplan.metrics import Evaluation, evaluate
 from boomplan.model.boom import BoomModel, bundled_urdf, load_boom, paper_boom, second_boom
+from boomplan.obstacles import Box, Capsule, Ground, HalfSpace, Obstacle, load_obstacles
 from boomplan.paths import TipPath, line, polyline
 from boomplan.planning.planner import plan
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
@@ -40,11 +41,16 @@ __all__ = [
     "BoomModel",
     "BoomModelError",
     "BoomplanError",
+    "Box",
+    "Capsule",
     "Evaluation",
     "Event",
     "EventKind",
+    "Ground",
+    "HalfSpace",
     "InvalidInputError",
     "MethodSettings",
+    "Obstacle",
     "PlanResult",
     "PlanStatus",
     "SolverUnavailableError",
@@ -59,6 +65,7 @@ __all__ = [
     "evaluate",
     "line",
     "load_boom",
+    "load_obstacles",
     "make_step_solver",
     "method_settings",
     "paper_boom",

@@ -30,6 +30,9 @@ class PlanStatus(StrEnum):
     NOT_CONVERGED = "not_converged"
     #: The step solver failed and no fallback was configured (or it failed too).
     SOLVER_FAILED = "solver_failed"
+    #: The path cannot be followed without a boom section coming closer to an
+    #: obstacle than the clearance (the message names the section and the obstacle).
+    BLOCKED = "blocked"
 
 
 class EventKind(StrEnum):

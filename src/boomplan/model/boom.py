@@ -19,6 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from boomplan.errors import InvalidInputError, UnknownJointError
+from boomplan.model.sections import SectionFrames, section_radii_from_urdf
 from boomplan.model.urdf_check import build_pinocchio_model, check_model
 
 __all__ = [
@@ -75,6 +76,9 @@ class BoomModel:
             i for i in range(len(self.joint_names)) if i != self.slew_index
         )
         self._axis_inertia = _inertia_about_own_axes(model)
+        self._sections = SectionFrames(model, self.boom_indices, tip)
+        self._section_radii = section_radii_from_urdf(source, self.boom_joint_names)
+        self._section_radii.flags.writeable = False
 
     # ------------------------------------------------------------------ basics
     @property
@@ -173,6 +177,27 @@ class BoomModel:
         position = pin.updateFramePlacement(model, data, self._tip_id).translation.copy()
         jacobian = pin.getFrameJacobian(model, data, self._tip_id, pin.LOCAL_WORLD_ALIGNED)[:3]
         return position, jacobian.copy()
+
+    # --------------------------------------------------------- section capsules
+    @property
+    def section_radii(self) -> np.ndarray:
+        """Radius of each boom section's capsule, m, base to tip (URDF collision cylinder,
+        else :data:`boomplan.model.sections.DEFAULT_SECTION_RADIUS`)."""
+        return self._section_radii
+
+    @property
+    def section_frames(self) -> SectionFrames:
+        """The joints and tip frame that bound the sections (for per-call kinematics)."""
+        return self._sections
+
+    def section_segments(self, q: np.ndarray) -> np.ndarray:
+        """World end points of each boom section's axis at ``q``, m, shape (n_sections, 2, 3).
+
+        Section i runs from boom joint i to boom joint i+1 (the last to the tip frame).
+        """
+        data = self._model.createData()  # per call: safe from several threads
+        pin.forwardKinematics(self._model, data, np.asarray(q, dtype=float))
+        return self._sections.segments(self._model, data)
 
     # ---------------------------------------------------------------- dynamics
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:

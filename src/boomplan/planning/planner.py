@@ -13,7 +13,7 @@ This is Algorithm 1 of Liu et al. (2023) with the policy of the chosen method:
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -22,6 +22,8 @@ from boomplan.errors import InvalidInputError
 from boomplan.methods.paper import MethodSettings
 from boomplan.methods.registry import check_step_solver, make_policy, method_spec
 from boomplan.model.boom import BoomModel
+from boomplan.obstacles.clearance import DEFAULT_CLEARANCE, ClearanceField
+from boomplan.obstacles.shapes import Obstacle
 from boomplan.paths import TipPath
 from boomplan.planning.diagnostics import explain_stop
 from boomplan.planning.newton import (
@@ -67,6 +69,8 @@ def plan(
     solver_settings: Mapping[str, Any] | None = None,
     fallback: StepSolver | str | None = None,
     step_solver: StepSolver | None = None,
+    obstacles: Sequence[Obstacle] | None = None,
+    clearance: float = DEFAULT_CLEARANCE,
     **options: Any,
 ) -> PlanResult:
     """Plan joint motion that takes the tip of ``boom`` along ``path``.
@@ -92,6 +96,12 @@ def plan(
             returns nothing, or returns a step that fails the checks (not when
             the step is infeasible or singular).
         step_solver: A ready step solver, overriding ``formulation``/``solver``.
+        obstacles: Obstacles to keep every boom section clear of
+            (:class:`boomplan.Ground`, :class:`boomplan.Box`, :class:`boomplan.Capsule`,
+            :class:`boomplan.HalfSpace`; world frame, m), as inequality rows of the
+            step QP (:mod:`boomplan.obstacles.clearance`). QP formulation only.
+        clearance: Smallest distance between a section's surface and an
+            obstacle's, m, at every planned pose and along the motion between them.
         **options: Method options (see :class:`boomplan.methods.paper.MethodSettings`
             and :mod:`boomplan.methods.baselines`), e.g. ``threshold=np.radians(4)``,
             ``max_working=4``, ``weights=[...]``.
@@ -101,7 +111,8 @@ def plan(
         why and where, and it holds everything planned up to there.
 
     Raises:
-        InvalidInputError: malformed arguments (shape, NaN, limits, names).
+        InvalidInputError: malformed arguments (shape, NaN, limits, names), obstacles
+            with a non-QP formulation, or a start pose already within the clearance.
         SolverUnavailableError: unknown or missing solver.
     """
     started = time.perf_counter()
@@ -143,6 +154,8 @@ def plan(
             f"the path starts {start_gap:.4g} m from the tip at the start configuration; "
             "start it at boom.tip_position(q0)"
         )
+    field = _clearance_field(boom, q0, obstacles, clearance, (primary, fallback))
+    build = policy.build_problem if field is None else field.constrain(policy.build_problem)
 
     trajectory = [q0]
     tips = [boom.tip_position(q0)]
@@ -166,6 +179,7 @@ def plan(
             max_step,
             k,
             step_events,
+            build,
         )
         if not outcome.reached:
             failure = outcome
@@ -188,6 +202,7 @@ def plan(
                     max_step,
                     k,
                     [],
+                    build,
                 )
                 if trial.reached:
                     outcome = trial
@@ -196,14 +211,20 @@ def plan(
                     break
             else:
                 policy.state = saved
-        if not outcome.reached:
-            step_events.extend(_scaling_events(k, failure))
-            status = _STATUS_OF_STEP.get(failure.status, PlanStatus.SOLVER_FAILED)
+        blocked = None if field is None else _blocked(field, q, outcome)
+        if not outcome.reached or blocked:
+            if blocked:
+                status, reason = PlanStatus.BLOCKED, blocked
+            else:
+                step_events.extend(_scaling_events(k, failure))
+                status = _STATUS_OF_STEP.get(failure.status, PlanStatus.SOLVER_FAILED)
+                reason = failure.message + "".join(
+                    f"; {hint}" for hint in explain_stop(policy, q, target)
+                )
             distance = path.distance[k - 1]
             message = (
                 f"stopped at sub-trajectory {k} of {path.n_steps} (after {distance:.3f} m of "
-                f"{path.length:.3f} m): {failure.message}"
-                + "".join(f"; {hint}" for hint in explain_stop(policy, q, target))
+                f"{path.length:.3f} m): {reason}"
             )
             step_events.append(Event(k, EventKind.STOP, None, message))
             events.extend(step_events)
@@ -257,6 +278,7 @@ def plan(
             "max_step_rad": max_step,
             "fallback": None if fallback is None else fallback.name,
             **settings.as_dict(),
+            **({} if field is None else field.settings()),
         },
         planning_time=time.perf_counter() - started,
     )
@@ -277,19 +299,52 @@ def _scaling_events(k: int, outcome) -> list[Event]:
     ]
 
 
+def _clearance_field(boom, q0, obstacles, clearance, solvers) -> ClearanceField | None:
+    """The plan's obstacle field (None without obstacles), its start pose checked clear."""
+    if obstacles is None or (isinstance(obstacles, Sequence) and len(obstacles) == 0):
+        return None
+    field = ClearanceField(boom, obstacles, clearance)
+    for chosen in solvers:
+        if chosen is not None and chosen.formulation != "qp":
+            raise InvalidInputError(
+                f"obstacles need the QP formulation (inequality rows); the "
+                f"{chosen.formulation!r} step solver {chosen.name!r} cannot take them"
+            )
+    field.check_start(q0)
+    return field
+
+
+def _blocked(field: ClearanceField, q: np.ndarray, outcome) -> str | None:
+    """Why the obstacles stop the plan at this sub-trajectory, or None if they do not."""
+    if outcome.reached:
+        violation = field.motion_violation(q, outcome.q)
+        if violation is None:
+            return None
+        s, pair = violation
+        return f"the motion to the planned pose breaks the clearance at s = {s:g}: " + (
+            field.pair_text(pair)
+        )
+    pair = field.blocking_pair()
+    field.last_rows = None  # the next sub-trajectory starts afresh
+    if pair is None:
+        return None
+    return (
+        "the target cannot be reached while keeping clear of the obstacles: "
+        + field.pair_text(pair)
+    )
+
+
 def _reach(
-    boom, q, target, policy, primary, fallback, tolerance, max_iterations, max_step, k, events
+    boom, q, target, policy, primary, fallback, tolerance, max_iterations, max_step, k, events,
+    build=None,
 ):
     """Newton iterations with the primary solver, then the fallback if the primary failed."""
-    outcome = reach_target(
-        boom, q, target, policy.build_problem, primary, tolerance, max_iterations, max_step
-    )
+    build = policy.build_problem if build is None else build
+    outcome = reach_target(boom, q, target, build, primary, tolerance, max_iterations, max_step)
     if outcome.reached or fallback is None or outcome.status != StepStatus.SOLVER_FAILED.value:
         return outcome
     events.append(Event(k, EventKind.SOLVER_FAILURE, None, f"{primary.name}: {outcome.message}"))
-    retry = reach_target(
-        boom, q, target, policy.build_problem, fallback, tolerance, max_iterations, max_step
-    )
+    retry = reach_target(boom, q, target, build, fallback, tolerance, max_iterations, max_step)
     if retry.reached:
         events.append(Event(k, EventKind.FALLBACK, None, f"reached with {fallback.name}"))
     else:

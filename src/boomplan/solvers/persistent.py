@@ -2,7 +2,10 @@
 
 Every step problem of a plan has the same shape, n variables (the joints),
 3 equalities (J Δθ = e) and n box bounds, and consecutive problems differ only
-a little. The one-shot path (:class:`boomplan.solvers.qp.QPStepSolver`) builds a
+a little. Obstacle rows G Δθ ≤ h (:mod:`boomplan.obstacles.clearance`) add m
+general constraint rows; m changes when a section–obstacle pair enters or
+leaves the activation band, and a change of m sets the backend up again (cold):
+it happens a few times per path, not per step. The one-shot path (:class:`boomplan.solvers.qp.QPStepSolver`) builds a
 ``qpsolvers.Problem`` and sets a solver up from scratch at every Newton
 iteration; the backends here set the solver up once and afterwards only update
 its data, starting each solve from the previous answer:
@@ -57,6 +60,12 @@ __all__ = [
 #: DAQP's constraint type of an equality row (``sense`` array); 0 is a two-sided bound.
 _DAQP_EQUALITY = 5
 
+#: DAQP's infinity (DAQP_INF): a bound at ±this is absent.
+_DAQP_INFINITY = 1e30
+
+#: ProxQP's lower bound of a one-sided inequality row (its docs: below −1e20 is −∞).
+_PROXQP_INFINITY = 1e20
+
 
 class _ProblemRefusedError(Exception):
     """A backend's set-up or update refused the problem data (no solve was run)."""
@@ -89,7 +98,7 @@ class PersistentBackend:
         self.settings = dict(settings or {})
         self.warm_start = bool(warm_start)
         self.max_condition = max_condition
-        self._shape: tuple[int, bool] | None = None
+        self._shape: tuple[int, bool, int] | None = None
         self._warm = False
         #: Warm-started solves that failed and were repeated cold.
         self.cold_retries = 0
@@ -117,7 +126,7 @@ class PersistentBackend:
 
     def raw_solve(self, problem: StepProblem) -> tuple[bool, np.ndarray | None]:
         """The bare solve, unchecked: (the solver says found, its x). For benchmarks."""
-        shape = (problem.n, problem.weights.ndim == 2)
+        shape = (problem.n, problem.weights.ndim == 2, problem.n_inequalities)
         try:
             if shape != self._shape:
                 self._setup(problem)
@@ -165,8 +174,8 @@ class DAQPBackend(PersistentBackend):
     """DAQP through its own ``daqp.Model`` (setup once, update, solve).
 
     The constraints are DAQP's: the first n rows of ``blower ≤ (x; A x) ≤ bupper``
-    are the box bounds on Δθ (``lb = ub`` holds a joint), the last 3 the
-    equalities J Δθ = e. Settings are DAQP's (``primal_tol``, ``iter_limit``...);
+    are the box bounds on Δθ (``lb = ub`` holds a joint), the next 3 the
+    equalities J Δθ = e, then any inequality rows G Δθ ≤ h (lower bound −∞). Settings are DAQP's (``primal_tol``, ``iter_limit``...);
     boomplan's defaults (:data:`boomplan.solvers.qp.SOLVER_SETTINGS`) tighten
     ``primal_tol`` to 1e-10 rad, below the planner's bound tolerance.
     """
@@ -191,19 +200,31 @@ class DAQPBackend(PersistentBackend):
         else:
             H = problem.weights
         upper[:n] = problem.upper
-        upper[n:] = problem.error
+        upper[n : n + 3] = problem.error
         lower[:n] = problem.lower
-        lower[n:] = problem.error
+        lower[n : n + 3] = problem.error
+        if problem.n_inequalities:
+            upper[n + 3 :] = problem.inequality_bound
+            lower[n + 3 :] = -_DAQP_INFINITY
         return H, upper, lower
 
+    @staticmethod
+    def _rows(problem: StepProblem) -> np.ndarray:
+        """The general constraint rows: J, then G."""
+        if not problem.n_inequalities:
+            return problem.jacobian
+        assert problem.inequality_matrix is not None
+        return np.vstack((problem.jacobian, problem.inequality_matrix))
+
     def _setup(self, problem: StepProblem) -> None:
-        n = problem.n
-        self._H, self._upper, self._lower = np.zeros((n, n)), np.empty(n + 3), np.empty(n + 3)
+        n, size = problem.n, problem.n + 3 + problem.n_inequalities
+        self._H, self._upper, self._lower = np.zeros((n, n)), np.empty(size), np.empty(size)
         H, upper, lower = self._data(problem)
-        self._sense = np.zeros(n + 3, dtype=c_int)
-        self._sense[n:] = _DAQP_EQUALITY
+        self._sense = np.zeros(size, dtype=c_int)
+        self._sense[n : n + 3] = _DAQP_EQUALITY
         self._model = self._daqp.Model()
-        flag = self._model.setup(H, np.zeros(n), problem.jacobian, upper, lower, self._sense)[0]
+        rows = self._rows(problem)
+        flag = self._model.setup(H, np.zeros(n), rows, upper, lower, self._sense)[0]
         if flag < 0:
             raise _ProblemRefusedError(f"daqp setup failed (exit flag {flag})")
         if self.settings:
@@ -213,7 +234,8 @@ class DAQPBackend(PersistentBackend):
         H, upper, lower = self._data(problem)
         # Without ``sense`` DAQP keeps the previous working set: that is the warm start.
         sense = None if self.warm_start else self._sense
-        flag = self._model.update(H=H, A=problem.jacobian, bupper=upper, blower=lower, sense=sense)
+        rows = self._rows(problem)
+        flag = self._model.update(H=H, A=rows, bupper=upper, blower=lower, sense=sense)
         if flag < 0:
             raise _ProblemRefusedError(f"daqp update failed (exit flag {flag})")
 
@@ -253,7 +275,8 @@ class ProxQPDenseBackend(PersistentBackend):
 
     def _setup(self, problem: StepProblem) -> None:
         proxqp = self._proxqp
-        qp = proxqp.dense.QP(problem.n, 3, 0, True)
+        m = problem.n_inequalities
+        qp = proxqp.dense.QP(problem.n, 3, m, True)
         qp.settings.verbose = False
         for key, value in self.settings.items():
             setattr(qp.settings, key, value)
@@ -262,14 +285,15 @@ class ProxQPDenseBackend(PersistentBackend):
             if self.warm_start
             else proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
         )
+        C, l, u = self._rows(problem)
         qp.init(
             problem.weight_matrix,
             np.zeros(problem.n),
             problem.jacobian,
             problem.error,
-            None,
-            None,
-            None,
+            C,
+            l,
+            u,
             problem.lower,
             problem.upper,
         )
@@ -277,14 +301,27 @@ class ProxQPDenseBackend(PersistentBackend):
         self._bounds = (problem.lower, problem.upper)
 
     def _update(self, problem: StepProblem) -> None:
+        C, l, u = self._rows(problem)
         self._qp.update(
             H=problem.weight_matrix,
             A=problem.jacobian,
             b=problem.error,
+            C=C,
+            l=l,
+            u=u,
             l_box=problem.lower,
             u_box=problem.upper,
         )
         self._bounds = (problem.lower, problem.upper)
+
+    @staticmethod
+    def _rows(problem: StepProblem) -> tuple[Any, Any, Any]:
+        """C, l, u of ProxQP's l ≤ C Δθ ≤ u: the rows G Δθ ≤ h, or None without rows."""
+        if not problem.n_inequalities:
+            return None, None, None
+        h = problem.inequality_bound
+        assert h is not None
+        return problem.inequality_matrix, np.full(h.size, -_PROXQP_INFINITY), h
 
     def _run(self) -> tuple[bool, np.ndarray | None]:
         self._qp.solve()
@@ -301,7 +338,7 @@ class ProxQPDenseBackend(PersistentBackend):
         optimum (3.7 % above the optimal cost on a step of case 3). Such an
         answer is refused, and :meth:`solve` repeats the problem cold.
         """
-        z = self._qp.results.z
+        z = self._qp.results.z[-x.size :]  # the box multipliers follow those of the rows
         lower, upper = self._bounds
         scale = 1e-6 * max(float(np.abs(z).max()), 1e-300)
         wrong = ((z > scale) & (x < upper - BOUND_TOLERANCE)) | (
@@ -323,8 +360,9 @@ class OSQPBackend(PersistentBackend):
     straight pose, a zero weight coupling) and later updates would then be
     silently wrong, and OSQP only prints an error for a wrong-length update and
     keeps the old matrix. So the pattern is dense by construction: the full
-    upper triangle of P = W, and for A = [J; I] every entry of J plus the
-    identity, with zeros stored explicitly; every update is checked for length.
+    upper triangle of P = W, and for A = [J; G; I] every entry of J and of the
+    obstacle rows G plus the identity, with zeros stored explicitly; every update
+    is checked for length. A change in the number of rows of G sets OSQP up again.
 
     Settings are OSQP's; boomplan's defaults (:data:`boomplan.solvers.qp.SOLVER_SETTINGS`)
     tighten eps_abs and eps_rel to 1e-10 with polishing, because OSQP's 1e-3
@@ -343,14 +381,15 @@ class OSQPBackend(PersistentBackend):
         defaults = {k: v for k, v in SOLVER_SETTINGS["osqp"].items() if k != "raise_error"}
         self.settings = {**defaults, **self.settings, "verbose": False}
 
-    def _pattern(self, n: int) -> None:
+    def _pattern(self, n: int, m: int = 0) -> None:
         rows, cols = np.triu_indices(n)
         order = np.lexsort((rows, cols))  # CSC: column by column, rows ascending
         self._P_rows, self._P_cols = rows[order], cols[order]
         self._P_diagonal = np.flatnonzero(self._P_rows == self._P_cols)
-        # Column j of A = [J; I]: rows 0, 1, 2 (J) and 3 + j (the bound on Δθ_j).
-        self._A_indices = np.column_stack([np.tile([0, 1, 2], (n, 1)), 3 + np.arange(n)]).ravel()
-        self._A_indptr = 4 * np.arange(n + 1)
+        # Column j of A = [J; G; I]: rows 0, 1, 2 (J), 3 … 2 + m (G), 3 + m + j (Δθ_j's bound).
+        dense_rows = np.tile(np.arange(3 + m), (n, 1))
+        self._A_indices = np.column_stack([dense_rows, 3 + m + np.arange(n)]).ravel()
+        self._A_indptr = (4 + m) * np.arange(n + 1)
         self._P_indptr = np.concatenate([[0], np.cumsum(np.arange(1, n + 1))])
 
     def _values(self, problem: StepProblem) -> tuple[np.ndarray, np.ndarray]:
@@ -359,20 +398,25 @@ class OSQPBackend(PersistentBackend):
             P_values[self._P_diagonal] = problem.weights
         else:
             P_values = problem.weights[self._P_rows, self._P_cols]
-        A_values = np.vstack((problem.jacobian, np.ones(problem.n))).T.ravel()
+        blocks = [problem.jacobian, np.ones((1, problem.n))]
+        if problem.n_inequalities:
+            blocks.insert(1, problem.inequality_matrix)
+        A_values = np.vstack(blocks).T.ravel()
         return P_values, A_values
 
     def _bounds(self, problem: StepProblem) -> tuple[np.ndarray, np.ndarray]:
-        lower = np.concatenate((problem.error, problem.lower))
-        upper = np.concatenate((problem.error, problem.upper))
+        m = problem.n_inequalities
+        h = problem.inequality_bound if m else np.empty(0)
+        lower = np.concatenate((problem.error, np.full(m, -np.inf), problem.lower))
+        upper = np.concatenate((problem.error, h, problem.upper))
         return lower, upper
 
     def _setup(self, problem: StepProblem) -> None:
-        n = problem.n
-        self._pattern(n)
+        n, m = problem.n, problem.n_inequalities
+        self._pattern(n, m)
         P_values, A_values = self._values(problem)
         P = sparse.csc_matrix((P_values, self._P_rows, self._P_indptr), shape=(n, n))
-        A = sparse.csc_matrix((A_values, self._A_indices, self._A_indptr), shape=(n + 3, n))
+        A = sparse.csc_matrix((A_values, self._A_indices, self._A_indptr), shape=(n + 3 + m, n))
         lower, upper = self._bounds(problem)
         solver = self._osqp.OSQP()
         settings = dict(self.settings)

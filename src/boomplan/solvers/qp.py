@@ -1,6 +1,6 @@
 """The step problem as a quadratic program, solved through qpsolvers.
 
-    minimise ½ Δθᵀ W Δθ   subject to   J Δθ = e,   lb ≤ Δθ ≤ ub
+    minimise ½ Δθᵀ W Δθ   subject to   J Δθ = e,   lb ≤ Δθ ≤ ub   (,  G Δθ ≤ h)
 
 The box bounds carry the joint-limit room, the fixed direction of each working
 joint and the mask of non-working joints (lb = ub = 0). Any backend qpsolvers
@@ -145,11 +145,12 @@ class QPStepSolver:
         """The ``qpsolvers.Problem`` of a step problem (to inspect, save or benchmark)."""
         P = step.weight_matrix
         A = step.jacobian
+        G = step.inequality_matrix if step.n_inequalities else None
+        h = step.inequality_bound if G is not None else None
         if self.name in _SPARSE_BACKENDS:
             P, A = sparse.csc_matrix(P), sparse.csc_matrix(A)
-        return qpsolvers.Problem(
-            P, np.zeros(step.n), None, None, A, step.error, step.lower, step.upper
-        )
+            G = None if G is None else sparse.csc_matrix(G)
+        return qpsolvers.Problem(P, np.zeros(step.n), G, h, A, step.error, step.lower, step.upper)
 
     def solve(self, problem: StepProblem) -> StepSolution:
         """Solve ``problem`` with the backend and check the answer."""
@@ -233,12 +234,36 @@ def _infeasible_or_failed(
             "no step within the bounds (joint limits, directions, working joints) reaches "
             "the target",
         )
+    if problem.n_inequalities and not _rows_feasible(problem):
+        return StepSolution.failed(
+            StepStatus.INFEASIBLE,
+            solver,
+            elapsed,
+            "no step within the bounds that reaches the target keeps the inequality rows "
+            "(obstacle clearance)",
+        )
     return StepSolution.failed(
         StepStatus.SOLVER_FAILED,
         solver,
         elapsed,
         f"{solver} found no solution although a feasible step exists",
     )
+
+
+def _rows_feasible(problem: StepProblem) -> bool:
+    """Whether some step meets J Δθ = e, the bounds and G Δθ ≤ h (an LP, HiGHS)."""
+    from scipy.optimize import linprog
+
+    fit = linprog(
+        np.zeros(problem.n),
+        A_ub=problem.inequality_matrix,
+        b_ub=problem.inequality_bound,
+        A_eq=problem.jacobian,
+        b_eq=problem.error,
+        bounds=list(zip(problem.lower, problem.upper, strict=True)),
+        method="highs",
+    )
+    return bool(fit.status == 0)
 
 
 def bounded_fit_residual(problem: StepProblem) -> float:

@@ -6,13 +6,16 @@ For one Newton iteration at configuration Θ, with tip error e = P_goal − P
     minimise   ½ Δθᵀ W Δθ          (Q of eq. (10) when W is diagonal)
     subject to J Δθ = e
                lb ≤ Δθ ≤ ub
+               G Δθ ≤ h          (optional: obstacle clearance rows)
 
 The bounds carry the policy: the room left to each joint limit, the fixed
 direction of motion of a working joint (lb = 0 or ub = 0), and the mask of
 non-working joints (lb = ub = 0). Two formulations solve it: the paper's closed
 form (:mod:`boomplan.solvers.closed_form`) and a QP (:mod:`boomplan.solvers.qp`). Both return a
 :class:`StepSolution` that has been checked here: a step is used only if its
-equality residual and bound violation are within tolerance.
+equality residual and bound violation are within tolerance. The inequality rows
+G Δθ ≤ h (:mod:`boomplan.obstacles.clearance`) are taken by the QP backends only;
+the checks hold a step to them too.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from scipy.linalg import lapack
 __all__ = [
     "BOUND_TOLERANCE",
     "EQUALITY_TOLERANCE",
+    "INEQUALITY_TOLERANCE",
     "MAX_CONDITION",
     "OPTIMALITY_TOLERANCE",
     "StepProblem",
@@ -49,6 +53,12 @@ BOUND_TOLERANCE = 1e-8
 #: ProxQP at its default accuracy 1e-5; a step with a null-space component
 #: added, i.e. not the minimiser, is at order 1.
 OPTIMALITY_TOLERANCE = 1e-4
+
+#: Largest accepted violation of an inequality row G Δθ ≤ h, in the rows' unit (m).
+INEQUALITY_TOLERANCE = 1e-8
+
+#: A row within this (m) of its bound counts as active in the optimality check.
+ACTIVE_ROW_TOLERANCE = 1e-7
 
 #: A joint within this (rad) of a bound counts as held there by the optimality check.
 ACTIVE_BOUND_TOLERANCE = 1e-7
@@ -81,6 +91,9 @@ class StepProblem:
             symmetric positive-definite matrix (e.g. a mass matrix).
         lower: lb, rad, shape (n,).
         upper: ub, rad, shape (n,); ``lower == upper`` fixes a joint.
+        inequality_matrix: G, shape (m, n), of the rows G Δθ ≤ h (None: no rows).
+            Obstacle rows are in m/rad.
+        inequality_bound: h, shape (m,) (m for obstacle rows); None with G None.
     """
 
     jacobian: np.ndarray
@@ -88,6 +101,23 @@ class StepProblem:
     weights: np.ndarray
     lower: np.ndarray
     upper: np.ndarray
+    inequality_matrix: np.ndarray | None = None
+    inequality_bound: np.ndarray | None = None
+
+    @property
+    def n_inequalities(self) -> int:
+        """Number of rows of G (0 without rows)."""
+        G = self.inequality_matrix
+        return 0 if G is None else G.shape[0]
+
+    def inequality_violation(self, dtheta: np.ndarray) -> float:
+        """Largest violation of G Δθ ≤ h by a candidate step (0 without rows; nan for NaN)."""
+        if self.inequality_matrix is None or self.inequality_bound is None:
+            return 0.0
+        if self.inequality_bound.size == 0:
+            return 0.0
+        excess = self.inequality_matrix @ dtheta - self.inequality_bound
+        return max(float(excess.max()), 0.0) if np.isfinite(excess).all() else math.nan
 
     @property
     def n(self) -> int:
@@ -134,6 +164,16 @@ class StepProblem:
         if scale == 0.0 or not inside.any():
             return 0.0
         J_free, g_free = self.jacobian[:, inside], gradient[inside]
+        if self.n_inequalities:
+            # Active rows join the equalities: (WΔθ)_F + J_Fᵀλ + G_A,Fᵀμ = 0 (sign of μ not checked).
+            assert self.inequality_matrix is not None and self.inequality_bound is not None
+            G = self.inequality_matrix
+            active = G @ dtheta >= self.inequality_bound - ACTIVE_ROW_TOLERANCE
+            if active.any():
+                stacked = np.vstack((J_free, G[active][:, inside]))
+                multipliers = np.linalg.lstsq(stacked.T, -g_free, rcond=None)[0]
+                remainder = g_free + stacked.T @ multipliers
+                return math.sqrt(remainder @ remainder) / scale
         if J_free.shape[1] >= J_free.shape[0]:
             # Least squares by its normal equations, a 3 × 3 solve (this runs at every
             # Newton iteration). They lose accuracy where J_F is nearly rank deficient,
@@ -259,7 +299,8 @@ def check_solution(
 
     A step is accepted only if it is a finite vector of the right shape whose
     equality residual, bound violation and distance from stationarity are
-    within tolerance; it is then clipped onto the bounds, so that masked joints
+    within tolerance (and that keeps the inequality rows G Δθ ≤ h within
+    :data:`INEQUALITY_TOLERANCE`); it is then clipped onto the bounds, so that masked joints
     are exactly still and direction bounds exactly hold. ``optimality_tolerance
     = None`` skips the stationarity check (for steps optimal by construction).
     """
@@ -292,6 +333,18 @@ def check_solution(
             equality=equality,
             violation=violation,
         )
+    if problem.n_inequalities:
+        row_violation = problem.inequality_violation(x)
+        if not row_violation <= INEQUALITY_TOLERANCE:
+            return StepSolution.failed(
+                StepStatus.SOLVER_FAILED,
+                solver,
+                solve_time,
+                f"solver's step violates an inequality row (G Δθ ≤ h) by {row_violation:.3g} "
+                f"(tolerance {INEQUALITY_TOLERANCE:g})",
+                equality=equality,
+                violation=violation,
+            )
     clipped = np.minimum(np.maximum(x, problem.lower), problem.upper)  # np.clip, cheaper
     stationarity = 0.0 if optimality_tolerance is None else problem.stationarity_residual(clipped)
     if optimality_tolerance is not None and not stationarity <= optimality_tolerance:
