@@ -262,3 +262,27 @@ def test_closed_form_and_sns_refuse_obstacles(boom, q_paper):
     for method, formulation in (("wni", "closed-form"), ("sns", None)):
         with pytest.raises(boomplan.InvalidInputError, match="obstacles need the QP formulation"):
             boomplan.plan(boom, q_paper, path, method=method, formulation=formulation, obstacles=[DECK])
+
+
+def test_cli_plans_with_an_obstacle_file(tmp_path, capsys):
+    from boomplan.cli.main import main
+
+    site = tmp_path / "site.json"
+    site.write_text(json.dumps([BUILDING.as_dict(), LINE.as_dict()]))
+    out = tmp_path / "plan.json"
+    argv = ["plan", "--case", "3", "--method", "wni", "--obstacles", str(site), "--clearance", "0.5"]
+    assert main([*argv, "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["settings"]["clearance_m"] == 0.5
+    site.write_text(json.dumps([{"type": "box", "lower": [1, 0, 0], "upper": [0, 1, 1]}]))
+    assert main(argv) == 2
+    assert capsys.readouterr().err.strip().startswith(f"boomplan: error: {site}: obstacle 1")
+
+
+def test_postures_figure_is_written(boom, q_paper, tmp_path):
+    pytest.importorskip("matplotlib")
+    from boomplan.obstacles.figure import write_postures_figure
+
+    path = boomplan.line(boom.tip_position(q_paper), delta=[1, 0, 0], step=0.1)
+    result = boomplan.plan(boom, q_paper, path, method="wni", obstacles=[BUILDING, LINE])
+    out = write_postures_figure(tmp_path / "f.png", [("wni", result)], [BUILDING, LINE, DECK])
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and list(tmp_path.iterdir()) == [out]

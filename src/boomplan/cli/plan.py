@@ -81,6 +81,19 @@ def register(commands: argparse._SubParsersAction) -> None:
         default=1.0,
         help="tip speed for the E1/E2 timing, m/s (default 1.0)",
     )
+    p.add_argument(
+        "--obstacles",
+        type=Path,
+        metavar="FILE",
+        help="obstacles to keep every section clear of: a JSON list (YAML with PyYAML), "
+        'e.g. [{"type": "box", "lower": [40, -15, 0], "upper": [60, 15, 30]}]; QP only',
+    )
+    p.add_argument(
+        "--clearance",
+        type=float,
+        default=None,
+        help="least distance between a section and an obstacle, m (default 0.5)",
+    )
     p.add_argument("--csv", type=Path, help="write the joint trajectory (deg) as CSV")
     p.add_argument("--json", type=Path, help="write the summary as JSON")
     p.set_defaults(run=_run_plan)
@@ -125,6 +138,14 @@ def _run_plan(args: argparse.Namespace) -> int:
         options["threshold"] = float(np.radians(args.threshold_deg))
     if args.max_working is not None:
         options["max_working"] = args.max_working
+    if args.obstacles is not None:
+        from boomplan.obstacles import load_obstacles
+
+        options["obstacles"] = load_obstacles(args.obstacles)
+        if args.clearance is not None:
+            options["clearance"] = args.clearance
+    elif args.clearance is not None:
+        raise InvalidInputError("--clearance needs --obstacles FILE")
     result = plan(
         boom,
         q0,
