@@ -1,6 +1,6 @@
-"""Write docs/obstacles.png, the README's figure: WNI's +X move beside a building under a power line.
+"""Write docs/obstacles.png (README): WNI's +X move beside a building, under a power line.
 
-    python docs/make_obstacles_figure.py
+python docs/make_obstacles_figure.py
 """
 
 from pathlib import Path

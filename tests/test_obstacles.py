@@ -69,7 +69,7 @@ def independent_segments(boom, q) -> np.ndarray:
     data = model.createData()
     pin.forwardKinematics(model, data, q)
     joints = [data.oMi[i + 1].translation.copy() for i in boom.boom_indices]
-    ends = joints[1:] + [boom.tip_position(q)]
+    ends = [*joints[1:], boom.tip_position(q)]
     return np.array(list(zip(joints, ends, strict=True)))
 
 
@@ -103,7 +103,7 @@ def test_bundled_urdfs_are_what_the_builder_writes():
         text = (ROOT / "urdf" / f"{name}.urdf").read_text()
         header = text.split("<!--\n", 1)[1].split("\n-->", 1)[0]
         assert bundled_booms.bundled_text(name, header) == text
-        assert text.count("<collision>") == text.count("<visual>") == text.count("<link name=\"link")
+        assert text.count("<collision>") == text.count("<visual>") == text.count('<link name="link')
 
 
 # ------------------------------------------------------------- obstacles
@@ -181,14 +181,16 @@ def test_every_qp_path_keeps_the_rows_and_agrees_with_scipy():
     solvers = [make_backend(name) for name in BACKENDS] + [QPStepSolver("daqp")]
     for _ in range(5):
         problem = row_problem(rng)
+        W, J, e = problem.weights, problem.jacobian, problem.error
+        G, h = problem.inequality_matrix, problem.inequality_bound
         reference = minimize(
-            lambda x: 0.5 * x @ (problem.weights * x),
+            lambda x, W=W: 0.5 * x @ (W * x),
             np.zeros(problem.n),
-            jac=lambda x: problem.weights * x,
+            jac=lambda x, W=W: W * x,
             bounds=list(zip(problem.lower, problem.upper, strict=True)),
             constraints=[
-                {"type": "eq", "fun": lambda x: problem.jacobian @ x - problem.error},
-                {"type": "ineq", "fun": lambda x: problem.inequality_bound - problem.inequality_matrix @ x},
+                {"type": "eq", "fun": lambda x, J=J, e=e: J @ x - e},
+                {"type": "ineq", "fun": lambda x, G=G, h=h: h - G @ x},
             ],
             method="SLSQP",
             options={"ftol": 1e-14, "maxiter": 500},
@@ -213,7 +215,9 @@ def run_scenario(boom, q0, delta, obstacles, methods):
     path = boomplan.line(boom.tip_position(q0), delta=delta, step=0.1)
     results = {}
     for method in methods:
-        result = boomplan.plan(boom, q0, path, method=method, obstacles=obstacles, clearance=CLEARANCE)
+        result = boomplan.plan(
+            boom, q0, path, method=method, obstacles=obstacles, clearance=CLEARANCE
+        )
         assert result.status in (boomplan.PlanStatus.COMPLETED, boomplan.PlanStatus.BLOCKED)
         if result.status is boomplan.PlanStatus.BLOCKED:
             assert any(o.name in result.message for o in obstacles), result.message
@@ -252,7 +256,9 @@ def test_power_line_above_the_rising_boom(boom, q_paper):
 def test_start_inside_the_clearance_is_an_input_error(boom, q_paper):
     path = boomplan.line(boom.tip_position(q_paper), delta=[1, 0, 0], step=0.1)
     tip = boom.tip_position(q_paper)
-    pole = boomplan.Capsule(tip + [0, 0.6, -5], tip + [0, 0.6, 5], 0.1, name="pole")
+    pole = boomplan.Capsule(
+        tip + np.array([0, 0.6, -5]), tip + np.array([0, 0.6, 5]), 0.1, name="pole"
+    )
     with pytest.raises(boomplan.InvalidInputError, match=r"section 6 \(driven by boom6\).*'pole'"):
         boomplan.plan(boom, q_paper, path, obstacles=[pole])
 
@@ -261,7 +267,9 @@ def test_closed_form_and_sns_refuse_obstacles(boom, q_paper):
     path = boomplan.line(boom.tip_position(q_paper), delta=[1, 0, 0], step=0.1)
     for method, formulation in (("wni", "closed-form"), ("sns", None)):
         with pytest.raises(boomplan.InvalidInputError, match="obstacles need the QP formulation"):
-            boomplan.plan(boom, q_paper, path, method=method, formulation=formulation, obstacles=[DECK])
+            boomplan.plan(
+                boom, q_paper, path, method=method, formulation=formulation, obstacles=[DECK]
+            )
 
 
 def test_cli_plans_with_an_obstacle_file(tmp_path, capsys):
@@ -270,7 +278,17 @@ def test_cli_plans_with_an_obstacle_file(tmp_path, capsys):
     site = tmp_path / "site.json"
     site.write_text(json.dumps([BUILDING.as_dict(), LINE.as_dict()]))
     out = tmp_path / "plan.json"
-    argv = ["plan", "--case", "3", "--method", "wni", "--obstacles", str(site), "--clearance", "0.5"]
+    argv = [
+        "plan",
+        "--case",
+        "3",
+        "--method",
+        "wni",
+        "--obstacles",
+        str(site),
+        "--clearance",
+        "0.5",
+    ]
     assert main([*argv, "--json", str(out)]) == 0
     assert json.loads(out.read_text())["settings"]["clearance_m"] == 0.5
     site.write_text(json.dumps([{"type": "box", "lower": [1, 0, 0], "upper": [0, 1, 1]}]))

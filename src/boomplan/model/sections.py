@@ -76,5 +76,5 @@ class SectionFrames:
         """World end points of every section after forward kinematics on ``data``, m, (n, 2, 3)."""
         starts = [data.oMi[j].translation for j in self.joint_ids]
         tip = pin.updateFramePlacement(model, data, self.tip_id).translation
-        ends = starts[1:] + [tip]
+        ends = [*starts[1:], tip]
         return np.array([starts, ends]).transpose(1, 0, 2)

@@ -180,11 +180,15 @@ class ClearanceField:
             for j in np.flatnonzero(candidates[i]):
                 shape, where = self._shapes[j]
                 result = coal.DistanceResult()
-                distance = coal.distance(self._capsules[i], placement, shape, where, self._request, result)
+                distance = coal.distance(
+                    self._capsules[i], placement, shape, where, self._request, result
+                )
                 if distance <= within:
                     normal = np.array(result.normal)
                     found.append(
-                        Proximity(int(i), int(j), float(distance), result.getNearestPoint1(), normal)
+                        Proximity(
+                            int(i), int(j), float(distance), result.getNearestPoint1(), normal
+                        )
                     )
         return found
 
@@ -281,11 +285,12 @@ class ClearanceField:
         if close:
             pair = min(close, key=lambda p: p.distance)
             raise InvalidInputError(
-                f"the start configuration is already within the clearance: "
-                f"{self.pair_text(pair)}"
+                f"the start configuration is already within the clearance: {self.pair_text(pair)}"
             )
 
-    def motion_violation(self, q_from: np.ndarray, q_to: np.ndarray) -> tuple[float, Proximity] | None:
+    def motion_violation(
+        self, q_from: np.ndarray, q_to: np.ndarray
+    ) -> tuple[float, Proximity] | None:
         """(s, pair) of the first sample of the motion q_from → q_to closer than the clearance.
 
         The motion is sampled at s = 1/MOTION_SAMPLES … 1 of the joint-space

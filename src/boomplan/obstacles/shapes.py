@@ -67,7 +67,7 @@ class Obstacle:
         raise NotImplementedError
 
     def as_dict(self) -> dict[str, Any]:
-        """The obstacle as JSON-ready data (what :func:`boomplan.obstacles.obstacle_from_dict` reads)."""
+        """The obstacle as JSON-ready data (read back by ``obstacle_from_dict``)."""
         raise NotImplementedError
 
     @property
@@ -203,5 +203,10 @@ class Capsule(Obstacle):
         return f"capsule [{a}]–[{b}] m, radius {self.radius:.4g} m"
 
     def as_dict(self) -> dict[str, Any]:
-        data = {"type": "capsule", "a": self.a.tolist(), "b": self.b.tolist(), "radius": self.radius}
+        data = {
+            "type": "capsule",
+            "a": self.a.tolist(),
+            "b": self.b.tolist(),
+            "radius": self.radius,
+        }
         return {**data, "name": self.name} if self.name else data

@@ -324,18 +324,26 @@ def _blocked(field: ClearanceField, q: np.ndarray, outcome) -> str | None:
         return f"the motion to the planned pose breaks the clearance at s = {s:g}: " + (
             field.pair_text(pair)
         )
-    pair = field.blocking_pair()
+    blocking = field.blocking_pair()
     field.last_rows = None  # the next sub-trajectory starts afresh
-    if pair is None:
+    if blocking is None:
         return None
-    return (
-        "the target cannot be reached while keeping clear of the obstacles: "
-        + field.pair_text(pair)
-    )
+    reason = "the target cannot be reached while keeping clear of the obstacles: "
+    return reason + field.pair_text(blocking)
 
 
 def _reach(
-    boom, q, target, policy, primary, fallback, tolerance, max_iterations, max_step, k, events,
+    boom,
+    q,
+    target,
+    policy,
+    primary,
+    fallback,
+    tolerance,
+    max_iterations,
+    max_step,
+    k,
+    events,
     build=None,
 ):
     """Newton iterations with the primary solver, then the fallback if the primary failed."""

@@ -5,7 +5,9 @@ Every step problem of a plan has the same shape, n variables (the joints),
 a little. Obstacle rows G Δθ ≤ h (:mod:`boomplan.obstacles.clearance`) add m
 general constraint rows; m changes when a section–obstacle pair enters or
 leaves the activation band, and a change of m sets the backend up again (cold):
-it happens a few times per path, not per step. The one-shot path (:class:`boomplan.solvers.qp.QPStepSolver`) builds a
+it happens a few times per path, not per step.
+
+The one-shot path (:class:`boomplan.solvers.qp.QPStepSolver`) builds a
 ``qpsolvers.Problem`` and sets a solver up from scratch at every Newton
 iteration; the backends here set the solver up once and afterwards only update
 its data, starting each solve from the previous answer:
@@ -175,7 +177,8 @@ class DAQPBackend(PersistentBackend):
 
     The constraints are DAQP's: the first n rows of ``blower ≤ (x; A x) ≤ bupper``
     are the box bounds on Δθ (``lb = ub`` holds a joint), the next 3 the
-    equalities J Δθ = e, then any inequality rows G Δθ ≤ h (lower bound −∞). Settings are DAQP's (``primal_tol``, ``iter_limit``...);
+    equalities J Δθ = e, then any inequality rows G Δθ ≤ h (lower bound −∞).
+    Settings are DAQP's (``primal_tol``, ``iter_limit``...);
     boomplan's defaults (:data:`boomplan.solvers.qp.SOLVER_SETTINGS`) tighten
     ``primal_tol`` to 1e-10 rad, below the planner's bound tolerance.
     """
@@ -285,15 +288,15 @@ class ProxQPDenseBackend(PersistentBackend):
             if self.warm_start
             else proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
         )
-        C, l, u = self._rows(problem)
+        C, low, up = self._rows(problem)
         qp.init(
             problem.weight_matrix,
             np.zeros(problem.n),
             problem.jacobian,
             problem.error,
             C,
-            l,
-            u,
+            low,
+            up,
             problem.lower,
             problem.upper,
         )
@@ -301,14 +304,14 @@ class ProxQPDenseBackend(PersistentBackend):
         self._bounds = (problem.lower, problem.upper)
 
     def _update(self, problem: StepProblem) -> None:
-        C, l, u = self._rows(problem)
+        C, low, up = self._rows(problem)
         self._qp.update(
             H=problem.weight_matrix,
             A=problem.jacobian,
             b=problem.error,
             C=C,
-            l=l,
-            u=u,
+            l=low,
+            u=up,
             l_box=problem.lower,
             u_box=problem.upper,
         )
@@ -399,14 +402,16 @@ class OSQPBackend(PersistentBackend):
         else:
             P_values = problem.weights[self._P_rows, self._P_cols]
         blocks = [problem.jacobian, np.ones((1, problem.n))]
-        if problem.n_inequalities:
+        if problem.inequality_matrix is not None and problem.n_inequalities:
             blocks.insert(1, problem.inequality_matrix)
         A_values = np.vstack(blocks).T.ravel()
         return P_values, A_values
 
     def _bounds(self, problem: StepProblem) -> tuple[np.ndarray, np.ndarray]:
         m = problem.n_inequalities
-        h = problem.inequality_bound if m else np.empty(0)
+        h: np.ndarray = (
+            problem.inequality_bound if problem.inequality_bound is not None else np.empty(0)
+        )
         lower = np.concatenate((problem.error, np.full(m, -np.inf), problem.lower))
         upper = np.concatenate((problem.error, h, problem.upper))
         return lower, upper

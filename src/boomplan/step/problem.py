@@ -165,7 +165,7 @@ class StepProblem:
             return 0.0
         J_free, g_free = self.jacobian[:, inside], gradient[inside]
         if self.n_inequalities:
-            # Active rows join the equalities: (WΔθ)_F + J_Fᵀλ + G_A,Fᵀμ = 0 (sign of μ not checked).
+            # Active rows join the equalities: (WΔθ)_F + J_Fᵀλ + G_A,Fᵀμ = 0 (μ's sign unchecked).
             assert self.inequality_matrix is not None and self.inequality_bound is not None
             G = self.inequality_matrix
             active = G @ dtheta >= self.inequality_bound - ACTIVE_ROW_TOLERANCE
