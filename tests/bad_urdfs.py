@@ -191,7 +191,7 @@ BAD_URDFS: list[BadUrdf] = [
         lambda: _in_link("link4", "</inertial>", "</inertia>"),
         BoomFileError,
         "mismatched tag",
-        marker="</inertia>\n  </link>",
+        marker="</inertia>\n    <visual>",
     ),
     BadUrdf(
         "html",
