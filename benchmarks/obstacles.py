@@ -50,24 +50,31 @@ def main() -> None:
     path = boomplan.line(boom.tip_position(q0), delta=[10.0, 0, 0], step=0.1)
     print(
         f"{args.method.upper()}, QP (daqp-native), {path.n_steps} sub-trajectories, "
-        f"median of {args.repeats}"
+        f"median of {args.repeats} (runs interleaved; CPU time is the process's, steadier "
+        "than wall time on a shared machine)"
     )
-    print("obstacles  status     ms/sub-trajectory  ratio  Newton iterations")
-    baseline = None
-    for count in (0, 1, 10, 50):
-        obstacles = site(count) or None
-        times, result = [], None
-        for _ in range(args.repeats):
-            start = time.perf_counter()
-            result = boomplan.plan(boom, q0, path, method=args.method, obstacles=obstacles)
-            times.append(time.perf_counter() - start)
-        assert result is not None
-        per_step = statistics.median(times) / path.n_steps * 1e3
-        baseline = baseline or per_step
+    counts = (0, 1, 10, 50)
+    wall: dict[int, list[float]] = {c: [] for c in counts}
+    cpu: dict[int, list[float]] = {c: [] for c in counts}
+    results = {}
+    for _ in range(args.repeats):
+        for count in counts:
+            obstacles = site(count) or None
+            start, start_cpu = time.perf_counter(), time.process_time()
+            results[count] = boomplan.plan(boom, q0, path, method=args.method, obstacles=obstacles)
+            wall[count].append(time.perf_counter() - start)
+            cpu[count].append(time.process_time() - start_cpu)
+    print("obstacles  status     wall ms/sub-traj  ratio  CPU ms/sub-traj  ratio  iterations")
+    base_wall = statistics.median(wall[0]) / path.n_steps * 1e3
+    base_cpu = statistics.median(cpu[0]) / path.n_steps * 1e3
+    for count in counts:
+        per_wall = statistics.median(wall[count]) / path.n_steps * 1e3
+        per_cpu = statistics.median(cpu[count]) / path.n_steps * 1e3
+        result = results[count]
         iterations = sum(s.iterations for s in result.steps)
         print(
-            f"{count:9d}  {result.status!s:9s}  {per_step:17.3f}  {per_step / baseline:5.2f}"
-            f"  {iterations}"
+            f"{count:9d}  {result.status!s:9s}  {per_wall:16.3f}  {per_wall / base_wall:5.2f}"
+            f"  {per_cpu:15.3f}  {per_cpu / base_cpu:5.2f}  {iterations:10d}"
         )
 
 

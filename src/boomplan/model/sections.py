@@ -74,7 +74,8 @@ class SectionFrames:
 
     def segments(self, model: pin.Model, data: pin.Data) -> np.ndarray:
         """World end points of every section after forward kinematics on ``data``, m, (n, 2, 3)."""
-        starts = [data.oMi[j].translation for j in self.joint_ids]
+        placements = data.oMi  # one proxy for all the look-ups
+        starts = [placements[j].translation for j in self.joint_ids]
         tip = pin.updateFramePlacement(model, data, self.tip_id).translation
         ends = [*starts[1:], tip]
         return np.array([starts, ends]).transpose(1, 0, 2)

@@ -41,6 +41,7 @@ __all__ = [
     "ACTIVATION_BAND",
     "DEFAULT_CLEARANCE",
     "MOTION_SAMPLES",
+    "REUSE_MOTION",
     "SAFETY_MARGIN",
     "ClearanceField",
     "Proximity",
@@ -50,13 +51,18 @@ __all__ = [
 DEFAULT_CLEARANCE = 0.5
 
 #: Distance beyond d_safe within which a pair gets a row, m. A 0.1 m sub-trajectory
-#: moves no point of the boom by more than a few decimetres, so pairs farther off
-#: cannot reach d_safe before the next Newton iteration re-linearises.
-ACTIVATION_BAND = 2.0
+#: moves no point of the boom by more than a few decimetres (the paper's paths: at
+#: most 0.3 m), so pairs farther off cannot reach d_safe before the next Newton
+#: iteration re-linearises; a pair that did would be caught by the re-check.
+ACTIVATION_BAND = 1.0
 
 #: Added to the clearance in the rows, m: covers the first-order error of the row
 #: over a Newton step and the sag of the interpolated motion between two poses.
 SAFETY_MARGIN = 0.02
+
+#: Most a point of the boom may have moved (bounded by Σ|Δθ_i| · reach_i) since the
+#: last fresh linearisation for the rows to be reused, m (see :meth:`ClearanceField.rows`).
+REUSE_MOTION = 0.005
 
 #: Poses per sub-trajectory at which the re-check measures the clearance: the
 #: interpolated motion at s = 1/2 and the planned pose (s = 1). Over a 0.1 m
@@ -155,8 +161,14 @@ class ClearanceField:
         if boom.slew_index is not None:
             reach[boom.slew_index] = lengths.sum() + self._radii.max() + np.abs(segments).max()
         self._reach = reach
-        #: Pose of the last rows and the least distance then (m; safe + band if no pair).
-        self._reference: tuple[np.ndarray, float] | None = None
+        # _carried[i, j]: joint j is not between the base and section i (does not move it).
+        columns = [model_column for model_column in range(self._model.nv)]
+        last = [self._model.joints[j].idx_v for j in self._frames.joint_ids]
+        self._carried = np.array([[c > k for c in columns] for k in last])
+        #: The last fresh linearisation: (q, G, h, pairs, least distance in m).
+        self._linearisation: (
+            tuple[np.ndarray, np.ndarray, np.ndarray, list[Proximity], float] | None
+        ) = None
         #: The last step problem given rows, and the pair of each row (for the blocked stop).
         self.last_rows: tuple[StepProblem, list[Proximity]] | None = None
 
@@ -218,25 +230,49 @@ class ClearanceField:
         """Inequality rows G Δθ ≤ h at ``q`` (see the module docstring), and their pairs.
 
         G is (m, nq) in m/rad, h (m,) in m; m = 0 when no pair is within the band.
+        While no point of the boom can have moved more than :data:`REUSE_MOTION`
+        since the last fresh linearisation at q_ref (Newton's corrections within a
+        sub-trajectory), that linearisation is reused, shifted to ``q``:
+        G (Δθ + q − q_ref) ≤ h_ref. The distance is 1-Lipschitz in the points'
+        motion, so this costs at most 2 × REUSE_MOTION of the margin.
+        """
+        if self._linearisation is not None:
+            q_ref, G, h, pairs, _ = self._linearisation
+            shift = q - q_ref
+            if float(np.abs(shift) @ self._reach) <= REUSE_MOTION:
+                return G, h - G @ shift, pairs
+        q_ref, G, h, pairs, _ = self._linearise(q)
+        return G, h, pairs
+
+    def _linearise(
+        self, q: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[Proximity], float]:
+        """Fresh rows at ``q`` (coal distances, Pinocchio Jacobians), kept for reuse.
+
+        Returns (q, G, h, pairs, least distance); the least distance is
+        safe + band when no pair is within the band (every pair is farther).
         """
         model, data = self._model, self._data
         pin.computeJointJacobians(model, data, q)  # also runs forward kinematics
         pairs = self.proximities(q, self.safe_distance + self.band, kinematics=False)
-        G = np.empty((len(pairs), model.nv))
-        h = np.empty(len(pairs))
-        for row, pair in enumerate(pairs):
-            joint = self._frames.joint_ids[pair.section]
-            jacobian = pin.getJointJacobian(model, data, joint, pin.LOCAL_WORLD_ALIGNED)
-            # Velocity of p = v_joint + ω × (p − o_joint), so
-            # n·J_p = n·J_v + n·(ω × r) = n·J_v + (r × n)·ω, r = p − o_joint.
-            rx, ry, rz = pair.point - data.oMi[joint].translation
-            nx, ny, nz = pair.normal
-            r_cross_n = np.array([ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx])
-            G[row] = pair.normal @ jacobian[:3] + r_cross_n @ jacobian[3:]
-            h[row] = pair.distance - self.safe_distance
+        if pairs:
+            # data.J holds the joints' spatial velocities in the world frame, about the
+            # world origin: p moves at v + ω × p, so n·J_p = n·J_v + (p × n)·J_ω. A point
+            # of section i moves only with the joints up to its own (a serial chain):
+            # the other columns are zeroed.
+            J = data.J
+            points = np.array([p.point for p in pairs])
+            normals = np.array([p.normal for p in pairs])
+            (px, py, pz), (nx, ny, nz) = points.T, normals.T
+            moments = np.column_stack((py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx))
+            G = normals @ J[:3] + moments @ J[3:]  # moments = p × n, row by row
+            G[self._carried[[p.section for p in pairs]]] = 0.0
+            h = np.array([p.distance for p in pairs]) - self.safe_distance
+        else:
+            G, h = np.empty((0, model.nv)), np.empty(0)
         nearest = min((p.distance for p in pairs), default=self.safe_distance + self.band)
-        self._reference = (np.array(q), nearest)
-        return G, h, pairs
+        self._linearisation = (np.array(q), G, h, pairs, nearest)
+        return self._linearisation
 
     def constrain(self, build_problem: ProblemBuilder) -> ProblemBuilder:
         """``build_problem`` with this field's rows added to every step problem."""
@@ -294,19 +330,38 @@ class ClearanceField:
         """(s, pair) of the first sample of the motion q_from → q_to closer than the clearance.
 
         The motion is sampled at s = 1/MOTION_SAMPLES … 1 of the joint-space
-        interpolation (the start pose is the previous sub-trajectory's end, checked then).
+        interpolation (the start pose is the previous sub-trajectory's end, checked
+        then). An intermediate sample that the last fresh distances prove clear (least
+        distance minus the most any point can have moved since) is skipped; the end
+        pose is always measured afresh, and that linearisation serves the next
+        sub-trajectory's first Newton step.
         """
-        for s in np.arange(1, MOTION_SAMPLES + 1) / MOTION_SAMPLES:
+        for s in np.arange(1, MOTION_SAMPLES) / MOTION_SAMPLES:
             q = q_from + s * (q_to - q_from)
-            if self._reference is not None:
-                # Skip a sample that the last rows' distances already prove clear.
-                q_ref, nearest = self._reference
-                if nearest - float(np.abs(q - q_ref) @ self._reach) > self.clearance:
-                    continue
+            if self._proven_clear(q):
+                continue
             close = self.proximities(q, self.clearance)
             if close:
                 return float(s), min(close, key=lambda p: p.distance)
+        if self._proven_clear(q_to):
+            return None
+        pairs = self._linearise(q_to)[3]
+        close = [p for p in pairs if p.distance <= self.clearance]
+        if close:
+            return 1.0, min(close, key=lambda p: p.distance)
         return None
+
+    def _proven_clear(self, q: np.ndarray) -> bool:
+        """Whether the last fresh distances prove every pair clear at ``q``.
+
+        A distance changes by no more than its points move (it is 1-Lipschitz), and
+        no point moves more than Σ|q_i − q_ref,i| · reach_i; so the least distance
+        at q_ref minus that bound is a lower bound at ``q``.
+        """
+        if self._linearisation is None:
+            return False
+        q_ref, _, _, _, nearest = self._linearisation
+        return nearest - float(np.abs(q - q_ref) @ self._reach) > self.clearance
 
     def pair_text(self, pair: Proximity) -> str:
         """The pair in words: which section, which obstacle, how close."""

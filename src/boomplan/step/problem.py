@@ -170,13 +170,10 @@ class StepProblem:
             G = self.inequality_matrix
             active = G @ dtheta >= self.inequality_bound - ACTIVE_ROW_TOLERANCE
             if active.any():
-                stacked = np.vstack((J_free, G[active][:, inside]))
-                multipliers = np.linalg.lstsq(stacked.T, -g_free, rcond=None)[0]
-                remainder = g_free + stacked.T @ multipliers
-                return math.sqrt(remainder @ remainder) / scale
+                J_free = np.vstack((J_free, G[active][:, inside]))
         if J_free.shape[1] >= J_free.shape[0]:
-            # Least squares by its normal equations, a 3 × 3 solve (this runs at every
-            # Newton iteration). They lose accuracy where J_F is nearly rank deficient,
+            # Least squares by its normal equations, a 3 × 3 solve (3 + the active rows
+            # with obstacles; this runs at every Newton iteration). They lose accuracy where J_F is nearly rank deficient,
             # so a step they do not show stationary is judged again by lstsq.
             _, _, multipliers, info = lapack.dgesv(J_free @ J_free.T, -(J_free @ g_free))
             if info == 0:
