@@ -173,8 +173,9 @@ class StepProblem:
                 J_free = np.vstack((J_free, G[active][:, inside]))
         if J_free.shape[1] >= J_free.shape[0]:
             # Least squares by its normal equations, a 3 × 3 solve (3 + the active rows
-            # with obstacles; this runs at every Newton iteration). They lose accuracy where J_F is nearly rank deficient,
-            # so a step they do not show stationary is judged again by lstsq.
+            # with obstacles; this runs at every Newton iteration). They lose accuracy
+            # where J_F is nearly rank deficient, so a step they do not show stationary
+            # is judged again by lstsq.
             _, _, multipliers, info = lapack.dgesv(J_free @ J_free.T, -(J_free @ g_free))
             if info == 0:
                 remainder = g_free + J_free.T @ multipliers
