@@ -31,6 +31,9 @@ from boomplan.planning.planner import plan
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
 from boomplan.solvers.registry import make_step_solver
 from boomplan.step.problem import StepProblem, StepSolution, StepStatus
+from boomplan.timing.evaluate import TimedEvaluation, evaluate_timed
+from boomplan.timing.parameterize import time_parameterize
+from boomplan.timing.trajectory import TimedTrajectory
 
 __version__ = "0.1.0"
 
@@ -52,11 +55,14 @@ __all__ = [
     "StepSolution",
     "StepStatus",
     "SubTrajectory",
+    "TimedEvaluation",
+    "TimedTrajectory",
     "TipPath",
     "UnknownFrameError",
     "UnknownJointError",
     "bundled_urdf",
     "evaluate",
+    "evaluate_timed",
     "line",
     "load_boom",
     "make_step_solver",
@@ -65,4 +71,5 @@ __all__ = [
     "plan",
     "polyline",
     "second_boom",
+    "time_parameterize",
 ]

@@ -24,12 +24,16 @@ at the middle of each step with ω_t and α_t.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.result import EventKind, PlanResult
+
+if TYPE_CHECKING:
+    from boomplan.timing.evaluate import TimedEvaluation
+    from boomplan.timing.trajectory import TimedTrajectory
 
 __all__ = ["DEFAULT_TIP_SPEED", "MOTION_EPSILON", "Evaluation", "evaluate", "motion_profile"]
 
@@ -130,13 +134,31 @@ def _reversals(dq: np.ndarray) -> np.ndarray:
     return np.array(counts, dtype=int)
 
 
-def evaluate(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> Evaluation:
+@overload
+def evaluate(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> Evaluation: ...
+@overload
+def evaluate(result: TimedTrajectory, tip_speed: float = DEFAULT_TIP_SPEED) -> TimedEvaluation: ...
+def evaluate(
+    result: PlanResult | TimedTrajectory, tip_speed: float = DEFAULT_TIP_SPEED
+) -> Evaluation | TimedEvaluation:
     """Evaluate the planned part of ``result`` (eqs. (16)–(17) and more).
 
     Args:
-        result: A plan (complete or stopped; only what was planned counts).
+        result: A plan (complete or stopped; only what was planned counts), or
+            a timed trajectory (:func:`boomplan.time_parameterize`), which is
+            evaluated with its real time steps by
+            :func:`boomplan.timing.evaluate.evaluate_timed` (``tip_speed`` unused).
         tip_speed: Constant tip speed v, m/s.
     """
+    if not isinstance(result, PlanResult):
+        from boomplan.timing.evaluate import evaluate_timed
+        from boomplan.timing.trajectory import TimedTrajectory
+
+        if isinstance(result, TimedTrajectory):
+            return evaluate_timed(result)
+        raise InvalidInputError(
+            f"evaluate needs a PlanResult or a TimedTrajectory, got {type(result).__name__}"
+        )
     boom = result.boom
     q = result.q
     m = result.completed_steps

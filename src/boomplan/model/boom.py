@@ -102,6 +102,30 @@ class BoomModel:
         """
         return self._axis_inertia.copy()
 
+    @property
+    def velocity_limits(self) -> np.ndarray:
+        """Speed limit of each joint, rad/s: the URDF's ``velocity=`` (model.velocityLimit)."""
+        return np.array(self._model.velocityLimit, dtype=float)
+
+    @property
+    def effort_limits(self) -> np.ndarray:
+        """Effort limit of each joint, N·m: the URDF's ``effort=`` (Pinocchio's effortLimit)."""
+        return np.array(self._model.effortLimit, dtype=float)
+
+    @property
+    def acceleration_limits(self) -> np.ndarray:
+        """Default acceleration limit of each joint, rad/s² (not in URDF; see boomplan.timing)."""
+        from boomplan.timing.limits import default_acceleration_limits
+
+        return default_acceleration_limits(self.velocity_limits)
+
+    @property
+    def jerk_limits(self) -> np.ndarray:
+        """Default jerk limit of each joint, rad/s³ (not in URDF; see boomplan.timing)."""
+        from boomplan.timing.limits import default_jerk_limits
+
+        return default_jerk_limits(self.velocity_limits)
+
     def index(self, joint: str) -> int:
         """Index in ``q`` of the actuated joint named ``joint``."""
         try:

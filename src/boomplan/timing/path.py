@@ -1,0 +1,141 @@
+"""The geometric path a timing follows: the plan's waypoints joined by straight lines
+in joint space, with smooth blends at the waypoints.
+
+Why this interpolant (and not toppra's cubic spline, nor PCHIP):
+
+* **On the tip path.** Every joint is interpolated by the same *linear* rule in the
+  path parameter s (the planned tip's arc length, m), so the tip's deviation from
+  the planned polyline is second order: between two waypoints the tip moves along
+  J·m = ΔP/Δs, the planned tip step, to first order, and a blend mixes two
+  neighbouring steps m_{k-1}, m_k whose tip images are both the path direction.
+  A per-joint nonlinear rule (PCHIP's slope limiter) breaks that and lets the tip
+  stray (3.6 mm measured); a cubic spline keeps it but overshoots.
+* **Monotone.** Inside the blend around waypoint k the joint rate dq/ds moves from
+  m_{k-1} to m_k along a smoothstep H(τ) = 3τ² − 2τ³ ∈ [0, 1], a convex combination:
+  a joint whose planned steps never change sign never reverses (a cubic spline
+  through the same points does: 3–12 sign changes on the paper's cases).
+* **C² in s.** d²q/ds² = Δm_k H'(τ) / (2 b_k) is continuous (zero at the blend's
+  ends), and d³q/ds³ is bounded, so joint acceleration q̈ = q' s̈ + q'' ṡ² is
+  continuous and a jerk limit can be met. PCHIP's jumps in q'' broke the
+  acceleration limit between knots (2.3× measured).
+
+The price: the path passes the waypoint at 0.1875 b_k |Δm_k| from q_k in joint
+space (b_k the blend half-width, half the shorter neighbouring step), whose tip
+image is again second order, a few µm on the bundled booms; the tests check it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+try:  # toppra is a core dependency; the path works without it for evaluation.
+    from toppra.interpolator import AbstractGeometricPath
+except ImportError:  # pragma: no cover
+    AbstractGeometricPath = object  # type: ignore[misc,assignment]
+
+__all__ = ["BLEND_FRACTION", "BlendedPath"]
+
+#: Blend half-width as a fraction of the shorter of the two steps beside a waypoint.
+BLEND_FRACTION = 0.5
+
+
+class BlendedPath(AbstractGeometricPath):  # type: ignore[misc]
+    """Joint waypoints q_k at path positions s_k, joined linearly and blended (C²).
+
+    Args:
+        s: Path positions of the waypoints, strictly increasing, m, shape (K+1,).
+        q: Joint waypoints, rad, shape (K+1, n).
+
+    Calling ``path(ss, order)`` gives q (order 0), dq/ds (1), d²q/ds² (2) or
+    d³q/ds³ (3) at the positions ``ss``: shape (len(ss), n), or (n,) for a scalar.
+    """
+
+    def __init__(self, s: np.ndarray, q: np.ndarray) -> None:
+        self.s = np.asarray(s, dtype=float)
+        self.q = np.asarray(q, dtype=float)
+        h = np.diff(self.s)
+        self.slopes = np.diff(self.q, axis=0) / h[:, None]  # m_k, rad/m, (K, n)
+        # Interior waypoints 1…K−1 are blended; half-width b_k.
+        self.half_width = BLEND_FRACTION * np.minimum(h[:-1], h[1:])
+        self.jumps = np.diff(self.slopes, axis=0)  # Δm_k, (K−1, n)
+
+    # ------------------------------------------------------------- toppra API
+    @property
+    def dof(self) -> int:
+        return int(self.q.shape[1])
+
+    @property
+    def path_interval(self) -> np.ndarray:
+        return np.array([self.s[0], self.s[-1]])
+
+    @property
+    def waypoints(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.s, self.q
+
+    def __call__(self, path_positions: float | np.ndarray, order: int = 0) -> np.ndarray:
+        ss = np.asarray(path_positions, dtype=float)
+        out = self._evaluate(np.atleast_1d(ss), order)
+        return out[0] if ss.ndim == 0 else out
+
+    # ------------------------------------------------------------- evaluation
+    def _evaluate(self, ss: np.ndarray, order: int) -> np.ndarray:
+        s, q, m = self.s, self.q, self.slopes
+        ss = np.clip(ss, s[0], s[-1])
+        k = np.clip(np.searchsorted(s, ss, side="right") - 1, 0, len(m) - 1)
+        if order == 0:
+            out = q[k] + m[k] * (ss - s[k])[:, None]
+        elif order == 1:
+            out = m[k].copy()
+        else:
+            out = np.zeros((len(ss), self.dof))
+        if len(self.jumps) == 0:
+            return out
+        # The interior waypoint nearest to each position, and where in its blend it is.
+        j = np.clip(np.searchsorted(s[1:-1], ss), 0, len(self.jumps) - 1)
+        left = s[1:-1][np.maximum(j - 1, 0)]
+        take_left = (j > 0) & (np.abs(ss - left) < np.abs(ss - s[1:-1][j]))
+        j = np.where(take_left, j - 1, j)
+        b = self.half_width[j]
+        tau = (ss - s[j + 1] + b) / (2.0 * b)
+        inside = (tau > 0.0) & (tau < 1.0)
+        if not inside.any():
+            return out
+        i, t, bb, dm = np.flatnonzero(inside), tau[inside], b[inside], self.jumps[j[inside]]
+        w = _blend_weight(t, bb, ss[inside] - s[j[inside] + 1], order)
+        if order == 1:
+            # Inside a blend the rate is m_{k−1} + Δm_k H(τ), whichever side of the knot.
+            out[i] = m[j[inside]] + dm * w[:, None]
+        else:
+            out[i] += dm * w[:, None]
+        return out
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Largest |dq/ds|, |d²q/ds²| and |d³q/ds³| of each joint over the path (exact)."""
+        first = np.abs(self.slopes).max(axis=0)
+        if len(self.jumps) == 0:
+            zeros = np.zeros(self.dof)
+            return first, zeros, zeros
+        b = self.half_width[:, None]
+        # H'(½) = 3/2 is the peak of H', |H''| ≤ 6.
+        second = (np.abs(self.jumps) * 0.75 / b).max(axis=0)
+        third = (np.abs(self.jumps) * 1.5 / b**2).max(axis=0)
+        return first, second, third
+
+    def tip_arc(self) -> float:
+        """Length of the path parameter interval, m."""
+        return float(self.s[-1] - self.s[0])
+
+
+def _blend_weight(tau: np.ndarray, b: np.ndarray, offset: np.ndarray, order: int) -> np.ndarray:
+    """The blend's share of Δm_k at blend coordinate τ ∈ (0, 1) (half-width b, s − s_k = offset).
+
+    order 0: 2b Ĝ(τ) − max(0, offset), Ĝ(τ) = τ³ − τ⁴/2 (the correction to the
+    piecewise-linear value); 1: H(τ); 2: H'(τ) / (2b); 3: H''(τ) / (2b)².
+    """
+    if order == 0:
+        return 2.0 * b * (tau**3 - 0.5 * tau**4) - np.maximum(offset, 0.0)
+    if order == 1:
+        return 3.0 * tau**2 - 2.0 * tau**3
+    if order == 2:
+        return (6.0 * tau - 6.0 * tau**2) / (2.0 * b)
+    return (6.0 - 12.0 * tau) / (2.0 * b) ** 2
