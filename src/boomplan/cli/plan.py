@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 from pathlib import Path
 from typing import Any
 
@@ -81,9 +82,40 @@ def register(commands: argparse._SubParsersAction) -> None:
         default=1.0,
         help="tip speed for the E1/E2 timing, m/s (default 1.0)",
     )
-    p.add_argument("--csv", type=Path, help="write the joint trajectory (deg) as CSV")
+    p.add_argument(
+        "--csv",
+        type=Path,
+        help="write the joint trajectory as CSV (deg per waypoint; with --timed: t in s "
+        "and rad, rad/s, rad/s^2)",
+    )
     p.add_argument("--json", type=Path, help="write the summary as JSON")
+    _add_timing_arguments(p)
     p.set_defaults(run=_run_plan)
+
+
+def _add_timing_arguments(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("timed motion (boomplan.time_parameterize)")
+    g.add_argument(
+        "--timed",
+        action="store_true",
+        help="time the plan within the joint limits (from rest to rest)",
+    )
+    limit = "one value for every joint or one per joint, comma-separated"
+    g.add_argument("--v-max-deg", help=f"joint speed limits, deg/s ({limit}; default: URDF)")
+    g.add_argument(
+        "--a-max-deg", help=f"joint acceleration limits, deg/s^2 ({limit}; default: v / 2 s)"
+    )
+    g.add_argument("--j-max-deg", help=f"joint jerk limits, deg/s^3 ({limit}; default: none)")
+    g.add_argument("--tip-speed-max", type=float, help="largest tip speed, m/s (default: none)")
+    g.add_argument(
+        "--trajectory-json",
+        type=Path,
+        metavar="FILE",
+        help="with --timed: write a trajectory_msgs/JointTrajectory as JSON",
+    )
+    g.add_argument(
+        "--rate-hz", type=float, help="with --timed: export points at this rate (default: grid)"
+    )
 
 
 def _build_path(args: argparse.Namespace, boom, q0):
@@ -110,6 +142,8 @@ def _run_plan(args: argparse.Namespace) -> int:
     from boomplan.paper.cases import paper_case
     from boomplan.planning.planner import plan
 
+    if args.trajectory_json is not None and not args.timed:
+        raise InvalidInputError("--trajectory-json needs --timed")
     if args.case is not None and args.urdf is not None:
         raise InvalidInputError("--case plans the bundled boom; do not combine it with --urdf")
     boom = load_boom_from_args(args)
@@ -120,6 +154,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     else:
         raise InvalidInputError("give --start-deg (one angle per joint, degrees) or --case N")
     path = _build_path(args, boom, q0)
+    limits = _timing_limits(args, boom) if args.timed else None  # bad limits fail before planning
     options: dict[str, Any] = {}
     if args.threshold_deg is not None:
         options["threshold"] = float(np.radians(args.threshold_deg))
@@ -137,11 +172,73 @@ def _run_plan(args: argparse.Namespace) -> int:
     )
     evaluation = evaluate(result, tip_speed=args.tip_speed)
     print(_summary_text(result, evaluation))
-    if args.csv is not None:
+    timed_summary = None if limits is None else _timed_outputs(args, result, limits)
+    if args.csv is not None and not args.timed:
         _write_csv(args.csv, result)
     if args.json is not None:
-        write_json(args.json, {**result.summary(), "evaluation": evaluation.as_dict()})
+        extra = {} if timed_summary is None else {"timed": timed_summary}
+        write_json(args.json, {**result.summary(), "evaluation": evaluation.as_dict(), **extra})
     return EXIT_OK if result.ok else EXIT_INCOMPLETE
+
+
+def _degree_limits(text: str | None, what: str) -> list[float] | float | None:
+    """A --x-max-deg value in rad units: one number or one per joint."""
+    if text is None:
+        return None
+    values = [float(np.radians(v)) for v in float_list(text, what)]
+    return values[0] if len(values) == 1 else values
+
+
+def _timing_limits(args: argparse.Namespace, boom):
+    from boomplan.timing.limits import resolve_limits
+    from boomplan.validation import positive_number
+
+    if args.tip_speed_max is not None:
+        positive_number("--tip-speed-max", args.tip_speed_max, "m/s")
+    if args.rate_hz is not None:
+        positive_number("--rate-hz", args.rate_hz, "Hz")
+    return resolve_limits(
+        boom,
+        v_max=_degree_limits(args.v_max_deg, "--v-max-deg"),
+        a_max=_degree_limits(args.a_max_deg, "--a-max-deg"),
+        j_max=_degree_limits(args.j_max_deg, "--j-max-deg"),
+    )
+
+
+def _timed_outputs(args: argparse.Namespace, result, limits) -> dict[str, Any]:
+    """Time the plan, print its figures, write --csv/--trajectory-json; the JSON summary."""
+    from boomplan.timing import time_parameterize
+    from boomplan.timing.evaluate import evaluate_timed
+
+    if result.completed_steps < 1:
+        raise InvalidInputError("--timed: the plan stopped before its first sub-trajectory")
+    timed = time_parameterize(
+        result,
+        v_max=limits.velocity,
+        a_max=limits.acceleration,
+        j_max=limits.jerk,
+        tip_speed_max=args.tip_speed_max,
+    )
+    ev = evaluate_timed(timed)
+    print()
+    print(
+        f"timed       {timed.duration:.3f} s ({timed.message}); E1 {ev.E1:.4g} J/m, "
+        f"E2 {ev.E2:.4g} rad/s^3 with the real time steps"
+    )
+    print(
+        f"            actuator work {ev.actuator_work:.4g} J/m, peak hydraulic power "
+        f"{ev.peak_power / 1000:.4g} kW; most of a limit used: speed "
+        f"{100 * ev.speed_use.max():.1f} %, acceleration {100 * ev.acceleration_use.max():.1f} %"
+        + ("" if ev.jerk_use is None else f", jerk {100 * ev.jerk_use.max():.1f} %")
+    )
+    if args.csv is not None:
+        timed.to_csv(args.csv, rate_hz=args.rate_hz)
+    if args.trajectory_json is not None:
+        from boomplan.timing.export import write_text_atomic
+
+        message = timed.to_joint_trajectory(rate_hz=args.rate_hz)
+        write_text_atomic(args.trajectory_json, json.dumps(message, indent=1) + "\n")
+    return {**timed.summary(), "evaluation": ev.as_dict()}
 
 
 def _summary_text(result, evaluation) -> str:

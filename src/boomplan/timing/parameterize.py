@@ -33,7 +33,7 @@ import numpy as np
 from boomplan.errors import BoomplanError, InvalidInputError
 from boomplan.result import PlanResult
 from boomplan.timing.limits import JointLimits, LimitSpec, resolve_limits
-from boomplan.timing.path import BlendedPath
+from boomplan.timing.path import BlendedPath, fit_blends
 from boomplan.timing.profile import PathProfile
 from boomplan.timing.reachability import controllable_profile
 from boomplan.timing.trajectory import TimedSegment, TimedTrajectory
@@ -99,7 +99,9 @@ def time_parameterize(
     segments = []
     offset = 0.0
     for a, b in itertools.pairwise(cuts):
-        path = BlendedPath(s_all[a : b + 1], plan.q[a : b + 1])
+        path = fit_blends(
+            s_all[a : b + 1], plan.q[a : b + 1], plan.tip[a : b + 1], plan.boom.tip_position
+        )
         profile = _profile(path, limits, tip_cap, engine)
         segments.append(TimedSegment(path, profile, offset, a))
         offset += profile.duration

@@ -20,8 +20,11 @@ Why this interpolant (and not toppra's cubic spline, nor PCHIP):
   acceleration limit between knots (2.3× measured).
 
 The price: the path passes the waypoint at 0.1875 b_k |Δm_k| from q_k in joint
-space (b_k the blend half-width, half the shorter neighbouring step), whose tip
-image is again second order, a few µm on the bundled booms; the tests check it.
+space (b_k the blend half-width, by default half the shorter neighbouring step),
+whose tip image is again second order: a few µm on the bundled booms, more where
+a joint switches off and another on. :func:`fit_blends` narrows the blends at
+the waypoints where forward kinematics puts the tip more than
+:data:`WAYPOINT_TOLERANCE` from the planned point.
 """
 
 from __future__ import annotations
@@ -33,10 +36,42 @@ try:  # toppra is a core dependency; the path works without it for evaluation.
 except ImportError:  # pragma: no cover
     AbstractGeometricPath = object  # type: ignore[misc,assignment]
 
-__all__ = ["BLEND_FRACTION", "BlendedPath"]
+__all__ = ["BLEND_FRACTION", "WAYPOINT_TOLERANCE", "BlendedPath", "fit_blends"]
+
+#: Largest tip distance from a planned tip point at its waypoint, m (the plan's ξ is 0.1 mm).
+WAYPOINT_TOLERANCE = 5e-5
 
 #: Blend half-width as a fraction of the shorter of the two steps beside a waypoint.
 BLEND_FRACTION = 0.5
+
+
+def fit_blends(
+    s: np.ndarray, q: np.ndarray, tips: np.ndarray, tip_position, rounds: int = 12
+) -> BlendedPath:
+    """A blended path whose tip passes each planned tip point within WAYPOINT_TOLERANCE.
+
+    Args:
+        s, q: Waypoints (see :class:`BlendedPath`). tips: Planned tip points, m, (K+1, 3).
+        tip_position: Forward kinematics, q ↦ tip position (m).
+        rounds: Halvings of a blend at most (2⁻¹² of its width), then it stays.
+    """
+    shrink = np.ones(max(len(s) - 2, 0))
+    path = BlendedPath(s, q, shrink)
+    for _ in range(rounds):
+        at_knots = path(path.s[1:-1], 0)
+        error = np.array(
+            [np.linalg.norm(tip_position(x) - p) for x, p in zip(at_knots, tips[1:-1], strict=True)]
+        )
+        # The plan itself reached each point within its tolerance: only the blend's share counts.
+        planned = np.array(
+            [np.linalg.norm(tip_position(x) - p) for x, p in zip(q[1:-1], tips[1:-1], strict=True)]
+        )
+        wide = error > WAYPOINT_TOLERANCE + planned
+        if not wide.any():
+            break
+        shrink[wide] *= 0.5
+        path = BlendedPath(s, q, shrink)
+    return path
 
 
 class BlendedPath(AbstractGeometricPath):  # type: ignore[misc]
@@ -50,13 +85,15 @@ class BlendedPath(AbstractGeometricPath):  # type: ignore[misc]
     d³q/ds³ (3) at the positions ``ss``: shape (len(ss), n), or (n,) for a scalar.
     """
 
-    def __init__(self, s: np.ndarray, q: np.ndarray) -> None:
+    def __init__(self, s: np.ndarray, q: np.ndarray, shrink: np.ndarray | None = None) -> None:
         self.s = np.asarray(s, dtype=float)
         self.q = np.asarray(q, dtype=float)
         h = np.diff(self.s)
         self.slopes = np.diff(self.q, axis=0) / h[:, None]  # m_k, rad/m, (K, n)
-        # Interior waypoints 1…K−1 are blended; half-width b_k.
+        # Interior waypoints 1…K−1 are blended; half-width b_k (``shrink`` scales it).
         self.half_width = BLEND_FRACTION * np.minimum(h[:-1], h[1:])
+        if shrink is not None:
+            self.half_width = self.half_width * np.asarray(shrink, dtype=float)
         self.jumps = np.diff(self.slopes, axis=0)  # Δm_k, (K−1, n)
 
     # ------------------------------------------------------------- toppra API
