@@ -302,6 +302,7 @@ class Reproduction:
     def as_dict(self) -> dict[str, Any]:
         """The JSON document of ``boomplan reproduce --json`` (claims included)."""
         from boomplan.paper.claims import check_claims
+        from boomplan.paper.timed import timed_document
 
         data: dict[str, Any] = {
             "cases": {
@@ -353,6 +354,7 @@ class Reproduction:
             "runtime_s": self.runtime_s,
         }
         data["claims"] = check_claims(data)
+        data.update(timed_document(self))  # the second reading (boomplan.paper.timed)
         return data
 
 

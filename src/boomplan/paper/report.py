@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from boomplan.errors import InvalidInputError
+from boomplan.paper.timed import timed_section
 from boomplan.paper.published import (
     PAPER_E1_J_PER_M,
     PAPER_E2_RAD_S3,
@@ -818,6 +819,7 @@ def render_report(data: dict, figures: dict[str, list[str]] | None = None) -> st
         _physical(data) if data["cases"] else [],
         _why(data),
         _sweep(data),
+        timed_section(data),
         _differences(data),
         _figures(figures or {}),
     ]
