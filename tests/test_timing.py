@@ -84,7 +84,9 @@ def check_timed(plan, timed, jerk: bool = False) -> dict[str, float]:
     worst["tip_mm"] = 1000.0 * float(polyline_distance(tips, plan.tip).max())
     assert worst["tip_mm"] <= 1.0, worst
     at_waypoints = timed.at(timed.waypoint_times).q
-    error = np.linalg.norm(np.array([boom.tip_position(x) for x in at_waypoints]) - plan.tip, axis=1)
+    error = np.linalg.norm(
+        np.array([boom.tip_position(x) for x in at_waypoints]) - plan.tip, axis=1
+    )
     worst["waypoint_mm"] = 1000.0 * float(error.max())
     assert worst["waypoint_mm"] <= 0.1, worst
     # At rest at both ends, where the plan starts and ends.
@@ -110,7 +112,9 @@ def seven_section_boom(folder: str) -> boomplan.BoomModel:
 def paper_plan(case: int, method: str):
     boom = boomplan.paper_boom()
     c = CASES[case]
-    return boomplan.plan(boom, c.start(boom), c.path(boom), method=method, formulation="closed-form")
+    return boomplan.plan(
+        boom, c.start(boom), c.path(boom), method=method, formulation="closed-form"
+    )
 
 
 @pytest.mark.parametrize("method", ["ni", "wni", "awni"])
@@ -140,7 +144,7 @@ def test_polyline_stops_at_its_corner():
     boom = boomplan.paper_boom()
     q0 = boom.q_from_degrees(slew=0, boom=[75, 140, 150, 150, 130, 90])
     p = boom.tip_position(q0)
-    path = boomplan.polyline([p, p + [3, 2, 0], p + [3, 2, -3]])
+    path = boomplan.polyline([p, np.add(p, [3, 2, 0]), np.add(p, [3, 2, -3])])
     plan = boomplan.plan(boom, q0, path, method="wni")
     assert plan.ok and len(plan.path.corners) == 3
     timed = time_parameterize(plan)

@@ -21,7 +21,9 @@ from boomplan.timing.evaluate import _paper_figures
 def timed_case(case: int = 3, method: str = "wni"):
     boom = boomplan.paper_boom()
     c = CASES[case]
-    plan = boomplan.plan(boom, c.start(boom), c.path(boom), method=method, formulation="closed-form")
+    plan = boomplan.plan(
+        boom, c.start(boom), c.path(boom), method=method, formulation="closed-form"
+    )
     return plan, time_parameterize(plan)
 
 

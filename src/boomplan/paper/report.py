@@ -15,13 +15,13 @@ from typing import Any
 import numpy as np
 
 from boomplan.errors import InvalidInputError
-from boomplan.paper.timed import timed_section
 from boomplan.paper.published import (
     PAPER_E1_J_PER_M,
     PAPER_E2_RAD_S3,
     PAPER_RECOMMENDED_THRESHOLD_DEG,
     PAPER_VARIATION_DEG,
 )
+from boomplan.paper.timed import timed_section
 from boomplan.weights.adaptive import PAPER_CONSTANT_WEIGHTS
 
 __all__ = ["render_report", "write_report"]

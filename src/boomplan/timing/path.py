@@ -57,19 +57,23 @@ def fit_blends(
     """
     shrink = np.ones(max(len(s) - 2, 0))
     path = BlendedPath(s, q, shrink)
+    # The plan itself reached each point within its tolerance: only the blend's share counts.
+    planned = np.array(
+        [np.linalg.norm(tip_position(x) - p) for x, p in zip(q[1:-1], tips[1:-1], strict=True)]
+    )
+    check = np.arange(len(shrink))
     for _ in range(rounds):
-        at_knots = path(path.s[1:-1], 0)
+        at_knots = path(path.s[1:-1][check], 0)
         error = np.array(
-            [np.linalg.norm(tip_position(x) - p) for x, p in zip(at_knots, tips[1:-1], strict=True)]
+            [
+                np.linalg.norm(tip_position(x) - tips[1 + k])
+                for x, k in zip(at_knots, check, strict=True)
+            ]
         )
-        # The plan itself reached each point within its tolerance: only the blend's share counts.
-        planned = np.array(
-            [np.linalg.norm(tip_position(x) - p) for x, p in zip(q[1:-1], tips[1:-1], strict=True)]
-        )
-        wide = error > WAYPOINT_TOLERANCE + planned
-        if not wide.any():
+        check = check[error > WAYPOINT_TOLERANCE + planned[check]]
+        if len(check) == 0:
             break
-        shrink[wide] *= 0.5
+        shrink[check] *= 0.5
         path = BlendedPath(s, q, shrink)
     return path
 
