@@ -96,12 +96,18 @@ def time_parameterize(
         )
     s_all = plan.path.distance[: m + 1]
     cuts = sorted({0, m, *(c for c in plan.path.corners if 0 < c < m)})
+
+    def piece(a: int, b: int) -> BlendedPath:
+        return fit_blends(
+            s_all[a : b + 1], plan.q[a : b + 1], plan.tip[a : b + 1], plan.boom.tip_position
+        )
+
+    if limits.jerk is not None:
+        cuts = sorted({*cuts, *_hard_waypoints(cuts, piece, limits)})
     segments = []
     offset = 0.0
     for a, b in itertools.pairwise(cuts):
-        path = fit_blends(
-            s_all[a : b + 1], plan.q[a : b + 1], plan.tip[a : b + 1], plan.boom.tip_position
-        )
+        path = piece(a, b)
         profile = _profile(path, limits, tip_cap, engine)
         segments.append(TimedSegment(path, profile, offset, a))
         offset += profile.duration
@@ -145,6 +151,38 @@ def _profile(
     if factor > 1.0:
         profile = profile.scaled(factor * (1.0 + 1e-9))
     return profile
+
+
+#: A jerk-limited piece stops at a waypoint whose blend alone would hold it below this
+#: fraction of the median waypoint's pace (a joint switching off and another on).
+HARD_BLEND_FRACTION = 0.3
+
+
+def _hard_waypoints(cuts: list[int], piece, limits: JointLimits) -> list[int]:
+    """Waypoints where a jerk-limited motion is better off stopping.
+
+    The jerk-limited profile holds one pace over a rest-to-rest piece, set by its
+    hardest blend (d²q/ds² and d³q/ds³ grow as 1/b and 1/b²). Where one blend would
+    slow the whole piece below :data:`HARD_BLEND_FRACTION` of the median blend's
+    pace, stopping there costs less: the path then passes that waypoint exactly, at rest.
+    """
+    assert limits.jerk is not None
+    out = []
+    for a, b in itertools.pairwise(cuts):
+        path = piece(a, b)
+        if len(path.jumps) < 3:
+            continue
+        width = path.half_width[:, None]
+        second = np.abs(path.jumps) * 0.75 / width  # each blend's peak second and third derivative
+        third = np.abs(path.jumps) * 1.5 / width**2
+        with np.errstate(divide="ignore"):
+            pace = np.minimum(
+                np.min(np.sqrt(limits.acceleration / (2.0 * second)), axis=1),
+                np.min(np.cbrt(limits.jerk / (4.0 * third)), axis=1),
+            )
+        slow = np.flatnonzero(pace < HARD_BLEND_FRACTION * np.median(pace))
+        out.extend(int(a + 1 + k) for k in slow)
+    return out
 
 
 def _grid(path: BlendedPath) -> np.ndarray:
