@@ -156,3 +156,29 @@ def test_actuator_work_by_an_independent_integration():
     ]
     work = float(np.sum(np.array(power) * h[1:])) / plan.path.length
     assert boomplan.evaluate(timed).actuator_work == pytest.approx(work, rel=0.02)
+
+
+def test_reproduction_gains_the_second_reading(tmp_path):
+    from boomplan.paper.experiments import TABLE_METHODS, reproduce
+
+    data = reproduce(
+        tmp_path,
+        cases=[4],
+        methods=TABLE_METHODS[:3],
+        sweep_cases=[],
+        figures=False,
+    )
+    runs = data["timed"]["4"]
+    assert set(runs) == {"NI", "WNI", "AWNI"}
+    for run in runs.values():
+        assert {"E1", "E2", "actuator_work", "duration_s"} <= set(run)
+        assert run["acceleration_limit_use"] <= 1.01 and run["speed_limit_use"] <= 1.01
+    claims = {c["id"]: c for c in data["timed_claims"]}
+    assert set(claims) == {"E1_order", "E2_order"}
+    for claim_id, claim in claims.items():
+        ni, wni, awni = (runs[k]["E1" if claim_id == "E1_order" else "E2"] for k in runs)
+        holds = wni < ni and awni < wni
+        assert claim["verdict"] == ("reproduced" if holds else "not reproduced")
+    report = (tmp_path / "REPORT.md").read_text()
+    assert "## Second reading: equal actuator limits" in report
+    assert "equal tip speed | equal actuator limits" in report

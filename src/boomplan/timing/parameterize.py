@@ -167,7 +167,7 @@ def _hard_waypoints(cuts: list[int], piece, limits: JointLimits) -> list[int]:
     pace, stopping there costs less: the path then passes that waypoint exactly, at rest.
     """
     assert limits.jerk is not None
-    out = []
+    out: list[int] = []
     for a, b in itertools.pairwise(cuts):
         path = piece(a, b)
         if len(path.jumps) < 3:
