@@ -91,21 +91,31 @@ def controllable_profile(
     k_c = np.where(ok_k, c_n, inf).tolist()
     k_inv = np.where(ok_k, 1.0 / np.where(ok_k, a_n, 1.0), 1.0).tolist()
     bounds = bound.tolist()
+    # Where even K_{i+1} = 0 leaves the rows slack, K_i is its fixed bound: no loop work.
+    k_c_arr = np.where(ok_k, c_n, inf)
+    k_inv_arr = np.where(ok_k, 1.0 / np.where(ok_k, a_n, 1.0), 1.0)
+    free = (bound <= np.min(k_c_arr * k_inv_arr, axis=1)).tolist()
     K = [0.0] * len(grid)
     for i in range(len(ds) - 1, -1, -1):
-        nxt = K[i + 1]
         value = bounds[i]
-        for c, inv in zip(k_c[i], k_inv[i], strict=True):
-            value = min(value, (nxt + c) * inv)
+        if not free[i]:
+            nxt = K[i + 1]
+            for c, inv in zip(k_c[i], k_inv[i], strict=True):
+                value = min(value, (nxt + c) * inv)
         K[i] = max(value, 0.0)
     # Forward: the largest reachable x_{i+1} within K_{i+1} (upper rows: y ≤ c_p − a_p x).
+    # Where the rows allow K_{i+1} from any x_i in [0, K_i], that is x_{i+1}.
+    K_arr = np.array(K)
+    worst = np.minimum(c_p, c_p - a_p * K_arr[:-1, None]).min(axis=1)
+    easy = (worst >= K_arr[1:]).tolist()
     up_c, up_a = c_p.tolist(), a_p.tolist()  # rows that are not upper: c = ∞, a = 0
     xs = [0.0] * len(grid)
     for i in range(len(ds)):
-        here = xs[i]
         reach = K[i + 1]
-        for c, slope in zip(up_c[i], up_a[i], strict=True):
-            reach = min(reach, c - slope * here)
+        if not easy[i]:
+            here = xs[i]
+            for c, slope in zip(up_c[i], up_a[i], strict=True):
+                reach = min(reach, c - slope * here)
         xs[i + 1] = max(reach, 0.0)
     x = np.array(xs)
     x[0] = x[-1] = 0.0
