@@ -82,6 +82,11 @@ def register(commands: argparse._SubParsersAction) -> None:
         default=1.0,
         help="tip speed for the E1/E2 timing, m/s (default 1.0)",
     )
+    _add_output_arguments(p)
+    p.set_defaults(run=_run_plan)
+
+
+def _add_output_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--csv",
         type=Path,
@@ -89,11 +94,6 @@ def register(commands: argparse._SubParsersAction) -> None:
         "and rad, rad/s, rad/s^2)",
     )
     p.add_argument("--json", type=Path, help="write the summary as JSON")
-    _add_timing_arguments(p)
-    p.set_defaults(run=_run_plan)
-
-
-def _add_timing_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("timed motion (boomplan.time_parameterize)")
     g.add_argument(
         "--timed",
