@@ -191,6 +191,11 @@ def test_reachability_matches_toppra_on_the_same_path():
         ours = time_parameterize(plan).duration
         reference = time_parameterize(plan, engine="toppra").duration
         assert ours == pytest.approx(reference, rel=1e-3)
+    plan = paper_plan(5, "wni")
+    capped = time_parameterize(plan, tip_speed_max=1.0).duration
+    assert capped == pytest.approx(
+        time_parameterize(plan, tip_speed_max=1.0, engine="toppra").duration, rel=1e-3
+    )
 
 
 # ------------------------------------------------------------------ bad input

@@ -128,7 +128,7 @@ class BlendedPath(AbstractGeometricPath):  # type: ignore[misc]
         elif order == 1:
             out = m[k].copy()
         else:
-            out = np.zeros((len(ss), self.dof))
+            out = np.zeros((len(ss), q.shape[1]))
         if len(self.jumps) == 0:
             return out
         # The interior waypoint nearest to each position, and where in its blend it is.
