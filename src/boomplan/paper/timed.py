@@ -107,7 +107,7 @@ def _duration_ratios(timed: dict, a: str, b: str) -> list[float]:
     ]
 
 
-def _why(claim_id: str, tip: dict | None, limits: dict, timed: dict) -> str:
+def _why(claim_id: str, tip: dict | None, limits: dict, timed: dict, cases: dict) -> str:
     """Why the two readings agree or differ, from the figures."""
     awni_ni = _span(_duration_ratios(timed, "AWNI", "NI"))
     awni_wni = _span(_duration_ratios(timed, "AWNI", "WNI"))
@@ -117,10 +117,18 @@ def _why(claim_id: str, tip: dict | None, limits: dict, timed: dict) -> str:
         else ""
     )
     metric = "E1 (kinetic energy changes, ∝ ω²)" if claim_id == "E1_order" else "E2 (mean jerk)"
+    peaks = _span(
+        [
+            runs["AWNI"]["peak_joint_speed_deg_s"] / runs["NI"]["peak_joint_speed_deg_s"]
+            for runs in cases.values()
+            if "AWNI" in runs and "NI" in runs and runs["NI"]["peak_joint_speed_deg_s"]
+        ]
+    )
     return (
         base + f"Equal actuator limits: AWNI's motion takes {awni_ni}× NI's time and "
-        f"{awni_wni}× WNI's, because it moves fewer, distal joints further per metre and "
-        f"its fastest joint sets the pace; slower joints lower {metric} "
+        f"{awni_wni}× WNI's: at equal tip speed its fastest joint runs {peaks}× as fast as "
+        f"NI's (it moves fewer joints, further per metre), so under the same speed and "
+        f"acceleration limits its tip moves slower, and slower joints lower {metric} "
         f"({limits['reason']})."
     )
 
@@ -164,7 +172,7 @@ def timed_section(data: dict) -> list[str]:
     tip_claims = {c["id"]: c for c in data.get("claims", [])}
     for claim in data.get("timed_claims", []):
         tip = tip_claims.get(claim["id"])
-        why = _why(claim["id"], tip, claim, timed)
+        why = _why(claim["id"], tip, claim, timed, data.get("cases", {}))
         lines.append(
             f"| {claim['claim']} | **{tip['verdict'] if tip else 'not run'}** | "
             f"**{claim['verdict']}** | {why} |"
