@@ -81,3 +81,14 @@ def test_breakdown_prints_its_parts(scripts, capsys):
     assert scripts["breakdown"].main(["--case", "4", "--number", "20"]) == 0
     out = capsys.readouterr().out
     assert "check_solution" in out and "daqp-native" in out
+
+
+def test_timing_benchmark_runs(capsys):
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        timing = importlib.import_module("timing")
+        assert timing.main(["--repeats", "1", "--cases", "6"]) == 0
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    out = capsys.readouterr().out
+    assert "cost per 100-waypoint plan" in out and "duration / plain TOPP-RA's" in out
