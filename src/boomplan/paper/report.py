@@ -21,6 +21,7 @@ from boomplan.paper.published import (
     PAPER_RECOMMENDED_THRESHOLD_DEG,
     PAPER_VARIATION_DEG,
 )
+from boomplan.paper.timed import timed_section
 from boomplan.weights.adaptive import PAPER_CONSTANT_WEIGHTS
 
 __all__ = ["render_report", "write_report"]
@@ -818,6 +819,7 @@ def render_report(data: dict, figures: dict[str, list[str]] | None = None) -> st
         _physical(data) if data["cases"] else [],
         _why(data),
         _sweep(data),
+        timed_section(data),
         _differences(data),
         _figures(figures or {}),
     ]
