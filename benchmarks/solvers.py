@@ -14,12 +14,14 @@ boomplan's persistent backends through their bare solve (``raw_solve``), with
   (``initvals`` for qpsolvers, which some solvers ignore; the live, warm-started
   workspace for the persistent backends).
 
-A run *succeeds* on a feasible problem when the solver says it found a solution
-and boomplan's own checks pass: ‖Ax − b‖ ≤ 1e-6 m and bound violation ≤ 1e-8 rad
-(the planner's acceptance tests) and optimality, |f(x) − f*| ≤ 1e-6·f* + 1e-12
-for the cost f = ½xᵀPx against the reference optimum f*; on an infeasible problem,
-when the solver reports no solution. Accuracy is ‖x − x*‖∞ against the reference
-(an active-set answer verified by its KKT conditions). Times are those of the
+A run *succeeds* (``judging.judge``) on a feasible problem when the solver's
+status says solved, the answer passes the planner's own checks
+(``boomplan.step.check_solution``: ‖Ax − b‖ ≤ 1e-6 m, bound violation ≤ 1e-8 rad,
+stationarity on the free joints) and ‖x − x*‖∞ ≤ 1e-8 + 1e-6‖x*‖∞ against the
+reference x* (an active-set answer verified by its KKT conditions); on an
+infeasible problem, when the solver's status says infeasible. Time and
+iteration limits are counted in a column of their own. Accuracy is ‖x − x*‖∞
+over the successful runs. Times are those of the
 solver call alone (problem objects are built beforehand), the median over
 ``--repeats`` passes; each plan of the test set is run by every configuration
 in turn, so that a change in the machine's load hits them alike. As in
@@ -35,7 +37,6 @@ import argparse
 import math
 import sys
 import time
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -53,15 +54,12 @@ from common import (
     write_report,
 )
 
+from judging import ATOL, RTOL, Status, judge
+from solver_status import StatusReader
+
 from boomplan.solvers.persistent import BACKENDS, make_backend
 from boomplan.solvers.qp import SOLVER_SETTINGS, QPStepSolver
 from boomplan.step.problem import BOUND_TOLERANCE, EQUALITY_TOLERANCE
-
-#: Optimality: |f(x) − f*| ≤ OPTIMALITY_TOLERANCE·f* + OPTIMALITY_FLOOR, f = ½xᵀPx. The floor
-#: (in weighted rad²) lets the tiny correction steps of later Newton iterations (f* down
-#: to 1e-11) be judged at a step accuracy of about 1e-9 rad instead of a relative 1e-6.
-OPTIMALITY_TOLERANCE = 1e-6
-OPTIMALITY_FLOOR = 1e-12
 
 #: Time charged to a failed run in the shifted geometric mean, µs.
 TIME_LIMIT_US = 10_000.0
@@ -112,6 +110,7 @@ class Runner:
             self.sparse = solver not in qpsolvers.dense_solvers
         self.previous: np.ndarray | None = None
         self.sequence = -1
+        self.status = StatusReader(solver, self.backend if self.persistent else None)
 
     @property
     def label(self) -> str:
@@ -135,28 +134,32 @@ class Runner:
 
     def run(
         self, record: step_problems.RecordedProblem, prepared: object
-    ) -> tuple[bool, object, float]:
-        """(found, x, the time of the solver call in s)."""
+    ) -> tuple[Status, object, float]:
+        """(the solver's normalised status, x, the time of the solver call in s)."""
         self.start_sequence(record.sequence)
         if self.persistent and not self.warm:
             self.backend.reset()
-        start = time.perf_counter()
-        try:
-            if self.persistent:
-                found, x = self.backend.raw_solve(prepared)
-            else:
-                initvals = self.previous if self.warm else None
-                solution = qpsolvers.solve_problem(
-                    prepared, solver=self.solver, initvals=initvals, **self.settings
-                )
-                found, x = bool(solution.found), solution.x
-        except Exception:  # a solver that raises has failed this problem
-            found, x = False, None
-        elapsed = time.perf_counter() - start
-        if self.persistent and not found:
+        with self.status.reading() as read:
+            start = time.perf_counter()
+            try:
+                if self.persistent:
+                    found, x = self.backend.raw_solve(prepared)
+                    solution = None
+                else:
+                    initvals = self.previous if self.warm else None
+                    solution = qpsolvers.solve_problem(
+                        prepared, solver=self.solver, initvals=initvals, **self.settings
+                    )
+                    found, x = bool(solution.found), solution.x
+            except Exception as error:  # a solver that raises has failed this problem
+                found, x, solution = False, None, error
+            elapsed = time.perf_counter() - start
+        status = read(found, solution)
+        if self.persistent and status is not Status.SOLVED:
             self.backend.reset()
-        self.previous = np.asarray(x, dtype=float) if found and x is not None else None
-        return found, x, elapsed
+        solved = status is Status.SOLVED and x is not None
+        self.previous = np.asarray(x, dtype=float) if solved else None
+        return status, x, elapsed
 
 
 @dataclass
@@ -164,30 +167,10 @@ class Outcome:
     """Per-problem results of one runner."""
 
     success: list[bool] = field(default_factory=list)
+    limits: list[bool] = field(default_factory=list)  # stopped by a time or iteration limit
     times_us: list[float] = field(default_factory=list)
-    errors: list[float] = field(default_factory=list)  # ‖x − x*‖∞ of found, feasible runs
-    cost_errors: list[float] = field(default_factory=list)
+    errors: list[float] = field(default_factory=list)  # ‖x − x*‖∞ of successful feasible runs
     failures: dict[str, int] = field(default_factory=dict)
-
-
-def judge(record: step_problems.RecordedProblem, found: bool, x: object) -> tuple[bool, str]:
-    """Did the run succeed on this problem, and if not, why."""
-    if not record.feasible:
-        return (not found), ("" if not found else "claims a solution of an infeasible problem")
-    if not found or x is None:
-        return False, "no solution found"
-    x = np.asarray(x, dtype=float)
-    if x.shape != (record.step.n,) or not np.all(np.isfinite(x)):
-        return False, "malformed solution"
-    equality, violation = record.step.residuals(x)
-    if equality > EQUALITY_TOLERANCE:
-        return False, "equality residual"
-    if violation > BOUND_TOLERANCE:
-        return False, "bound violation"
-    best = record.step.cost(record.reference)
-    if abs(record.step.cost(x) - best) > OPTIMALITY_TOLERANCE * best + OPTIMALITY_FLOOR:
-        return False, "not optimal"
-    return True, ""
 
 
 def benchmark(
@@ -199,7 +182,7 @@ def benchmark(
     configs = [(s, t, w) for t in (False, True) for w in (False, True) for s in solvers]
     outcomes = {c: Outcome() for c in configs}
     times = {c: np.zeros((repeats, len(records))) for c in configs}
-    verdicts: dict[tuple, list[tuple[bool, str, object]]] = {c: [] for c in configs}
+    verdicts: dict[tuple, list[tuple[int, bool, str, Status, object]]] = {c: [] for c in configs}
     # Plan by plan, each configuration runs along the whole plan: its caches stay warm,
     # as in a planner, and a change in the machine's load spreads over all of them.
     sequences: dict[int, list[int]] = {}
@@ -208,31 +191,30 @@ def benchmark(
     for repeat in range(repeats):
         runners = {c: Runner(*c) for c in configs}
         prepared = {c: [runners[c].prepare(r) for r in records] for c in configs}
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # solvers warn on infeasible problems
-            for indices in sequences.values():
-                for c in configs:
-                    for i in indices:
-                        found, x, elapsed = runners[c].run(records[i], prepared[c][i])
-                        times[c][repeat, i] = elapsed * 1e6
-                        if repeat == 0:
-                            verdicts[c].append((i, *judge(records[i], found, x), x))
+        for indices in sequences.values():
+            for c in configs:
+                for i in indices:
+                    status, x, elapsed = runners[c].run(records[i], prepared[c][i])
+                    times[c][repeat, i] = elapsed * 1e6
+                    if repeat == 0:
+                        r = records[i]
+                        ok, why = judge(r.step, r.reference, status, x)
+                        verdicts[c].append((i, ok, why, status, x))
     for c in configs:
         verdicts[c] = [v[1:] for v in sorted(verdicts[c], key=lambda v: v[0])]
     for c in configs:
         outcome = outcomes[c]
         median_times = np.median(times[c], axis=0)
         for i, record in enumerate(records):
-            ok, why, x = verdicts[c][i]
+            ok, why, status, x = verdicts[c][i]
             outcome.success.append(ok)
+            outcome.limits.append(status.limit)
             outcome.times_us.append(float(median_times[i]))
             if why:
                 outcome.failures[why] = outcome.failures.get(why, 0) + 1
             if ok and record.feasible:
                 xa = np.asarray(x, dtype=float)
                 outcome.errors.append(float(np.max(np.abs(xa - record.reference))))
-                best = record.step.cost(record.reference)
-                outcome.cost_errors.append(abs(record.step.cost(xa) - best) / best)
     return outcomes
 
 
@@ -266,6 +248,7 @@ def table(
                 percent(success),
                 percent(success[feasible & active]) if active.any() else "",
                 percent(success[~feasible]) if (~feasible).any() else "",
+                int(np.sum(o.limits)),
                 round(median(ok_times), 1) if ok_times else "",
                 round(shm[c] / best, 2),
                 f"{median(o.errors):.1e}" if o.errors else "",
@@ -279,6 +262,7 @@ def table(
             "success %",
             "with active bounds %",
             "infeasible detected %",
+            "time/iteration limits",
             "median time (µs)",
             "time shm (best = 1)",
             "median ‖x−x*‖∞",
@@ -331,10 +315,12 @@ def main(argv: list[str] | None = None) -> int:
                 "test set": f"{shown(args.data)}: {len(records)} problems ({n_feasible} feasible, "
                 f"{n_active} of them with an active bound at the optimum, "
                 f"{len(records) - n_feasible} infeasible), 7 variables, 3 equalities, 7 bounds",
-                "success": f"found, ‖Ax − b‖ ≤ {EQUALITY_TOLERANCE:g} m, bound violation ≤ "
-                f"{BOUND_TOLERANCE:g} rad, abs(f − f*) ≤ {OPTIMALITY_TOLERANCE:g} f* + "
-                f"{OPTIMALITY_FLOOR:g}; infeasible: "
-                "no solution reported",
+                "success": f"status solved, check_solution passes (‖Ax − b‖ ≤ "
+                f"{EQUALITY_TOLERANCE:g} m, bound violation ≤ {BOUND_TOLERANCE:g} rad, "
+                f"stationarity), ‖x − x*‖∞ ≤ {ATOL:g} + {RTOL:g} ‖x*‖∞; infeasible: "
+                "the solver's status says infeasible",
+                "machine": "shared with other jobs (load average above): "
+                "compare times as ratios within this table",
                 "time": f"solver call only, median of {args.repeats} passes, µs; "
                 f"shm: shift 10 µs, failures at {TIME_LIMIT_US:g} µs",
                 "qpsolvers": qpsolvers.__version__,
