@@ -1,0 +1,234 @@
+"""AWNI's rules, checked on whole plans through the public result only.
+
+Every test reads ``plan.q``, ``plan.steps[k].weights`` / ``.working`` and
+``plan.events``, and recomputes what the paper's rules say independently of the
+planner's internals (Liu et al. 2023):
+
+* eq. (18): W_i = (T_i + S_i)·(θ_boundary − θ_threshold)/(θ_boundary − θ_original),
+  with T = [6, 5, 4, 3, 2, 1] (§5.3), θ_original the pose at the start of the
+  sub-trajectory, θ_boundary the limit in the joint's direction of motion (the
+  nearer one while the direction is not yet fixed), and |θ_boundary − θ_threshold|
+  = Δθ_threshold;
+* S_i = T_i during the first ``ramp_steps`` sub-trajectories after a joint starts
+  working and while it decelerates past its threshold, 0 otherwise;
+* a joint past its threshold keeps working until its motion over a
+  sub-trajectory falls to ``stop_fraction`` of its motion in the sub-trajectory
+  in which it crossed (or it stands on its limit), then switches off for good;
+* a joint whose direction is fixed never moves the other way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+import boomplan
+from boomplan.paper.cases import CASES
+from boomplan.result import EventKind
+
+#: The paper's T_i for boom1…boom6 (§5.3); the slew takes boom1's.
+T_PAPER = {"slew": 6.0, "boom1": 6.0, "boom2": 5.0, "boom3": 4.0, "boom4": 3.0, "boom5": 2.0}
+T_PAPER["boom6"] = 1.0
+#: Closer than this (rad) to its boundary a joint is held (boomplan's documented rule).
+ON_BOUNDARY = 1e-6
+
+
+@pytest.fixture(scope="module")
+def boom():
+    return boomplan.paper_boom()
+
+
+@dataclass(frozen=True)
+class Run:
+    plan: boomplan.PlanResult
+    adaptive: tuple[str, ...]
+    threshold: float
+    ramp_steps: int
+    stop_fraction: float
+
+
+def awni(boom, case: int, **options) -> Run:
+    c = CASES[case]
+    plan = boomplan.plan(boom, c.start(boom), c.path(boom), method="awni", **options)
+    return Run(
+        plan,
+        options.get("adaptive_joints", boom.boom_joint_names),
+        options["threshold"],
+        options.get("ramp_steps", 3),
+        options.get("stop_fraction", 0.1),
+    )
+
+
+#: The plans checked: cases 3–6 as in the paper's Table 3, and the §5.2 threshold study
+#: (one adaptive joint) at two thresholds, where joints decelerate and switch off.
+FIVE = np.radians(5.0)  # the documented default Δθ_threshold, given explicitly
+PLANS = {
+    "case 3": (3, {"threshold": FIVE}),
+    "case 4": (4, {"threshold": FIVE}),
+    "case 5": (5, {"threshold": FIVE}),
+    "case 6": (6, {"threshold": FIVE}),
+    "case 1, 8 deg": (1, {"adaptive_joints": ("boom6",), "threshold": np.radians(8.0)}),
+    "case 2, 5 deg": (2, {"adaptive_joints": ("boom3",), "threshold": np.radians(5.0)}),
+    "case 3, ramp 5": (3, {"threshold": FIVE, "ramp_steps": 5}),
+    "case 1, stop 0.5": (
+        1,
+        {"adaptive_joints": ("boom6",), "threshold": np.radians(8.0), "stop_fraction": 0.5},
+    ),
+}
+
+
+@pytest.fixture(scope="module")
+def runs(boom):
+    return {name: awni(boom, case, **options) for name, (case, options) in PLANS.items()}
+
+
+def events(plan, kind, joint):
+    return [e for e in plan.events if e.kind is EventKind(kind) and e.joint == joint]
+
+
+def lock_of(plan, joint) -> tuple[int, int] | None:
+    """(step of the first direction lock, +1/−1), or None."""
+    for e in events(plan, "direction_lock", joint):
+        return e.step, (1 if "increasing" in e.detail else -1)
+    return None
+
+
+def boundary(boom, i: int, q: float, direction: int) -> float:
+    lower, upper = boom.lower[i], boom.upper[i]
+    if direction > 0:
+        return upper
+    if direction < 0:
+        return lower
+    return upper if upper - q <= q - lower else lower
+
+
+def expected_state_weight(run: Run, joint: str, k: int) -> bool:
+    """Whether S_i = T_i at sub-trajectory k (ramping after switch-on, or decelerating)."""
+    plan = run.plan
+    on = [e.step for e in events(plan, "switch_on", joint) if e.step <= k]
+    activated = max(on) if on else 0
+    ramping = k - activated <= run.ramp_steps
+    decelerating = any(e.step < k for e in events(plan, "threshold", joint))
+    return ramping or decelerating
+
+
+def expected_weights(boom, run: Run, k: int) -> list[set[float]]:
+    """Per joint, the eq. (18) weight(s) at sub-trajectory k (two when a lock lands at k)."""
+    plan = run.plan
+    step, q = plan.steps[k - 1], plan.q[k - 1]
+    out = []
+    for i, name in enumerate(boom.joint_names):
+        T = T_PAPER[name]
+        if name not in run.adaptive or name not in step.working:
+            out.append({T})
+            continue
+        lock = lock_of(plan, name)
+        directions = {0}
+        if lock is not None and lock[0] < k:
+            directions = {lock[1]}
+        elif lock is not None and lock[0] == k:
+            directions = {0, lock[1]}  # locked during k (a switch) or at its end
+        S = T if expected_state_weight(run, name, k) else 0.0
+        values = set()
+        for d in directions:
+            distance = abs(boundary(boom, i, q[i], d) - q[i])
+            values.add(T if distance <= ON_BOUNDARY else (T + S) * run.threshold / distance)
+        out.append(values)
+    return out
+
+
+@pytest.mark.parametrize("name", list(PLANS))
+def test_every_recorded_weight_is_eq_18(boom, runs, name):
+    run = runs[name]
+    assert run.plan.steps, name
+    adaptive_seen = 0
+    for k in range(1, len(run.plan.steps) + 1):
+        recorded = run.plan.steps[k - 1].weights
+        for i, values in enumerate(expected_weights(boom, run, k)):
+            assert any(np.isclose(recorded[i], v, rtol=1e-12, atol=0.0) for v in values), (
+                name,
+                k,
+                boom.joint_names[i],
+                recorded[i],
+                values,
+            )
+            adaptive_seen += recorded[i] != T_PAPER[boom.joint_names[i]]
+    assert adaptive_seen > 0
+
+
+def test_the_ramp_doubles_the_weight_for_exactly_ramp_steps_sub_trajectories(boom, runs):
+    """From the start, S_i = T_i at k = 1…ramp_steps and 0 from the next one on."""
+    for name, ramp in (("case 4", 3), ("case 3, ramp 5", 5)):
+        run = runs[name]
+        plan = run.plan
+        joint = "boom6"  # works from the start in every case, far from its threshold early on
+        i = boom.index(joint)
+        assert lock_of(plan, joint)[0] == 0
+        d = lock_of(plan, joint)[1]
+        for k in range(1, ramp + 4):
+            q = plan.q[k - 1, i]
+            base = T_PAPER[joint] * run.threshold / abs(boundary(boom, i, q, d) - q)
+            ratio = plan.steps[k - 1].weights[i] / base
+            assert ratio == pytest.approx(2.0 if k <= ramp else 1.0, rel=1e-12), (name, k)
+
+
+@pytest.mark.parametrize("name", ["case 1, 8 deg", "case 2, 5 deg", "case 1, stop 0.5", "case 3"])
+def test_a_slowing_joint_works_until_its_motion_falls_to_the_stop_fraction(boom, runs, name):
+    run = runs[name]
+    plan = run.plan
+    crossings = [e for e in plan.events if e.kind is EventKind.THRESHOLD]
+    assert crossings, name
+    for crossing in crossings:
+        joint, j = crossing.joint, crossing.step
+        i = boom.index(joint)
+        motion = np.abs(np.diff(plan.q[:, i]))  # motion[k-1]: over sub-trajectory k
+        at_crossing = motion[j - 1]
+        assert at_crossing > 0.0
+        offs = [e for e in events(plan, "switch_off", joint) if e.step >= j]
+        end = offs[0].step if offs else len(plan.steps)
+        swapped = bool(offs) and offs[0].detail.startswith("swapped out")
+        last_worked = end - 1 if swapped else end
+        for k in range(j + 1, last_worked):
+            assert joint in plan.steps[k - 1].working, (name, joint, k)
+            on_limit = plan.q[k, i] in (boom.lower[i], boom.upper[i])
+            assert motion[k - 1] > run.stop_fraction * at_crossing and not on_limit, (name, k)
+        if offs and not swapped:
+            s = offs[0].step
+            on_limit = plan.q[s, i] in (boom.lower[i], boom.upper[i])
+            assert motion[s - 1] <= run.stop_fraction * at_crossing or on_limit, (name, s)
+            for k in range(s + 1, len(plan.steps) + 1):
+                assert joint not in plan.steps[k - 1].working, (name, joint, k)
+
+
+def test_the_stop_fraction_itself_ends_a_deceleration(boom, runs):
+    """With stop_fraction = 0.5 the joint stops by the fraction, away from its limit."""
+    plan = runs["case 1, stop 0.5"].plan
+    (off,) = [e for e in events(plan, "switch_off", "boom6") if "stopped" in e.detail]
+    i = boom.index("boom6")
+    assert plan.q[off.step, i] not in (boom.lower[i], boom.upper[i])
+    default = runs["case 1, 8 deg"].plan
+    (later,) = [e for e in events(default, "switch_off", "boom6") if "stopped" in e.detail]
+    assert later.step > off.step  # a smaller fraction lets it decelerate longer
+
+
+@pytest.mark.parametrize("name", list(PLANS))
+def test_no_joint_moves_against_its_locked_direction(boom, runs, name):
+    plan = runs[name].plan
+    for i, joint in enumerate(boom.joint_names):
+        lock = lock_of(plan, joint)
+        if lock is None:
+            continue
+        step, d = lock
+        motion = np.diff(plan.q[:, i])[step:]  # from the sub-trajectory after the lock
+        assert np.all(d * motion >= -1e-12), (name, joint)
+
+
+@pytest.mark.parametrize("name", list(PLANS))
+def test_at_most_four_boom_joints_work_and_only_working_joints_move(boom, runs, name):
+    plan = runs[name].plan
+    for k, step in enumerate(plan.steps, start=1):
+        assert len([j for j in step.working if j != "slew"]) <= 4
+        still = [i for i, n in enumerate(boom.joint_names) if n not in step.working]
+        assert np.all(plan.q[k, still] == plan.q[k - 1, still]), (name, k)
