@@ -53,7 +53,6 @@ from common import (
     shown,
     write_report,
 )
-
 from judging import ATOL, RTOL, Status, judge
 from solver_status import StatusReader
 

@@ -156,7 +156,7 @@ def test_proxqp_answer_with_wrong_sign_multipliers_is_not_used():
 
 @pytest.mark.parametrize("name", list(BACKENDS))
 def test_backends_match_the_reference_on_the_recorded_step_problems(name):
-    """The benchmark's test set (2601 QPs of cases 1–6, in plan order, warm-started).
+    """The benchmark's test set (every QP of benchmarks/data/step_problems.npz, warm-started).
 
     The reference is an active-set answer verified by its KKT conditions. A
     warm-started ProxQP was seen to return a step 3.7 % above the optimal cost

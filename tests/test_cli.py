@@ -7,7 +7,6 @@ import json
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 from boomplan.cli.main import main
@@ -110,5 +109,17 @@ def test_bad_input_is_one_line_and_exit_2(argv):
 def test_info_lists_joints(capsys):
     assert main(["info"]) == 0
     out = capsys.readouterr().out
-    assert "boom4" in out and "240.00" in out
-    assert np.isfinite(1.0)
+    # Every joint with its limits in degrees: the reconstructed Table 1 (urdf/pump_boom_6.urdf).
+    limits = {
+        "slew": ("-270.00", "270.00"),
+        "boom1": ("0.00", "90.00"),
+        "boom2": ("0.00", "180.00"),
+        "boom3": ("0.00", "180.00"),
+        "boom4": ("0.00", "240.00"),
+        "boom5": ("0.00", "240.00"),
+        "boom6": ("0.00", "110.00"),
+    }
+    rows = {line.split()[0]: line.split() for line in out.splitlines() if line.strip()}
+    for name, (lower, upper) in limits.items():
+        assert rows[name][1] == ("slew" if name == "slew" else "boom"), name
+        assert tuple(rows[name][2:4]) == (lower, upper), name

@@ -29,6 +29,22 @@ COMBINATIONS = [
     ],
 ]
 
+#: The same, with the optional qpsolvers backends that are missing shown as skips.
+CASES_OR_SKIPS = [
+    *COMBINATIONS,
+    *[
+        pytest.param(
+            method,
+            "qp",
+            solver,
+            marks=pytest.mark.skip(reason=f"{solver} is not installed (optional)"),
+        )
+        for method in ("ni", "wni", "awni")
+        for solver in ("daqp", "proxqp", "osqp", "quadprog")
+        if solver not in qpsolvers.available_solvers
+    ],
+]
+
 
 def fingerprint(boom, method: str, formulation: str, solver: str) -> str:
     """SHA-256 of everything a plan of case 5 (4 m of it) says, bit for bit."""
@@ -48,7 +64,7 @@ def fingerprint(boom, method: str, formulation: str, solver: str) -> str:
     return digest.hexdigest()
 
 
-@pytest.mark.parametrize(("method", "formulation", "solver"), COMBINATIONS)
+@pytest.mark.parametrize(("method", "formulation", "solver"), CASES_OR_SKIPS)
 def test_same_inputs_same_plan_in_one_process(boom, method, formulation, solver):
     first = fingerprint(boom, method, formulation, solver)
     # Other plans in between must leave no trace (no state kept between plans).

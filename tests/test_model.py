@@ -53,7 +53,10 @@ def test_jacobian_matches_central_differences(boom):
             dq[i] = h
             numeric[:, i] = (boom.tip_position(q + dq) - boom.tip_position(q - dq)) / (2 * h)
         analytic = boom.position_jacobian(q)
-        np.testing.assert_allclose(analytic, numeric, atol=1e-6 * 60)
+        # Central differences: truncation h²/6 · |third derivative| ≤ 1e-12/6 · 60 m ≈ 1e-11
+        # m/rad; roundoff of a tip coordinate (a few ε · 60 m of boom) over 2h ≈ 1e-8 m/rad
+        # (6.4e-9 seen on these configurations). A wrong column is off by metres.
+        np.testing.assert_allclose(analytic, numeric, rtol=0.0, atol=5e-8)
         tip, jacobian = boom.tip_kinematics(q)
         np.testing.assert_array_equal(jacobian, analytic)
         np.testing.assert_array_equal(tip, boom.tip_position(q))

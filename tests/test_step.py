@@ -14,7 +14,14 @@ from boomplan.step.problem import StepProblem, StepStatus
 
 # The qpsolvers backends installed, and boomplan's persistent backends.
 SOLVERS = [
-    s for s in ("daqp", "proxqp", "osqp", "quadprog") if s in qpsolvers.available_solvers
+    pytest.param(
+        s,
+        id=s,
+        marks=pytest.mark.skipif(
+            s not in qpsolvers.available_solvers, reason=f"{s} is not installed (optional)"
+        ),
+    )
+    for s in ("daqp", "proxqp", "osqp", "quadprog")
 ] + list(BACKENDS)
 
 
