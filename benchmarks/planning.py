@@ -16,6 +16,12 @@ timed:
 * **per Newton iteration**: the sum of those times over the step solves made;
 * **per case**: the wall time of ``plan()``, best of the repeats.
 
+Best-of-rounds takes each sub-trajectory's minimum over the rounds, mixed across
+rounds, which lies below what any single plan took; so every table also gives the
+**median of rounds**: per round, the median over the sub-trajectories of that
+round's times (and of time / floor, with that round's floor), then the median of
+those over the rounds; per case, the median of the plan times.
+
 The **floor** is measured in the same run: the bare Pinocchio calls of one
 forward kinematics + frame Jacobian (``computeJointJacobians``,
 ``updateFramePlacement``, ``getFrameJacobian``), timed over the configurations
@@ -170,6 +176,7 @@ class Measured:
     per_step: dict[int, list[float]] = field(default_factory=dict)  # case -> best per k, s
     floor: dict[int, list[float]] = field(default_factory=dict)  # case -> floor per k, s
     case_time: dict[int, float] = field(default_factory=dict)  # best plan time, s
+    case_median: dict[int, float] = field(default_factory=dict)  # median plan time, s
 
 
 def case_plan(number: int, steps: int | None) -> tuple[np.ndarray, boomplan.TipPath]:
@@ -216,10 +223,29 @@ def settle(m: Measured, t_fk: float, t_qp: float) -> None:
     for number, reached in m.reached.items():
         m.per_step[number] = [min(run[k] for run in m.runs[number]) for k in reached]
         m.case_time[number] = min(m.totals[number])
+        m.case_median[number] = median(m.totals[number])
         m.floor[number] = [
             fk * t_fk + qp * t_qp
             for fk, qp in zip(m.kinematics[number], m.solves[number], strict=True)
         ]
+
+
+def median_of_rounds(
+    m: Measured, fk_times: list[float], qp_times: list[float]
+) -> tuple[float, float]:
+    """(µs per sub-trajectory, × floor): per round the median over sub-trajectories, then
+    the median over rounds (each round's time / floor with that round's floor)."""
+    per_round, ratio_round = [], []
+    for r, (t_fk, t_qp) in enumerate(zip(fk_times, qp_times, strict=True)):
+        times, ratios_r = [], []
+        for number, reached in m.reached.items():
+            run = m.runs[number][r]
+            for k, fk, qp in zip(reached, m.kinematics[number], m.solves[number], strict=True):
+                times.append(run[k])
+                ratios_r.append(run[k] / (fk * t_fk + qp * t_qp))
+        per_round.append(median(times))
+        ratio_round.append(median(ratios_r))
+    return median(per_round) * 1e6, median(ratio_round)
 
 
 def ratios(m: Measured) -> tuple[float, float, float, float]:
@@ -348,6 +374,7 @@ def main(argv: list[str] | None = None) -> int:
         m = measured[config]
         settle(m, t_fk, t_qp)
         per_step, per_iteration, ratio, total_ratio = ratios(m)
+        per_step_median, ratio_median = median_of_rounds(m, fk_times, qp_times)
         iterations = sum(map(sum, m.solves.values())) / sum(map(len, m.solves.values()))
         rows.append(
             [
@@ -356,19 +383,24 @@ def main(argv: list[str] | None = None) -> int:
                 + (" (default)" if config.formulation == "qp" and m.solver == default_qp else ""),
                 round(iterations, 2),
                 round(per_step, 1),
+                round(per_step_median, 1),
                 round(per_iteration, 1),
                 *(
-                    f"{1e3 * m.case_time[c]:.1f}" + ("" if m.completed[c] else " (stopped)")
+                    f"{1e3 * m.case_time[c]:.1f} / {1e3 * m.case_median[c]:.1f}"
+                    + ("" if m.completed[c] else " (stopped)")
                     for c in cases
                 ),
                 round(ratio, 2),
+                round(ratio_median, 2),
                 round(total_ratio, 2),
             ]
         )
         if config.method == "awni" and config.formulation == "qp" and m.solver == default_qp:
             findings["AWNI-QP (default solver)"] = ratio
+            findings["AWNI-QP (default solver), median of rounds"] = ratio_median
         if config == Config("wni", "closed-form", "wln"):
             findings["WNI closed form"] = ratio
+            findings["WNI closed form, median of rounds"] = ratio_median
 
     floor_rows = [
         ["FK + frame Jacobian (bare Pinocchio)", round(t_fk * 1e6, 2)],
@@ -385,6 +417,7 @@ def main(argv: list[str] | None = None) -> int:
                 "repeats": repeats,
                 "boom": "bundled pump_boom_6 (7 joints)",
                 "default QP backend": default_qp,
+                "machine": "shared with other jobs (load average above): compare ratios",
             },
         ),
         "## Floor (measured in this run)",
@@ -394,9 +427,11 @@ def main(argv: list[str] | None = None) -> int:
         "## Cost per method",
         "",
         "Per sub-trajectory: median over the sub-trajectories of all cases (each the best",
-        "of the repeats). × floor: median over sub-trajectories of time / floor, where the",
-        "floor counts that method's own FK + Jacobian calls and step solves. Per case: best",
-        "of the repeats.",
+        "of the repeats), and beside it the median of rounds (per round the median over the",
+        "sub-trajectories, then the median over rounds). × floor: median over",
+        "sub-trajectories of time / floor, where the floor counts that method's own FK +",
+        "Jacobian calls and step solves (best of, and median of rounds). Per case: best /",
+        "median of the repeats.",
         "",
         markdown_table(
             [
@@ -404,9 +439,11 @@ def main(argv: list[str] | None = None) -> int:
                 "solver",
                 "iterations / sub-traj.",
                 "µs / sub-traj. (median)",
+                "µs / sub-traj. (median of rounds)",
                 "µs / Newton iteration",
-                *(f"case {c} (ms)" for c in cases),
+                *(f"case {c} (ms, best / median)" for c in cases),
                 "× floor (median)",
+                "× floor (median of rounds)",
                 "× floor (total)",
             ],
             rows,
@@ -418,8 +455,10 @@ def main(argv: list[str] | None = None) -> int:
         if name in findings:
             target = TARGETS[name]
             verdict = "met" if findings[name] <= target else "missed"
+            typical = findings[f"{name}, median of rounds"]
             lines.append(
-                f"* {name}: {findings[name]:.2f} × floor (target ≤ {target:g}×): {verdict}"
+                f"* {name}: {findings[name]:.2f} × floor, median of rounds {typical:.2f} × "
+                f"(target ≤ {target:g}×): {verdict}"
             )
     if not args.no_reproduction:
         what, cpu, wall = time_reproduction(repeats=min(repeats, 3))
