@@ -362,29 +362,37 @@ def run_mutant(root: Path, mutant: Mutant, timeout: float) -> tuple[str, str, fl
     lines[index] = indent + mutant.mutated + "\n"
     path.write_text("".join(lines), encoding="utf-8")
     env = {**os.environ, "PYTHONPATH": str(root / "src"), "PYTHONDONTWRITEBYTECODE": "1"}
+    started = time.perf_counter()
+    outcome, detail = "SURVIVED", ""
+    try:
+        # One test file at a time, the most specific first: most mutants die in the first.
+        for tests in mutant.tests:
+            outcome, detail = run_tests(root, env, tests, timeout)
+            if outcome == "killed":
+                break
+    finally:
+        path.write_text(original_text, encoding="utf-8")
+    return outcome, detail, time.perf_counter() - started
+
+
+def run_tests(root: Path, env: dict[str, str], tests: str, timeout: float) -> tuple[str, str]:
+    """("killed", first failing test) or ("SURVIVED", "") for one pytest run."""
     command = [
         sys.executable,
-        *("-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--no-header", "-rf"),
-        *mutant.tests,
+        *("-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--no-header", "-rf", tests),
     ]
-    started = time.perf_counter()
     try:
         run = subprocess.run(
             command, cwd=root, env=env, capture_output=True, text=True, timeout=timeout
         )
-        output = run.stdout + run.stderr
-        failed = re.findall(r"^(?:FAILED|ERROR) (\S+)", output, flags=re.MULTILINE)
-        if run.returncode == 0:
-            outcome, detail = "SURVIVED", ""
-        elif failed:
-            outcome, detail = "killed", failed[0]
-        else:
-            outcome, detail = "killed", f"pytest exit {run.returncode}"
     except subprocess.TimeoutExpired:
-        outcome, detail = "killed", f"timeout after {timeout:g} s"
-    finally:
-        path.write_text(original_text, encoding="utf-8")
-    return outcome, detail, time.perf_counter() - started
+        return "killed", f"{tests}: timeout after {timeout:g} s"
+    if run.returncode == 0:
+        return "SURVIVED", ""
+    failed = re.findall(
+        r"^(?:FAILED|ERROR) (.+?)(?: - .*)?$", run.stdout + run.stderr, flags=re.MULTILINE
+    )
+    return "killed", failed[0] if failed else f"{tests}: pytest exit {run.returncode}"
 
 
 def main(argv: list[str] | None = None) -> int:
