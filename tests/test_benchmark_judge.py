@@ -215,3 +215,28 @@ def test_solver_statuses_are_normalised(text, expected):
 
 def test_found_means_solved_whatever_the_text():
     assert status_from_text(True, "primal infeasible") is Status.SOLVED
+
+
+# ----------------------------------------------------------------------------- reading statuses
+@pytest.mark.parametrize("backend_name", ["daqp-native", "proxqp-persistent", "osqp-persistent"])
+def test_persistent_backends_statuses_are_read(records, backend_name):
+    """Solved on a feasible problem, infeasible on an infeasible one: the solver's own word."""
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        from solver_status import StatusReader
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    from boomplan.solvers.persistent import make_backend
+
+    backend = make_backend(backend_name, warm_start=False)
+    reader = StatusReader(backend_name, backend)
+    feasible = next(r for r in records if r.feasible)
+    infeasible = next(r for r in records if not r.feasible)
+    for record, expected in ((feasible, Status.SOLVED), (infeasible, Status.INFEASIBLE)):
+        backend.reset()
+        with reader.reading() as read:
+            found, x = backend.raw_solve(record.step)
+        status = read(found, None)
+        assert status is expected, (backend_name, record.index, status)
+        ok, why = judge(record.step, record.reference, status, x)
+        assert ok, why
