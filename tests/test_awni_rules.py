@@ -72,6 +72,8 @@ PLANS = {
     "case 1, 8 deg": (1, {"adaptive_joints": ("boom6",), "threshold": np.radians(8.0)}),
     "case 2, 5 deg": (2, {"adaptive_joints": ("boom3",), "threshold": np.radians(5.0)}),
     "case 3, ramp 5": (3, {"threshold": FIVE, "ramp_steps": 5}),
+    # Directions never fixed: θ_boundary is then the nearer limit at every sub-trajectory.
+    "case 4, free directions": (4, {"threshold": FIVE, "lock_directions": False}),
     "case 1, stop 0.5": (
         1,
         {"adaptive_joints": ("boom6",), "threshold": np.radians(8.0), "stop_fraction": 0.5},
