@@ -28,6 +28,8 @@ FIGURE = re.compile(r"\d[\d.,]*\s*(?:µs|ms|×|%)")
 SETTINGS = {
     "10 µs": "the shift of the shifted geometric mean",
     "10 ms": "HiGHS' time limit, also the time charged to a failure",
+    "2×": "the AWNI-QP target of the issue",
+    "3 ×": "a 3 × 3 matrix",
 }
 
 
