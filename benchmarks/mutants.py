@@ -41,7 +41,8 @@ class Mutant:
     tests: tuple[str, ...]  # test files (or node ids) to run
 
 
-AWNI_TESTS = ("tests/test_awni_rules.py", "tests/test_planner.py", "tests/test_reproduce.py")
+#: Test files per rule, the most specific first (a survivor runs them all).
+AWNI_TESTS = ("tests/test_awni_rules.py", "tests/test_planner.py")
 CLAIM_TESTS = ("tests/test_claim_verdicts.py", "tests/test_reproduce.py")
 SOLVER_TESTS = ("tests/test_solver_faults.py", "tests/test_backends.py", "tests/test_step.py")
 
@@ -90,10 +91,12 @@ MUTANTS = (
         AWNI_TESTS,
     ),
     Mutant(
-        "eq18 threshold on the outside of the boundary",
+        # The array form's sign is equivalent for eq. (18) (only |θ_b − θ_th| enters); the
+        # scalar form decides when a joint is past its threshold.
+        "threshold on the outside of the boundary",
         "weights/adaptive.py",
-        "inwards = np.where(boundary == upper, -1.0, 1.0)",
-        "inwards = np.where(boundary == upper, 1.0, -1.0)",
+        "return boundary + (-1.0 if boundary == upper else 1.0) * margin",
+        "return boundary + (1.0 if boundary == upper else -1.0) * margin",
         AWNI_TESTS,
     ),
     # ---------------------------------------------------------------- E1 / E2
