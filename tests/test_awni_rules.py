@@ -81,9 +81,22 @@ PLANS = {
 }
 
 
+class Runs(dict):
+    """The plans of PLANS, each planned the first time a test asks for it."""
+
+    def __init__(self, boom) -> None:
+        super().__init__()
+        self.boom = boom
+
+    def __missing__(self, name: str) -> Run:
+        case, options = PLANS[name]
+        self[name] = awni(self.boom, case, **options)
+        return self[name]
+
+
 @pytest.fixture(scope="module")
 def runs(boom):
-    return {name: awni(boom, case, **options) for name, (case, options) in PLANS.items()}
+    return Runs(boom)
 
 
 def events(plan, kind, joint):
