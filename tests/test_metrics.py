@@ -104,3 +104,11 @@ def test_adaptive_weight_eq18_by_hand():
         np.array([2.0]), np.array([0.0]), np.radians([20.0]), np.radians([0.0]), np.radians([5.0])
     )
     assert w[0] == pytest.approx(0.5)
+
+
+def test_e1_counts_kinetic_energy_lost_as_well_as_gained(boom, q_paper):
+    # Joint 6 speeds up then slows down: ω = 0.2, 0.1 rad/s; |ΔKE| = ½J6(0.04), ½J6(0.03).
+    result = hand_plan(boom, q_paper, [0.02, 0.01])
+    ev = boomplan.evaluate(result, tip_speed=1.0)
+    J6 = 410.0 * 6.3**2 / 3
+    assert ev.E1 == pytest.approx((0.5 * J6 * 0.04 + 0.5 * J6 * 0.03) / 0.2, rel=1e-12)

@@ -156,3 +156,22 @@ def test_infeasible_bounds_are_reported(solver):
     assert solution.status is StepStatus.INFEASIBLE, solution.message
     assert solution.dtheta is None
     assert ClosedFormSolver().solve(p).status is StepStatus.INFEASIBLE
+
+
+def test_closed_form_saturation_holds_each_joint_at_the_bound_it_crossed():
+    """WNI's closed form saturates a joint at the bound it would leave (§4.2); held there,
+    the others solve the rest. With one joint pushed below its lower bound, the answer
+    must hold it at that lower bound, which the brute-force optimum over that face confirms."""
+    J = np.array([[1.0, 1.0, 0.0, 0.0], [0.0, 1.0, 1.0, 0.0], [0.0, 0.0, 1.0, 1.0]])
+    e = np.array([-0.3, 0.0, 0.0])
+    W = np.ones(4)
+    lower, upper = np.array([-0.05, -1.0, -1.0, -1.0]), np.array([0.05, 1.0, 1.0, 1.0])
+    problem = StepProblem(J, e, W, lower, upper)
+    free = weighted_least_norm_step(J, e, W)
+    assert free[0] < lower[0]  # unbounded, joint 0 would go below its lower bound
+    solution = ClosedFormSolver("wln").solve(problem)
+    assert solution.ok
+    assert solution.dtheta[0] == lower[0]
+    # Held at −0.05, joints 1–3 are fixed by J (3 equations, 3 unknowns): solve directly.
+    rest = np.linalg.solve(J[:, 1:], e - J[:, 0] * lower[0])
+    np.testing.assert_allclose(solution.dtheta[1:], rest, atol=1e-12)
