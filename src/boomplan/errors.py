@@ -32,7 +32,8 @@ class BoomFileError(BoomplanError):
     """A boom description file is missing, unreadable or not a valid URDF.
 
     Attributes:
-        path: The file at fault (None for a URDF given as a string).
+        path: The file at fault (None for a URDF given as text; the message
+            then starts ``<URDF text>:LINE:``).
         line: Line number in the file where the fault was found, if known.
     """
 
@@ -40,8 +41,9 @@ class BoomFileError(BoomplanError):
         self.path = None if path is None else Path(path)
         self.line = line
         where = ""
-        if self.path is not None:
-            where = f"{self.path}"
+        if self.path is not None or line is not None:
+            # URDF given as text (load_boom_xml): the line still locates the fault.
+            where = "<URDF text>" if self.path is None else f"{self.path}"
             if line is not None:
                 where += f":{line}"
             where += ": "

@@ -11,20 +11,28 @@ Units: metres, kilograms, seconds and radians. Degrees appear only in the
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 import pinocchio as pin
 
-from boomplan.errors import InvalidInputError, UnknownJointError
-from boomplan.model.urdf_check import build_pinocchio_model, check_model
+from boomplan.errors import BoomFileError, InvalidInputError, UnknownJointError
+from boomplan.model.locking import LockedJoints, check_locked_joints, lock_joints
+from boomplan.model.urdf_check import (
+    build_pinocchio_model_from_text,
+    check_model,
+    read_urdf_file,
+)
 
 __all__ = [
     "BoomModel",
     "bundled_urdf",
     "load_boom",
+    "load_boom_xml",
     "paper_boom",
     "second_boom",
 ]
@@ -49,6 +57,13 @@ class BoomModel:
         boom_indices: Indices of the boom (luffing) joints, base to tip. These
             are the paper's "links" #1…#n; the slew is not one of them.
         tip_frame: Name of the frame whose origin is planned.
+        locked_joints: Joints fixed at a value (rad or m) before planning, by
+            name (read-only; empty if none).
+        urdf_text: The URDF the boom was built from (None for a ``pin.Model``);
+            the Meshcat view reads its ``<visual>`` elements.
+
+    ``BoomModel(model, ...)`` keeps a copy of ``model``: editing the
+    ``pin.Model`` afterwards changes nothing here.
     """
 
     def __init__(
@@ -58,8 +73,17 @@ class BoomModel:
         slew: str | None = "slew",
         source: Path | None = None,
     ) -> None:
+        if not isinstance(model, pin.Model):
+            raise InvalidInputError(
+                f"model must be a pinocchio.Model, got {type(model).__name__} (for a URDF file "
+                "use boomplan.load_boom, for URDF text boomplan.load_boom_xml)"
+            )
+        # A copy: the limits below and the kinematics must describe the same model.
+        model = pin.Model(model)
         check_model(model, tip=tip, slew=slew, source=source)
         self._model = model
+        self.locked_joints: Mapping[str, float] = MappingProxyType({})
+        self.urdf_text: str | None = None
         self._data = model.createData()
         self.name: str = model.name
         self.source = source
@@ -75,6 +99,53 @@ class BoomModel:
             i for i in range(len(self.joint_names)) if i != self.slew_index
         )
         self._axis_inertia = _inertia_about_own_axes(model)
+
+    @classmethod
+    def from_pinocchio(
+        cls,
+        model: pin.Model,
+        tip: str = "tip",
+        slew: str | None = "slew",
+        locked_joints: LockedJoints | None = None,
+    ) -> BoomModel:
+        """A boom from a Pinocchio model, copied and checked like a loaded URDF.
+
+        Args:
+            model: A ``pinocchio.Model`` (e.g. ``pin.buildModelFromUrdf(...)``, or
+                ``robot.model`` of example-robot-data). It is copied: later edits
+                to it change nothing here.
+            tip: Name of the frame whose origin is planned.
+            slew: Name of the slewing joint, or None.
+            locked_joints: Joints to fix at a value before planning, rad (revolute)
+                or m (prismatic), e.g. ``{"panda_finger_joint1": 0.0}``.
+
+        Raises:
+            BoomModelError: the model cannot be planned with (joint types,
+                limits, masses, chain, tip, slew).
+            UnknownJointError: a locked joint is not in the model.
+        """
+        if not isinstance(model, pin.Model):
+            raise InvalidInputError(
+                f"from_pinocchio takes a pinocchio.Model, got {type(model).__name__}"
+            )
+        return cls._locked(model, tip, slew, None, None, locked_joints)
+
+    @classmethod
+    def _locked(
+        cls,
+        model: pin.Model,
+        tip: str,
+        slew: str | None,
+        source: Path | None,
+        text: str | None,
+        locked_joints: LockedJoints | None,
+    ) -> BoomModel:
+        locked = check_locked_joints(locked_joints)
+        where = f"{source}: " if source else ""
+        boom = cls(lock_joints(model, locked, where), tip=tip, slew=slew, source=source)
+        boom.locked_joints = MappingProxyType(locked)
+        boom.urdf_text = text
+        return boom
 
     # ------------------------------------------------------------------ basics
     @property
@@ -285,22 +356,74 @@ def bundled_urdf(name: str) -> Path:
     )
 
 
-def load_boom(path: str | Path, tip: str = "tip", slew: str | None = "slew") -> BoomModel:
+def load_boom(
+    path: str | os.PathLike[str],
+    tip: str = "tip",
+    slew: str | None = "slew",
+    locked_joints: LockedJoints | None = None,
+) -> BoomModel:
     """Load a boom from a URDF file.
 
     Args:
         path: URDF file.
         tip: Name of the frame (link) whose origin is planned.
         slew: Name of the slewing joint, or None if the boom has none.
+        locked_joints: Joints to fix at a value before planning, rad (revolute,
+            continuous) or m (prismatic); they may be of any of these types.
 
     Raises:
         BoomFileError: the file is missing, unreadable, or not a valid URDF.
         BoomModelError: the URDF loads but cannot be planned with (joint
             types, limits, masses, unknown tip or slew).
+        InvalidInputError: ``path`` is not a path (URDF text: use
+            :func:`load_boom_xml`; a ``pin.Model``: :meth:`BoomModel.from_pinocchio`).
     """
-    path = Path(path)
-    model = build_pinocchio_model(path)
-    return BoomModel(model, tip=tip, slew=slew, source=path)
+    path = _as_path(path)
+    locked = check_locked_joints(locked_joints)
+    data = read_urdf_file(path)
+    model = build_pinocchio_model_from_text(data, path, locked)
+    return BoomModel._locked(model, tip, slew, path, data.decode("utf-8"), locked)
+
+
+def load_boom_xml(
+    text: str | bytes,
+    tip: str = "tip",
+    slew: str | None = "slew",
+    locked_joints: LockedJoints | None = None,
+) -> BoomModel:
+    """Load a boom from URDF text, with every check of :func:`load_boom`.
+
+    Errors name the line of the text at fault (``<URDF text>:LINE: ...``).
+    Arguments as :func:`load_boom`.
+    """
+    if not isinstance(text, str | bytes | bytearray):
+        raise InvalidInputError(
+            f"load_boom_xml takes the URDF as text (str or bytes), got {type(text).__name__}"
+        )
+    locked = check_locked_joints(locked_joints)
+    model = build_pinocchio_model_from_text(text, None, locked)
+    decoded = text if isinstance(text, str) else bytes(text).decode("utf-8")
+    return BoomModel._locked(model, tip, slew, None, decoded, locked)
+
+
+def _as_path(path: object) -> Path:
+    """``path`` as a Path, or a short error saying what to call instead."""
+    if isinstance(path, str | bytes | bytearray) and "<" in str(path[:4096]):
+        raise InvalidInputError(
+            f"load_boom takes a file path; this looks like URDF text ({len(path)} characters): "
+            "use boomplan.load_boom_xml(text, tip=..., slew=...)"
+        )
+    if isinstance(path, pin.Model):
+        raise InvalidInputError(
+            "load_boom takes a file path, not a pinocchio.Model: use "
+            "boomplan.BoomModel.from_pinocchio(model, tip=..., slew=...)"
+        )
+    if not isinstance(path, str | os.PathLike):
+        raise InvalidInputError(
+            f"load_boom takes a URDF file path (str or os.PathLike), got {type(path).__name__}"
+            " (URDF text: boomplan.load_boom_xml; a pinocchio.Model: BoomModel.from_pinocchio)"
+        )
+    return Path(path)
 
 
 def paper_boom() -> BoomModel:

@@ -18,7 +18,7 @@ import math
 import os
 import re
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from xml.parsers import expat
@@ -34,8 +34,10 @@ __all__ = [
     "MAX_MAGNITUDE",
     "MAX_URDF_BYTES",
     "build_pinocchio_model",
+    "build_pinocchio_model_from_text",
     "check_model",
     "check_urdf_text",
+    "read_urdf_file",
 ]
 
 #: Largest URDF accepted, in bytes. A boom needs a few kB; this bounds memory and time.
@@ -62,6 +64,9 @@ MIN_AXIS_NORM = 1e-6
 
 #: Joint types the planner can drive: a revolute joint with finite limits, or fixed.
 _PLANNABLE_JOINT_TYPES = {"revolute", "fixed"}
+
+#: Joint types that can be locked at a value (``locked_joints``): one degree of freedom.
+_LOCKABLE_JOINT_TYPES = {"revolute", "continuous", "prismatic"}
 
 #: Joint types urdfdom knows (others are refused by it, with a vaguer message).
 _URDF_JOINT_TYPES = {"revolute", "continuous", "prismatic", "fixed", "floating", "planar"}
@@ -204,7 +209,9 @@ def _decode(data: bytes, source: Path | None) -> str:
         ) from None
 
 
-def check_urdf_text(text: str | bytes, source: Path | None = None) -> str:
+def check_urdf_text(
+    text: str | bytes, source: Path | None = None, locked: Collection[str] = ()
+) -> str:
     """Raise :class:`BoomFileError` unless ``text`` is a URDF boomplan can plan with.
 
     Checks the size and the UTF-8 encoding, well-formed XML (with the line of
@@ -216,6 +223,10 @@ def check_urdf_text(text: str | bytes, source: Path | None = None) -> str:
     every revolute joint, non-vanishing axes, one tree of links (every joint's
     parent and child exist, one parent per link, one root), positive masses and
     physically consistent inertias (positive definite, triangle inequality).
+    A link may weigh nothing (a frame of a CAD export, a tool flange) unless it
+    is the body a movable joint carries, with nothing of positive mass fixed to
+    it. Joints named in ``locked`` (to be fixed by :func:`boomplan.model.locking.lock_joints`)
+    may be of any one-degree-of-freedom type.
 
     Returns:
         The document as text, ready for Pinocchio.
@@ -255,9 +266,11 @@ def check_urdf_text(text: str | bytes, source: Path | None = None) -> str:
         raise BoomFileError("<robot> has no joints", source)
     _check_names(reader.links, "link", source)
     _check_names(reader.joints, "joint", source)
+    locked = frozenset(locked)
     for joint in reader.joints:
-        _check_joint(joint, source)
+        _check_joint(joint, source, joint["name"] in locked)
     _check_tree(reader.links, reader.joints, source)
+    _check_moving_bodies(reader.links, reader.joints, source, locked)
     for link in reader.links:
         _check_link(link, source)
     return decoded
@@ -283,11 +296,18 @@ def _check_names(elements: list[dict], kind: str, source: Path | None) -> None:
         seen[name] = line
 
 
-def _check_joint(joint: dict, source: Path | None) -> None:
+def _check_joint(joint: dict, source: Path | None, locked: bool = False) -> None:
     name, kind, line = joint["name"], joint["type"], joint["line"]
     if kind is None:
         raise BoomFileError(f"joint {name!r} has no type", source, line)
-    if kind not in _PLANNABLE_JOINT_TYPES:
+    if locked and kind not in _LOCKABLE_JOINT_TYPES:
+        raise BoomFileError(
+            f"joint {name!r} is of type {kind!r}; boomplan locks joints of one degree of "
+            f"freedom ({', '.join(sorted(_LOCKABLE_JOINT_TYPES))})",
+            source,
+            line,
+        )
+    if not locked and kind not in _PLANNABLE_JOINT_TYPES:
         hint = " (a continuous joint has no limits; declare it revolute with limits)"
         known = "" if kind in _URDF_JOINT_TYPES else " (not a URDF joint type)"
         raise BoomFileError(
@@ -296,7 +316,7 @@ def _check_joint(joint: dict, source: Path | None) -> None:
             source,
             line,
         )
-    if "mimic" in joint:
+    if "mimic" in joint and not locked:
         raise BoomFileError(
             f"joint {name!r} has a <mimic> element; boomplan drives every joint on its own "
             "and would plan it as an independent joint",
@@ -381,6 +401,44 @@ def _check_tree(links: list[dict], joints: list[dict], source: Path | None) -> N
         )
 
 
+def _check_moving_bodies(
+    links: list[dict], joints: list[dict], source: Path | None, locked: frozenset[str]
+) -> None:
+    """The body each movable joint carries (its child link and the links fixed to it) has mass.
+
+    Zero-mass links are accepted elsewhere (the root, frames fixed to a massive
+    link); a movable joint whose whole body weighs nothing would have no
+    dynamics (eq. 16's J_i, CRBA, RNEA). Links without ``<inertial>`` are left to
+    :func:`check_model`, which names the joint.
+    """
+    by_name = {link["name"]: link for link in links}
+    rigid: dict[str, list[str]] = {}
+    movable = []
+    for joint in joints:
+        if joint["type"] == "fixed" or joint["name"] in locked:
+            rigid.setdefault(joint["parent"][0], []).append(joint["child"][0])
+        else:
+            movable.append(joint)
+    for joint in movable:
+        child = by_name[joint["child"][0]]
+        if "mass" not in child or child["mass"][0] < 0:  # negative: _check_link says so
+            continue
+        body, pending = [], [child["name"]]
+        while pending:
+            name = pending.pop()
+            body.append(name)
+            pending.extend(rigid.get(name, []))
+        if sum(by_name[name].get("mass", (0.0, 0))[0] for name in body) > 0:
+            continue
+        fixed = f" ({', '.join(map(repr, body[1:]))} weigh nothing)" if len(body) > 1 else ""
+        raise BoomFileError(
+            f"link {child['name']!r}: mass {child['mass'][0]} kg must be positive: joint "
+            f"{joint['name']!r} moves it and no link of positive mass is fixed to it{fixed}",
+            source,
+            child["mass"][1],
+        )
+
+
 def _check_link(link: dict, source: Path | None) -> None:
     name = link["name"]
     for part in ("mass", "inertia"):
@@ -390,8 +448,24 @@ def _check_link(link: dict, source: Path | None) -> None:
             )
     if "mass" in link:
         mass, line = link["mass"]
-        if not mass > 0:
-            raise BoomFileError(f"link {name!r}: mass {mass} kg must be positive", source, line)
+        if mass < 0:
+            raise BoomFileError(
+                f"link {name!r}: mass {mass} kg must be positive (or 0 for a link that only "
+                "marks a frame)",
+                source,
+                line,
+            )
+        if mass == 0:
+            # A massless frame link (ee_link, tool0 of CAD exports): no inertia either.
+            values, inertia_line = link.get("inertia", ([0.0] * 6, line))
+            if any(values):
+                raise BoomFileError(
+                    f"link {name!r}: mass 0 kg with a non-zero inertia tensor; a massless "
+                    "link has no inertia",
+                    source,
+                    inertia_line,
+                )
+            return
     if "inertia" in link:
         (ixx, ixy, ixz, iyy, iyz, izz), line = link["inertia"]
         tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
@@ -430,8 +504,13 @@ def _captured_stderr() -> Iterator[list[str]]:
             captured.append(sink.read().decode(errors="replace"))
 
 
-def build_pinocchio_model(path: Path) -> pin.Model:
+def build_pinocchio_model(path: Path, locked: Collection[str] = ()) -> pin.Model:
     """Read, check and parse the URDF at ``path`` into a Pinocchio model."""
+    return build_pinocchio_model_from_text(read_urdf_file(path), path, locked)
+
+
+def read_urdf_file(path: Path) -> bytes:
+    """The bytes of the URDF at ``path`` (a regular file of at most :data:`MAX_URDF_BYTES`)."""
     try:
         if not path.exists():
             raise BoomFileError("no such file", path)
@@ -445,17 +524,31 @@ def build_pinocchio_model(path: Path) -> pin.Model:
         raise BoomFileError(f"cannot read: {error.strerror or error}", path) from None
     if len(data) > MAX_URDF_BYTES:
         raise BoomFileError(_too_large(path.stat().st_size), path)
-    text = check_urdf_text(data, path)
+    return data
+
+
+def build_pinocchio_model_from_text(
+    text: str | bytes, source: Path | None = None, locked: Collection[str] = ()
+) -> pin.Model:
+    """Check URDF ``text`` (:func:`check_urdf_text`) and parse it into a Pinocchio model.
+
+    Args:
+        text: The URDF document.
+        source: The file it was read from, for error messages (None: text given
+            directly; errors then say ``<URDF text>:LINE``).
+        locked: Joints that will be locked (they may be prismatic or continuous).
+    """
+    checked = check_urdf_text(text, source, locked)
     with _captured_stderr() as detail:
         try:
-            model = pin.buildModelFromXML(text)
+            model = pin.buildModelFromXML(checked)
         except Exception as error:  # whatever the binding raises, the host must not crash
             failure = f"{type(error).__name__}: {error}"
         else:
             failure = None
     if failure is not None:
         reason = " ".join(line.strip() for line in detail[0].splitlines() if "Error" in line)
-        raise BoomFileError(f"Pinocchio could not build a model: {reason or failure}", path)
+        raise BoomFileError(f"Pinocchio could not build a model: {reason or failure}", source)
     return model
 
 
