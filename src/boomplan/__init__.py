@@ -25,7 +25,14 @@ from boomplan.errors import (
 )
 from boomplan.methods.paper import METHODS, MethodSettings, method_settings
 from boomplan.metrics import Evaluation, evaluate
-from boomplan.model.boom import BoomModel, bundled_urdf, load_boom, load_boom_xml, paper_boom, second_boom
+from boomplan.model.boom import (
+    BoomModel,
+    bundled_urdf,
+    load_boom,
+    load_boom_xml,
+    paper_boom,
+    second_boom,
+)
 from boomplan.paths import TipPath, line, polyline
 from boomplan.planning.planner import plan
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory

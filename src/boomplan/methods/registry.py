@@ -9,7 +9,7 @@ methods) and the policies of :mod:`boomplan.methods.baselines` are the ones prov
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -151,7 +151,13 @@ def method_spec(method: str | Any) -> MethodSpec:
 def make_policy(boom: BoomModel, method: str | Any, **options: Any) -> Policy:
     """The policy of ``method`` with ``options`` on ``boom``."""
     spec = method_spec(method)
-    return spec.policy(boom, spec.settings(method, **options))
+    settings = spec.settings(method, **options)
+    n_boom = len(boom.boom_indices)
+    default_cap = getattr(settings, "max_working", None)
+    if "max_working" not in options and isinstance(default_cap, int) and default_cap > n_boom:
+        # The default cap (AWNI: four, the paper's) cannot exceed the boom's joints.
+        settings = replace(settings, max_working=n_boom)
+    return spec.policy(boom, settings)
 
 
 def check_step_solver(method: str | Any, solver: StepSolver) -> None:

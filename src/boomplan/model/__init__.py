@@ -6,6 +6,13 @@
 * :mod:`~boomplan.model.urdf_builder`: writes boom URDFs (bundled and generated booms).
 """
 
-from boomplan.model.boom import BoomModel, bundled_urdf, load_boom, load_boom_xml, paper_boom, second_boom
+from boomplan.model.boom import (
+    BoomModel,
+    bundled_urdf,
+    load_boom,
+    load_boom_xml,
+    paper_boom,
+    second_boom,
+)
 
 __all__ = ["BoomModel", "bundled_urdf", "load_boom", "load_boom_xml", "paper_boom", "second_boom"]

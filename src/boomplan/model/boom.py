@@ -20,7 +20,7 @@ from types import MappingProxyType
 import numpy as np
 import pinocchio as pin
 
-from boomplan.errors import BoomFileError, InvalidInputError, UnknownJointError
+from boomplan.errors import InvalidInputError, UnknownJointError
 from boomplan.model.locking import LockedJoints, check_locked_joints, lock_joints
 from boomplan.model.urdf_check import (
     build_pinocchio_model_from_text,

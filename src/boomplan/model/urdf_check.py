@@ -539,6 +539,7 @@ def build_pinocchio_model_from_text(
         locked: Joints that will be locked (they may be prismatic or continuous).
     """
     checked = check_urdf_text(text, source, locked)
+    failure: str | None
     with _captured_stderr() as detail:
         try:
             model = pin.buildModelFromXML(checked)

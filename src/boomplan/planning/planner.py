@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from boomplan.errors import InvalidInputError
+from boomplan.logs import log_plan
 from boomplan.methods.paper import MethodSettings
 from boomplan.methods.registry import check_step_solver, make_policy, method_spec
 from boomplan.model.boom import BoomModel
@@ -239,7 +240,7 @@ def plan(
         trajectory.append(q)
         tips.append(outcome.tip)  # computed by the Newton loop's last FK at q
 
-    return PlanResult(
+    result = PlanResult(
         boom=boom,
         path=path,
         method=settings.name,
@@ -260,6 +261,8 @@ def plan(
         },
         planning_time=time.perf_counter() - started,
     )
+    log_plan(result)  # the one place plans are logged (boomplan.logs)
+    return result
 
 
 def _scaling_events(k: int, outcome) -> list[Event]:
