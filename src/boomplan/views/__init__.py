@@ -1,0 +1,1 @@
+"""Views of a plan (each module imports its heavy dependency only when called)."""
