@@ -97,7 +97,7 @@ def section_geometry(boom: BoomModel, radius: float | None = None) -> pin.Geomet
 
 
 def visual_geometry(boom: BoomModel) -> pin.GeometryModel:
-    """The URDF's ``<visual>`` geometry if it has any and it loads, else :func:`section_geometry`."""
+    """The URDF's ``<visual>`` geometry if it has any that loads, else :func:`section_geometry`."""
     text = boom.urdf_text
     if text and "<visual" in text:
         dirs = [str(p) for p in Path(boom.source).resolve().parents] if boom.source else []
@@ -128,7 +128,7 @@ def _chain_points(boom: BoomModel, trajectory: np.ndarray) -> np.ndarray:
     model = boom.pinocchio_model
     data = model.createData()
     tip_id = model.getFrameId(boom.tip_frame)
-    points = []
+    points: list[np.ndarray] = []
     for q in trajectory:
         pin.framesForwardKinematics(model, data, q)
         points.extend(np.array(m.translation) for m in data.oMi[1:])
