@@ -81,3 +81,19 @@ def test_breakdown_prints_its_parts(scripts, capsys):
     assert scripts["breakdown"].main(["--case", "4", "--number", "20"]) == 0
     out = capsys.readouterr().out
     assert "check_solution" in out and "daqp-native" in out
+
+
+def test_qpbenchmark_test_set_holds_the_feasible_step_problems():
+    pytest.importorskip("qpbenchmark", reason="pip install qpbenchmark")
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        module = importlib.import_module("qpbenchmark_boom")
+        records = importlib.import_module("step_problems").load()
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    problems = list(module.QpbenchmarkBoom())
+    feasible = [r for r in records if r.feasible]
+    assert len(problems) == len(feasible) and len({p.name for p in problems}) == len(problems)
+    first, record = problems[0], feasible[0]
+    np.testing.assert_array_equal(first.P, record.problem.P)
+    np.testing.assert_array_equal(first.ub, record.problem.ub)
