@@ -38,6 +38,7 @@ from boomplan.planning.planner import plan
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
 from boomplan.solvers.registry import make_step_solver
 from boomplan.step.problem import StepProblem, StepSolution, StepStatus
+from boomplan.views.meshcat import export_html, view
 
 __version__ = "0.1.0"
 
@@ -64,6 +65,7 @@ __all__ = [
     "UnknownJointError",
     "bundled_urdf",
     "evaluate",
+    "export_html",
     "line",
     "load_boom",
     "load_boom_xml",
@@ -73,4 +75,5 @@ __all__ = [
     "plan",
     "polyline",
     "second_boom",
+    "view",
 ]
