@@ -241,3 +241,9 @@ def test_plans_are_logged_not_printed(caplog, capfd):
     assert out == "" and err == ""
     assert all(isinstance(h, logging.NullHandler) for h in logger.handlers)
     assert logging.getLogger().handlers == root_handlers
+
+
+def test_a_file_name_with_a_less_than_sign_is_still_a_path(tmp_path):
+    odd = tmp_path / "boom<6>.urdf"
+    odd.write_text(BASE_TEXT)
+    assert boomplan.load_boom(str(odd)).nq == 7

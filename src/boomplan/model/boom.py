@@ -406,9 +406,15 @@ def load_boom_xml(
     return BoomModel._locked(model, tip, slew, None, decoded, locked)
 
 
+def _looks_like_xml(value: str | bytes | bytearray) -> bool:
+    """True for URDF text passed where a path belongs (a file name may contain '<')."""
+    head = value[:4096] if isinstance(value, str) else bytes(value[:4096]).decode(errors="replace")
+    return head.lstrip().startswith("<") or ("<" in head and "\n" in head)
+
+
 def _as_path(path: object) -> Path:
     """``path`` as a Path, or a short error saying what to call instead."""
-    if isinstance(path, str | bytes | bytearray) and "<" in str(path[:4096]):
+    if isinstance(path, str | bytes | bytearray) and _looks_like_xml(path):
         raise InvalidInputError(
             f"load_boom takes a file path; this looks like URDF text ({len(path)} characters): "
             "use boomplan.load_boom_xml(text, tip=..., slew=...)"
