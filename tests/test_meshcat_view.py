@@ -11,6 +11,7 @@ It skips, saying why, where meshcat, playwright or chromium are missing.
 from __future__ import annotations
 
 import os
+import re
 import shutil
 
 import numpy as np
@@ -63,10 +64,14 @@ def test_urdf_visuals_are_used_when_present():
         '<link name="link3">\n    <visual><origin xyz="5 0 0"/><geometry>'
         '<cylinder radius="0.4" length="10"/></geometry></visual>'
     )
-    boom = boomplan.load_boom_xml(BASE_TEXT.replace('<link name="link3">', visual, 1))
+    bare = re.sub(r"<visual>.*?</visual>", "", BASE_TEXT, flags=re.S)  # the bundled ones have some
+    assert "<visual" not in bare
+    boom = boomplan.load_boom_xml(bare.replace('<link name="link3">', visual, 1))
     geometry = views.visual_geometry(boom)
     assert geometry.ngeoms == 1
     assert geometry.geometryObjects[0].parentJoint == boom.pinocchio_model.getJointId("boom3")
+    # Without any visual the sections are drawn.
+    assert views.visual_geometry(boomplan.load_boom_xml(bare)).ngeoms == len(boom.boom_indices)
     # From a pin.Model there is no URDF: the sections are drawn.
     plain = boomplan.BoomModel.from_pinocchio(boom.pinocchio_model)
     assert views.visual_geometry(plain).ngeoms == len(plain.boom_indices)

@@ -33,6 +33,7 @@ from boomplan.model.boom import (
     paper_boom,
     second_boom,
 )
+from boomplan.obstacles import Box, Capsule, Ground, HalfSpace, Obstacle, load_obstacles
 from boomplan.paths import TipPath, line, polyline
 from boomplan.planning.planner import plan
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
@@ -48,11 +49,16 @@ __all__ = [
     "BoomModel",
     "BoomModelError",
     "BoomplanError",
+    "Box",
+    "Capsule",
     "Evaluation",
     "Event",
     "EventKind",
+    "Ground",
+    "HalfSpace",
     "InvalidInputError",
     "MethodSettings",
+    "Obstacle",
     "PlanResult",
     "PlanStatus",
     "SolverUnavailableError",
@@ -69,6 +75,7 @@ __all__ = [
     "line",
     "load_boom",
     "load_boom_xml",
+    "load_obstacles",
     "make_step_solver",
     "method_settings",
     "paper_boom",

@@ -108,6 +108,9 @@ def visual_geometry(boom: BoomModel) -> pin.GeometryModel:
         except Exception:  # a mesh that cannot be found or read: draw the sections instead
             geometry = None
         if geometry is not None and geometry.ngeoms > 0:
+            if "<material" not in text:  # uncoloured visuals would be drawn white
+                for obj in geometry.geometryObjects:
+                    obj.meshColor = np.array(SECTION_COLOR)
             return geometry
     return section_geometry(boom)
 
