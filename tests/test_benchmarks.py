@@ -97,3 +97,14 @@ def test_qpbenchmark_test_set_holds_the_feasible_step_problems():
     first, record = problems[0], feasible[0]
     np.testing.assert_array_equal(first.P, record.problem.P)
     np.testing.assert_array_equal(first.ub, record.problem.ub)
+
+
+def test_timing_benchmark_runs(capsys):
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        timing = importlib.import_module("timing")
+        assert timing.main(["--repeats", "1", "--cases", "6"]) == 0
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    out = capsys.readouterr().out
+    assert "cost per 100-waypoint plan" in out and "duration / plain TOPP-RA's" in out

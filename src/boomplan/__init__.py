@@ -35,16 +35,21 @@ from boomplan.model.boom import (
 )
 from boomplan.obstacles import Box, Capsule, Ground, HalfSpace, Obstacle, load_obstacles
 from boomplan.paths import TipPath, line, polyline
+from boomplan.planning.batch import BatchResults, plan_many
 from boomplan.planning.planner import plan
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
 from boomplan.solvers.registry import make_step_solver
 from boomplan.step.problem import StepProblem, StepSolution, StepStatus
+from boomplan.timing.evaluate import TimedEvaluation, evaluate_timed
+from boomplan.timing.parameterize import time_parameterize
+from boomplan.timing.trajectory import TimedTrajectory
 from boomplan.views.meshcat import export_html, view
 
 __version__ = "0.1.0"
 
 __all__ = [
     "METHODS",
+    "BatchResults",
     "BoomFileError",
     "BoomModel",
     "BoomModelError",
@@ -66,11 +71,14 @@ __all__ = [
     "StepSolution",
     "StepStatus",
     "SubTrajectory",
+    "TimedEvaluation",
+    "TimedTrajectory",
     "TipPath",
     "UnknownFrameError",
     "UnknownJointError",
     "bundled_urdf",
     "evaluate",
+    "evaluate_timed",
     "export_html",
     "line",
     "load_boom",
@@ -80,7 +88,9 @@ __all__ = [
     "method_settings",
     "paper_boom",
     "plan",
+    "plan_many",
     "polyline",
     "second_boom",
+    "time_parameterize",
     "view",
 ]

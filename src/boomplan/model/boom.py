@@ -177,6 +177,30 @@ class BoomModel:
         """
         return self._axis_inertia.copy()
 
+    @property
+    def velocity_limits(self) -> np.ndarray:
+        """Speed limit of each joint, rad/s: the URDF's ``velocity=`` (model.velocityLimit)."""
+        return np.array(self._model.velocityLimit, dtype=float)
+
+    @property
+    def effort_limits(self) -> np.ndarray:
+        """Effort limit of each joint, N·m: the URDF's ``effort=`` (Pinocchio's effortLimit)."""
+        return np.array(self._model.effortLimit, dtype=float)
+
+    @property
+    def acceleration_limits(self) -> np.ndarray:
+        """Default acceleration limit of each joint, rad/s² (not in URDF; see boomplan.timing)."""
+        from boomplan.timing.limits import default_acceleration_limits
+
+        return default_acceleration_limits(self.velocity_limits)
+
+    @property
+    def jerk_limits(self) -> np.ndarray:
+        """Default jerk limit of each joint, rad/s³ (not in URDF; see boomplan.timing)."""
+        from boomplan.timing.limits import default_jerk_limits
+
+        return default_jerk_limits(self.velocity_limits)
+
     def index(self, joint: str) -> int:
         """Index in ``q`` of the actuated joint named ``joint``."""
         try:
@@ -243,11 +267,12 @@ class BoomModel:
         This is the call the Newton iterations make: one forward-kinematics pass
         serves both the error ΔP of eq. (7) and the Jacobian J(Θ) of eq. (3).
         """
-        model, data = self._model, self._data
-        pin.computeJointJacobians(model, data, q)
-        position = pin.updateFramePlacement(model, data, self._tip_id).translation.copy()
-        jacobian = pin.getFrameJacobian(model, data, self._tip_id, pin.LOCAL_WORLD_ALIGNED)[:3]
-        return position, jacobian.copy()
+        model, data, tip = self._model, self._data, self._tip_id
+        pin.computeJointJacobians(model, data, q)  # FK and every joint's Jacobian, one pass
+        # The translation lives in data (copied out); the 6 × n frame Jacobian is a new
+        # array, of which the position rows are returned as a view rather than copied.
+        position = pin.updateFramePlacement(model, data, tip).translation.copy()
+        return position, pin.getFrameJacobian(model, data, tip, pin.LOCAL_WORLD_ALIGNED)[:3]
 
     # --------------------------------------------------------- section capsules
     @property
