@@ -25,7 +25,14 @@ from boomplan.errors import (
 )
 from boomplan.methods.paper import METHODS, MethodSettings, method_settings
 from boomplan.metrics import Evaluation, evaluate
-from boomplan.model.boom import BoomModel, bundled_urdf, load_boom, paper_boom, second_boom
+from boomplan.model.boom import (
+    BoomModel,
+    bundled_urdf,
+    load_boom,
+    load_boom_xml,
+    paper_boom,
+    second_boom,
+)
 from boomplan.obstacles import Box, Capsule, Ground, HalfSpace, Obstacle, load_obstacles
 from boomplan.paths import TipPath, line, polyline
 from boomplan.planning.batch import BatchResults, plan_many
@@ -36,6 +43,7 @@ from boomplan.step.problem import StepProblem, StepSolution, StepStatus
 from boomplan.timing.evaluate import TimedEvaluation, evaluate_timed
 from boomplan.timing.parameterize import time_parameterize
 from boomplan.timing.trajectory import TimedTrajectory
+from boomplan.views.meshcat import export_html, view
 
 __version__ = "0.1.0"
 
@@ -71,8 +79,10 @@ __all__ = [
     "bundled_urdf",
     "evaluate",
     "evaluate_timed",
+    "export_html",
     "line",
     "load_boom",
+    "load_boom_xml",
     "load_obstacles",
     "make_step_solver",
     "method_settings",
@@ -82,4 +92,5 @@ __all__ = [
     "polyline",
     "second_boom",
     "time_parameterize",
+    "view",
 ]
