@@ -30,14 +30,12 @@ import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.result import EventKind, PlanResult
+from boomplan.tolerances import MOTION_EPSILON
 
 __all__ = ["DEFAULT_TIP_SPEED", "MOTION_EPSILON", "Evaluation", "evaluate", "motion_profile"]
 
 #: Tip speed used to time the sub-trajectories, m/s (Δt = 0.1 s per 0.1 m).
 DEFAULT_TIP_SPEED = 1.0
-
-#: A joint "moves" in a sub-trajectory when |Δθ| exceeds this, rad.
-MOTION_EPSILON = 1e-9
 
 
 @dataclass(frozen=True)

@@ -58,11 +58,15 @@ from typing import Any
 import numpy as np
 
 from boomplan.errors import InvalidInputError
-from boomplan.methods.paper import default_weights
+from boomplan.limits import JointRoomLimit, Limit, StepLimit, WorkingMaskLimit, compose_bounds
+from boomplan.methods.alternative import Alternative
 from boomplan.model.boom import BoomModel
 from boomplan.result import Event
 from boomplan.solvers.closed_form import weighted_least_norm_step
 from boomplan.step.problem import StepProblem
+from boomplan.weights.constant import constant_weights, default_weights
+from boomplan.weights.mass import scaled_mass_matrix
+from boomplan.weights.wln import limit_criterion, limit_criterion_gradient, wln_weights
 
 __all__ = [
     "MinKEPolicy",
@@ -157,33 +161,6 @@ def baseline_settings(base: BaselineSettings, **overrides: Any) -> BaselineSetti
     return replace(base, **overrides)
 
 
-# --------------------------------------------------------------------- WLN criterion
-def limit_criterion(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> float:
-    """Chan & Dubey's H(θ) = Σ (θ_max − θ_min)² / (4 (θ_max − θ)(θ − θ_min)), dimensionless."""
-    span = upper - lower
-    return float(np.sum(span**2 / (4.0 * (upper - q) * (q - lower))))
-
-
-def limit_criterion_gradient(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """∂H/∂θ_i = (θ_max − θ_min)² (2θ − θ_max − θ_min) / (4 (θ_max − θ)² (θ − θ_min)²), 1/rad.
-
-    ±inf on a limit (the sign of the side); 0 at mid-range.
-    """
-    span = upper - lower
-    with np.errstate(divide="ignore", invalid="ignore"):
-        gradient = span**2 * (2.0 * q - upper - lower) / (4.0 * (upper - q) ** 2 * (q - lower) ** 2)
-    on_limit = (q <= lower) | (q >= upper)
-    return np.where(on_limit, np.where(q >= upper, np.inf, -np.inf), gradient)
-
-
-def wln_weights(
-    q: np.ndarray, lower: np.ndarray, upper: np.ndarray, growing: np.ndarray
-) -> np.ndarray:
-    """Chan & Dubey's weights: 1 + |∂H/∂θ_i| where ``growing``, else 1 (inf on a limit)."""
-    magnitude = np.abs(limit_criterion_gradient(q, lower, upper))
-    return np.where(growing, 1.0 + magnitude, 1.0)
-
-
 # --------------------------------------------------------------------- policies
 class _AllJointsPolicy:
     """All joints work, no direction rule, no switching; bounds: the joint-limit room.
@@ -194,11 +171,11 @@ class _AllJointsPolicy:
     def __init__(self, boom: BoomModel, settings: BaselineSettings) -> None:
         self.boom = boom
         self.settings = settings
-        #: Nothing to switch: the planner saves and restores it around alternatives.
-        self.state = None
         self._q_start = np.zeros(boom.nq)
         self._weights = np.ones(boom.nq)
         self._held = np.zeros(boom.nq, dtype=bool)
+        #: The limits of every step (a subclass adds its own before the held mask).
+        self.limits: list[Limit] = [JointRoomLimit(boom.lower, boom.upper)]
 
     @property
     def working_names(self) -> tuple[str, ...]:
@@ -216,12 +193,10 @@ class _AllJointsPolicy:
         self._q_start = q.copy()
 
     def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The joint-limit room of a step from ``q``, rad (held joints: 0)."""
-        lower = np.minimum(self.boom.lower - q, 0.0)
-        upper = np.maximum(self.boom.upper - q, 0.0)
-        lower[self._held] = 0.0
-        upper[self._held] = 0.0
-        return lower, upper
+        """The bounds of a step from ``q``, rad: the limits, held joints still."""
+        limits = [*self.limits, WorkingMaskLimit(self._held)] if self._held.any() else self.limits
+        box = compose_bounds(limits, q, self._q_start)
+        return box.lower, box.upper
 
     def build_problem(self, q: np.ndarray, jacobian: np.ndarray, error: np.ndarray) -> StepProblem:
         lower, upper = self.bounds(q)
@@ -232,10 +207,17 @@ class _AllJointsPolicy:
     ) -> list[Event]:
         return []
 
-    def alternatives(
-        self, k: int, q: np.ndarray, target: np.ndarray
-    ) -> Iterator[tuple[str, None, list[Event]]]:
-        return iter(())
+    def alternatives(self, k: int, q: np.ndarray, target: np.ndarray) -> Iterator[Alternative]:
+        return iter(())  # all joints work: nothing to switch
+
+    def try_alternative(self, alternative: Alternative) -> None:
+        raise AssertionError("a baseline offers no alternatives")
+
+    def keep_alternative(self) -> None:
+        pass
+
+    def drop_alternatives(self) -> None:
+        pass
 
 
 class WLNPolicy(_AllJointsPolicy):
@@ -245,28 +227,9 @@ class WLNPolicy(_AllJointsPolicy):
         super().__init__(boom, settings)
         self.T = np.ones(boom.nq)
         if settings.proximal_weights:
-            boom_idx = list(boom.boom_indices)
-            T_boom = np.asarray(
-                settings.weights
-                if settings.weights is not None
-                else default_weights(len(boom_idx)),
-                dtype=float,
-            )
-            if (
-                T_boom.shape != (len(boom_idx),)
-                or not np.all(np.isfinite(T_boom))
-                or np.any(T_boom <= 0)
-            ):
-                raise InvalidInputError(
-                    f"weights must be {len(boom_idx)} positive numbers (one per boom joint "
-                    f"{', '.join(boom.boom_joint_names)}), got {list(np.atleast_1d(T_boom))}"
-                )
-            self.T[boom_idx] = T_boom
-            if boom.slew_index is not None:
-                slew = settings.slew_weight if settings.slew_weight is not None else T_boom[0]
-                if not (np.isfinite(slew) and slew > 0):
-                    raise InvalidInputError(f"slew_weight must be positive, got {slew}")
-                self.T[boom.slew_index] = slew
+            n_boom = len(boom.boom_indices)
+            given = settings.weights if settings.weights is not None else default_weights(n_boom)
+            self.T = constant_weights(boom, given, settings.slew_weight)
         elif settings.weights is not None or settings.slew_weight is not None:
             raise InvalidInputError(
                 "WLN takes weights= and slew_weight= only with proximal_weights"
@@ -310,24 +273,9 @@ class SNSPolicy(_AllJointsPolicy):
         super().__init__(boom, settings)
         self.step_limit: np.ndarray | None = None
         if settings.step_limit is not None:
-            limit = np.atleast_1d(np.asarray(settings.step_limit, dtype=float))
-            if limit.size == 1:
-                limit = np.full(boom.nq, limit[0])
-            if limit.shape != (boom.nq,) or not np.all(np.isfinite(limit)) or np.any(limit <= 0):
-                raise InvalidInputError(
-                    f"step_limit must be a positive angle in rad, or {boom.nq} of them "
-                    f"(one per joint {', '.join(boom.joint_names)}), got {settings.step_limit}"
-                )
-            self.step_limit = limit.copy()
-
-    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Joint-limit room, cut to the step limit on the net motion of the sub-trajectory."""
-        lower, upper = super().bounds(q)
-        if self.step_limit is not None:
-            moved = q - self._q_start
-            lower = np.maximum(lower, np.minimum(-self.step_limit - moved, 0.0))
-            upper = np.minimum(upper, np.maximum(self.step_limit - moved, 0.0))
-        return lower, upper
+            limit = StepLimit(settings.step_limit, boom.joint_names)
+            self.step_limit = limit.step_limit
+            self.limits.append(limit)  # joint-limit room, cut to the step limit
 
 
 class MinKEPolicy(_AllJointsPolicy):
@@ -335,15 +283,8 @@ class MinKEPolicy(_AllJointsPolicy):
 
     def begin_target(self, k: int, q: np.ndarray) -> None:
         super().begin_target(k, q)
-        self._weights = _scaled_mass_matrix(self.boom, q).diagonal().copy()
+        self._weights = scaled_mass_matrix(self.boom, q).diagonal().copy()
 
     def build_problem(self, q: np.ndarray, jacobian: np.ndarray, error: np.ndarray) -> StepProblem:
         lower, upper = self.bounds(q)
-        return StepProblem(jacobian, error, _scaled_mass_matrix(self.boom, q), lower, upper)
-
-
-def _scaled_mass_matrix(boom: BoomModel, q: np.ndarray) -> np.ndarray:
-    """M(θ) / max_i M_ii: the same minimiser, numbers near 1 (symmetrised against rounding)."""
-    M = boom.mass_matrix(q)
-    M = 0.5 * (M + M.T)
-    return M / float(np.max(np.diag(M)))
+        return StepProblem(jacobian, error, scaled_mass_matrix(self.boom, q), lower, upper)

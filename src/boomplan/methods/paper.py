@@ -60,17 +60,22 @@ from math import radians
 import numpy as np
 
 from boomplan.errors import InvalidInputError
+from boomplan.limits import (
+    DirectionLimit,
+    JointRoomLimit,
+    Limit,
+    WorkingMaskLimit,
+    compose_bounds,
+)
+from boomplan.methods.alternative import Alternative
 from boomplan.model.boom import BoomModel
 from boomplan.result import Event, EventKind
 from boomplan.solvers.closed_form import weighted_least_norm_step
 from boomplan.step.problem import StepProblem
+from boomplan.tolerances import DIRECTION_EPSILON, LOCK_EPSILON, STALLED_MOTION
 from boomplan.validation import finite_array, integer, names, positive_number
-from boomplan.weights.adaptive import (
-    PAPER_CONSTANT_WEIGHTS,
-    adaptive_weights,
-    boundary_towards,
-    threshold_towards,
-)
+from boomplan.weights.adaptive import adaptive_weights, boundary_towards, threshold_towards
+from boomplan.weights.constant import constant_weights, default_weights
 
 __all__ = [
     "DEFAULT_THRESHOLD",
@@ -83,12 +88,6 @@ __all__ = [
 
 #: Δθ_threshold default, rad (the paper recommends 4°–6°).
 DEFAULT_THRESHOLD = radians(5.0)
-
-#: A joint step below this (rad) gives no direction: the joint is left free.
-DIRECTION_EPSILON = 1e-9
-
-#: Motion (rad) of a free joint over a sub-trajectory that locks its direction.
-LOCK_EPSILON = 1e-9
 
 
 @dataclass(frozen=True)
@@ -179,13 +178,6 @@ def method_settings(method: str | MethodSettings, **overrides: object) -> Method
     return replace(base, **overrides)  # type: ignore[arg-type]
 
 
-def default_weights(n_boom: int) -> tuple[float, ...]:
-    """The paper's constant weights for six sections; n…1 for n sections."""
-    if n_boom == len(PAPER_CONSTANT_WEIGHTS):
-        return PAPER_CONSTANT_WEIGHTS
-    return tuple(float(n_boom - i) for i in range(n_boom))
-
-
 @dataclass
 class WorkingState:
     """The switchable part of a policy, copied when alternatives are tried.
@@ -227,9 +219,7 @@ class _TargetSetup:
 
     q_start: np.ndarray
     weights: np.ndarray
-    fixed: np.ndarray
-    forward_only: np.ndarray
-    backward_only: np.ndarray
+    limits: list[Limit]
     blocked: list[int] = field(default_factory=list)
 
 
@@ -250,26 +240,11 @@ class WorkingSetPolicy:
         self.is_boom = np.zeros(nq, dtype=bool)
         self.is_boom[boom_idx] = True
         if settings.unit_weights:
-            T_boom = np.ones(n_boom)
+            self.T = np.ones(nq)
         else:
-            T_boom = finite_array(
-                "weights",
-                settings.weights if settings.weights is not None else default_weights(n_boom),
-            )
-        if T_boom.shape != (n_boom,) or not np.all(np.isfinite(T_boom)) or np.any(T_boom <= 0):
-            raise InvalidInputError(
-                f"weights must be {n_boom} positive numbers (one per boom joint "
-                f"{', '.join(boom.boom_joint_names)}), got {list(np.atleast_1d(T_boom))}"
-            )
-        self.T = np.ones(nq)
-        self.T[boom_idx] = T_boom
-        if boom.slew_index is not None:
-            slew_w = (
-                1.0
-                if settings.unit_weights
-                else (settings.slew_weight if settings.slew_weight is not None else T_boom[0])
-            )
-            self.T[boom.slew_index] = positive_number("slew_weight", slew_w)
+            given = settings.weights if settings.weights is not None else default_weights(n_boom)
+            self.T = constant_weights(boom, given, settings.slew_weight)
+        T_boom = self.T[boom_idx]
         S_boom = (
             T_boom
             if settings.state_weights is None
@@ -317,6 +292,9 @@ class WorkingSetPolicy:
         )
         self._setup: _TargetSetup | None = None
         self._last_motion = np.zeros(nq)
+        self._room = JointRoomLimit(boom.lower, boom.upper)
+        #: The state before the alternatives tried at a sub-trajectory (None: none tried).
+        self._saved_state: WorkingState | None = None
 
     # ------------------------------------------------------------- queries
     @property
@@ -435,30 +413,19 @@ class WorkingSetPolicy:
         self._setup = _TargetSetup(
             q_start=q.copy(),
             weights=weights,
-            fixed=fixed,
-            forward_only=state.direction > 0,
-            backward_only=state.direction < 0,
+            limits=[self._room, DirectionLimit(state.direction), WorkingMaskLimit(fixed)],
             blocked=blocked,
         )
 
     def build_problem(self, q: np.ndarray, jacobian: np.ndarray, error: np.ndarray) -> StepProblem:
         """The step problem at one Newton iteration: limit room, directions, mask.
 
-        A direction bound applies to the net motion of the sub-trajectory: a
-        joint that moves forward only may come back within the sub-trajectory,
-        but not behind where it started it. (Bounding each iteration instead
-        would confine every Newton correction to the half-plane of the first
-        step and make the second iteration infeasible half of the time.)
+        The limits (:mod:`boomplan.limits`) are those set by :meth:`begin_target`;
+        the direction bound applies to the net motion of the sub-trajectory.
         """
         setup = self._setup
         assert setup is not None, "begin_target() must be called first"
-        lower = np.minimum(self.boom.lower - q, 0.0)
-        upper = np.maximum(self.boom.upper - q, 0.0)
-        back_to_start = setup.q_start - q
-        lower[setup.forward_only] = np.minimum(back_to_start[setup.forward_only], 0.0)
-        upper[setup.backward_only] = np.maximum(back_to_start[setup.backward_only], 0.0)
-        lower[setup.fixed] = 0.0
-        upper[setup.fixed] = 0.0
+        lower, upper = compose_bounds(setup.limits, q, setup.q_start)
         return StepProblem(jacobian, error, setup.weights, lower, upper)
 
     def end_target(
@@ -524,13 +491,27 @@ class WorkingSetPolicy:
         candidates = self.is_boom & ~state.working & ~state.retired
         return [int(i) for i in np.flatnonzero(candidates)[::-1]]
 
-    def alternatives(
-        self, k: int, q: np.ndarray, target: np.ndarray
-    ) -> Iterator[tuple[str, WorkingState, list[Event]]]:
+    def try_alternative(self, alternative: Alternative) -> None:
+        """Work with ``alternative``'s working set (the one before is kept to go back to)."""
+        if self._saved_state is None:
+            self._saved_state = self.state
+        self.state = alternative.state
+
+    def keep_alternative(self) -> None:
+        """Keep the alternative tried last: it reached the target."""
+        self._saved_state = None
+
+    def drop_alternatives(self) -> None:
+        """Go back to the working set before the alternatives were tried."""
+        if self._saved_state is not None:
+            self.state = self._saved_state
+            self._saved_state = None
+
+    def alternatives(self, k: int, q: np.ndarray, target: np.ndarray) -> Iterator[Alternative]:
         """Other working sets to try when sub-trajectory k cannot be reached.
 
-        Yields ``(description, state, events)`` in order of preference; the
-        planner keeps the first with which the target is reached.
+        Yields them in order of preference; the planner keeps the first with
+        which the target is reached (:meth:`try_alternative`, :meth:`keep_alternative`).
         """
         if not self.switching:
             return
@@ -541,12 +522,13 @@ class WorkingSetPolicy:
             for j in alternates:
                 trial = base.copy()
                 if self._switch_on(trial, j, k, q, target):
-                    yield f"add {self._name(j)}", trial, self._change_events(k, trial, j, None)
+                    events = self._change_events(k, trial, j, None)
+                    yield Alternative(f"add {self._name(j)}", tuple(events), trial)
         # Drop first a joint already slowing down past its threshold, then a stalled one,
         # then the most proximal.
         drop_order = sorted(
             working_boom,
-            key=lambda i: (not base.decelerating[i], self._last_motion[i] > 1e-9, i),
+            key=lambda i: (not base.decelerating[i], self._last_motion[i] > STALLED_MOTION, i),
         )
         for j in alternates:
             for d in drop_order:
@@ -556,10 +538,9 @@ class WorkingSetPolicy:
                     trial.retired[d] = True
                     trial.crossing_motion[d] = 0.0
                 if self._switch_on(trial, j, k, q, target):
-                    yield (
-                        f"swap {self._name(d)} for {self._name(j)}",
-                        trial,
-                        self._change_events(k, trial, j, d),
+                    events = self._change_events(k, trial, j, d)
+                    yield Alternative(
+                        f"swap {self._name(d)} for {self._name(j)}", tuple(events), trial
                     )
 
     def _change_events(self, k: int, state: WorkingState, on: int, off: int | None) -> list[Event]:

@@ -20,6 +20,7 @@ import pinocchio as pin
 
 from boomplan.errors import InvalidInputError, UnknownJointError
 from boomplan.model.urdf_check import build_pinocchio_model, check_model
+from boomplan.tolerances import LIMIT_TOLERANCE
 
 __all__ = [
     "BoomModel",
@@ -28,9 +29,6 @@ __all__ = [
     "paper_boom",
     "second_boom",
 ]
-
-#: Tolerance (rad) within which a configuration counts as inside its limits.
-LIMIT_TOLERANCE = 1e-9
 
 
 class BoomModel:

@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from boomplan.methods.paper import WorkingSetPolicy
+from boomplan.tolerances import ON_LIMIT
 
 __all__ = ["NEAR_AXIS_RADIUS", "NEAR_SINGULAR_CONDITION", "explain_stop", "reach_bound"]
 
@@ -21,9 +22,6 @@ NEAR_AXIS_RADIUS = 1.0
 
 #: Condition number of the tip Jacobian beyond which a pose is called near-singular.
 NEAR_SINGULAR_CONDITION = 1e6
-
-#: Distance (rad) from a limit within which a joint counts as on it.
-ON_LIMIT = 1e-6
 
 
 def reach_bound(boom) -> tuple[np.ndarray, float]:

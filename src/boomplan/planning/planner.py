@@ -33,12 +33,11 @@ from boomplan.planning.newton import (
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
 from boomplan.solvers.registry import as_step_solver, make_step_solver
 from boomplan.step.problem import StepSolver, StepStatus
+from boomplan.tolerances import START_TOLERANCE
 from boomplan.validation import integer, positive_number
 
 __all__ = ["plan"]
 
-#: Largest gap between the path's start and the tip at q0, m.
-START_TOLERANCE = 1e-3
 
 _STATUS_OF_STEP = {
     StepStatus.INFEASIBLE.value: PlanStatus.INFEASIBLE,
@@ -172,9 +171,8 @@ def plan(
             step_events.append(
                 Event(k, EventKind.INFEASIBLE_STEP, None, f"{outcome.status}: {outcome.message}")
             )
-            saved = policy.state
-            for description, trial_state, change_events in policy.alternatives(k, q, target):
-                policy.state = trial_state
+            for alternative in policy.alternatives(k, q, target):
+                policy.try_alternative(alternative)
                 policy.begin_target(k, q)
                 trial = _reach(
                     boom,
@@ -191,11 +189,14 @@ def plan(
                 )
                 if trial.reached:
                     outcome = trial
-                    step_events.append(Event(k, EventKind.WORKING_SET_CHANGE, None, description))
-                    step_events.extend(change_events)
+                    policy.keep_alternative()
+                    step_events.append(
+                        Event(k, EventKind.WORKING_SET_CHANGE, None, alternative.description)
+                    )
+                    step_events.extend(alternative.events)
                     break
             else:
-                policy.state = saved
+                policy.drop_alternatives()
         if not outcome.reached:
             step_events.extend(_scaling_events(k, failure))
             status = _STATUS_OF_STEP.get(failure.status, PlanStatus.SOLVER_FAILED)

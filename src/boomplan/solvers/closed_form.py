@@ -39,6 +39,7 @@ from boomplan.step.problem import (
     StepStatus,
     check_solution,
 )
+from boomplan.tolerances import CLOSED_FORM_BOUND_EDGE
 
 __all__ = [
     "ClosedFormSolver",
@@ -151,7 +152,7 @@ class ClosedFormSolver:
         values = np.where(free, 0.0, lower)  # fixed joints sit on their bound
         nonzero_held = np.count_nonzero(values) > 0
         saturated: list[int] = []
-        low_edge, high_edge = lower - 1e-12, upper + 1e-12
+        low_edge, high_edge = lower - CLOSED_FORM_BOUND_EDGE, upper + CLOSED_FORM_BOUND_EDGE
         for _ in range(n + 1):
             condition = problem.condition_above(self.max_condition, free)
             if condition is not None:

@@ -43,6 +43,7 @@ from boomplan.step.problem import (
     StepSolution,
     StepStatus,
 )
+from boomplan.tolerances import PROXQP_MULTIPLIER_SCALE
 
 __all__ = [
     "BACKENDS",
@@ -303,7 +304,7 @@ class ProxQPDenseBackend(PersistentBackend):
         """
         z = self._qp.results.z
         lower, upper = self._bounds
-        scale = 1e-6 * max(float(np.abs(z).max()), 1e-300)
+        scale = PROXQP_MULTIPLIER_SCALE * max(float(np.abs(z).max()), 1e-300)
         wrong = ((z > scale) & (x < upper - BOUND_TOLERANCE)) | (
             (z < -scale) & (x > lower + BOUND_TOLERANCE)
         )

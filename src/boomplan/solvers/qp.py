@@ -29,6 +29,7 @@ from boomplan.step.problem import (
     StepStatus,
     check_solution,
 )
+from boomplan.tolerances import INFEASIBLE_FIT_RESIDUAL
 
 __all__ = [
     "DEFAULT_QP_SOLVER",
@@ -225,7 +226,7 @@ def _infeasible_or_failed(
     infeasible when even the bound-respecting least-squares fit of JΔθ = e
     misses e (a tiny bounded least-squares problem, solved exactly).
     """
-    if bounded_fit_residual(problem) > 1e-9:
+    if bounded_fit_residual(problem) > INFEASIBLE_FIT_RESIDUAL:
         return StepSolution.failed(
             StepStatus.INFEASIBLE,
             solver,

@@ -59,17 +59,13 @@ from boomplan.step.problem import (
     StepStatus,
     check_solution,
 )
+from boomplan.tolerances import MIN_TASK_SCALE, SNS_INSIDE, SNS_NO_TASK
 
 __all__ = ["MIN_TASK_SCALE", "SNSStepSolver", "task_scaling_factor"]
 
-#: Task scale below which a scaled step is no progress: the step is infeasible.
-MIN_TASK_SCALE = 1e-6
-
-#: Tolerance of the bound test inside the loop, rad (check_solution clips later).
-_INSIDE = 1e-12
-
-#: |a_i| below this (rad) means joint i does not take part in the task.
-_NO_TASK = 1e-15
+# Tolerances: boomplan.tolerances (MIN_TASK_SCALE re-exported here).
+_INSIDE = SNS_INSIDE
+_NO_TASK = SNS_NO_TASK
 
 
 def task_scaling_factor(

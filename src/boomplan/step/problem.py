@@ -25,6 +25,15 @@ from typing import Protocol
 import numpy as np
 from scipy.linalg import lapack
 
+from boomplan.tolerances import (
+    ACTIVE_BOUND_TOLERANCE,
+    BOUND_TOLERANCE,
+    EQUALITY_TOLERANCE,
+    MAX_CONDITION,
+    NORMAL_EQUATIONS_STATIONARITY,
+    OPTIMALITY_TOLERANCE,
+)
+
 __all__ = [
     "BOUND_TOLERANCE",
     "EQUALITY_TOLERANCE",
@@ -37,25 +46,7 @@ __all__ = [
     "check_solution",
 ]
 
-#: Largest accepted ‖JΔθ − e‖ of a step, m. Well below the Newton tolerance
-#: (0.1 mm), so an inexact solver costs an iteration, never accuracy.
-EQUALITY_TOLERANCE = 1e-6
-
-#: Largest accepted bound violation of a step, rad (the step is then clipped).
-BOUND_TOLERANCE = 1e-8
-
-#: Largest accepted distance from stationarity of a step, relative to ‖WΔθ‖
-#: (see :meth:`StepProblem.stationarity_residual`). Exact solvers reach 1e-14,
-#: ProxQP at its default accuracy 1e-5; a step with a null-space component
-#: added, i.e. not the minimiser, is at order 1.
-OPTIMALITY_TOLERANCE = 1e-4
-
-#: A joint within this (rad) of a bound counts as held there by the optimality check.
-ACTIVE_BOUND_TOLERANCE = 1e-7
-
-#: Condition number of the working joints' Jacobian beyond which the step is
-#: refused as singular (a fully stretched boom, or too few working joints).
-MAX_CONDITION = 1e8
+# The step checks' tolerances live in boomplan.tolerances (re-exported here).
 
 
 class StepStatus(StrEnum):
@@ -142,7 +133,7 @@ class StepProblem:
             if info == 0:
                 remainder = g_free + J_free.T @ multipliers
                 residual = math.sqrt(remainder @ remainder) / scale
-                if residual <= 1e-8:
+                if residual <= NORMAL_EQUATIONS_STATIONARITY:
                     return residual
         multipliers = np.linalg.lstsq(J_free.T, -g_free, rcond=None)[0]
         remainder = g_free + J_free.T @ multipliers

@@ -15,22 +15,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from boomplan.tolerances import ON_BOUNDARY
+from boomplan.weights.constant import PAPER_CONSTANT_WEIGHTS
+from boomplan.weights.hold import hold_near_boundary
+
 __all__ = [
+    "ON_BOUNDARY",
     "PAPER_CONSTANT_WEIGHTS",
     "adaptive_weights",
     "boundary_towards",
     "threshold_towards",
 ]
 
-#: Distance from its boundary (rad) within which a joint counts as standing on it
-#: (and is held still). Closer, its eq. (18) weight would pass ~1e5 × T_i for a
-#: motion of at most a micro-radian: no use to the step, and a weight spread of
-#: 1e12 that made DAQP report a feasible step problem infeasible (found by the
-#: property tests, boom4 4e-12 rad from its limit).
-ON_BOUNDARY = 1e-6
-
-#: The paper's constant weights for boom1…boom6 (§5.3), also its T of eq. (18).
-PAPER_CONSTANT_WEIGHTS = (6.0, 5.0, 4.0, 3.0, 2.0, 1.0)
+# ON_BOUNDARY: boomplan.tolerances; the hold rule it feeds: boomplan.weights.hold.
 
 
 def boundary_towards(
@@ -88,10 +85,12 @@ def adaptive_weights(
         threshold: θ_threshold, rad.
 
     Returns:
-        W_i; +inf for a joint standing on its boundary (it cannot move on).
+        W_i; +inf for a joint held at its boundary (it cannot move on; the rule
+        shared with WLN, :func:`boomplan.weights.hold.hold_near_boundary`).
     """
     span = np.abs(boundary - threshold)
     distance = np.abs(boundary - q_original)
     away = distance > ON_BOUNDARY
     factor = np.where(away, span / np.where(away, distance, 1.0), np.inf)
+    factor = hold_near_boundary(factor, distance)
     return (np.asarray(T, dtype=float) + np.asarray(S, dtype=float)) * factor
