@@ -54,7 +54,7 @@ from common import (
 )
 
 from boomplan.solvers.persistent import BACKENDS, make_backend
-from boomplan.solvers.qp import SOLVER_SETTINGS, QPStepSolver
+from boomplan.solvers.qp import QPStepSolver
 from boomplan.step.problem import BOUND_TOLERANCE, EQUALITY_TOLERANCE
 
 #: Optimality: |f(x) − f*| ≤ OPTIMALITY_TOLERANCE·f* + OPTIMALITY_FLOOR, f = ½xᵀPx. The floor
@@ -66,7 +66,7 @@ OPTIMALITY_FLOOR = 1e-12
 #: Time charged to a failed run in the shifted geometric mean, µs.
 TIME_LIMIT_US = 10_000.0
 
-#: Tight settings for the qpsolvers backends boomplan does not tune (qp.SOLVER_SETTINGS).
+#: Tight settings for the qpsolvers backends boomplan does not tune (QPStepSolver.default_settings).
 EXTRA_TIGHT = {
     "quadprog": {},
     "cvxopt": {"abstol": 1e-10, "reltol": 1e-10, "feastol": 1e-10},
@@ -90,7 +90,7 @@ PERSISTENT_DEFAULTS: dict[str, dict] = {
 def tight_settings(solver: str) -> dict:
     if solver in BACKENDS:
         return make_backend(solver).settings
-    return {**EXTRA_TIGHT.get(solver, {}), **SOLVER_SETTINGS.get(solver, {})}
+    return {**EXTRA_TIGHT.get(solver, {}), **QPStepSolver.default_settings.get(solver, {})}
 
 
 class Runner:

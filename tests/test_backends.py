@@ -17,8 +17,8 @@ import scipy.sparse as sparse
 import boomplan
 from boomplan.paper.cases import CASES
 from boomplan.solvers.closed_form import ClosedFormSolver
-from boomplan.solvers.persistent import BACKENDS, DEFAULT_QP_BACKEND, DAQPBackend, make_backend
-from boomplan.solvers.registry import make_step_solver
+from boomplan.solvers.persistent import BACKENDS, DAQPBackend, make_backend
+from boomplan.solvers.registry import DEFAULT_QP_BACKEND, make_step_solver
 from boomplan.step.problem import StepProblem, StepStatus
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"

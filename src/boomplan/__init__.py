@@ -24,12 +24,13 @@ from boomplan.errors import (
     UnknownJointError,
 )
 from boomplan.methods.paper import METHODS, MethodSettings, method_settings
+from boomplan.methods.registry import MethodEntry, register_method
 from boomplan.metrics import Evaluation, evaluate
 from boomplan.model.boom import BoomModel, bundled_urdf, load_boom, paper_boom, second_boom
 from boomplan.paths import TipPath, line, polyline
-from boomplan.planning.planner import plan
+from boomplan.planning.planner import PlanProgress, plan, plan_target
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
-from boomplan.solvers.registry import make_step_solver
+from boomplan.solvers.registry import make_step_solver, register_solver
 from boomplan.step.problem import StepProblem, StepSolution, StepStatus
 
 __version__ = "0.1.0"
@@ -44,7 +45,9 @@ __all__ = [
     "Event",
     "EventKind",
     "InvalidInputError",
+    "MethodEntry",
     "MethodSettings",
+    "PlanProgress",
     "PlanResult",
     "PlanStatus",
     "SolverUnavailableError",
@@ -63,6 +66,9 @@ __all__ = [
     "method_settings",
     "paper_boom",
     "plan",
+    "plan_target",
     "polyline",
+    "register_method",
+    "register_solver",
     "second_boom",
 ]

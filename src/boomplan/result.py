@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from boomplan.paths import TipPath
+from boomplan.step.problem import StepStatus
 
 if TYPE_CHECKING:
     from boomplan.model.boom import BoomModel
@@ -30,6 +31,10 @@ class PlanStatus(StrEnum):
     NOT_CONVERGED = "not_converged"
     #: The step solver failed and no fallback was configured (or it failed too).
     SOLVER_FAILED = "solver_failed"
+    #: Stopped by the plan's callback (it returned False) or by a KeyboardInterrupt.
+    CANCELLED = "cancelled"
+    #: A partial result handed to the plan's callback: planning goes on.
+    IN_PROGRESS = "in_progress"
 
 
 class EventKind(StrEnum):
@@ -86,7 +91,7 @@ class SubTrajectory:
         working: Names of the joints allowed to move.
         weights: Weights W used for this sub-trajectory (all joints, q order).
         residual: Final ‖P_goal − P‖, m.
-        solver_status: Status of the last step solve.
+        solver_status: Status of the Newton iterations (``solved``).
         solve_time: Total step-solver time over the iterations, s.
         events: Events recorded at this sub-trajectory.
     """
@@ -97,7 +102,7 @@ class SubTrajectory:
     working: tuple[str, ...]
     weights: np.ndarray
     residual: float
-    solver_status: str
+    solver_status: StepStatus
     solve_time: float
     events: tuple[Event, ...] = ()
 

@@ -18,6 +18,7 @@ from boomplan.cli.common import (
     write_json,
 )
 from boomplan.errors import InvalidInputError
+from boomplan.solvers.registry import solver_help
 
 __all__ = ["register"]
 
@@ -63,9 +64,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--solver",
-        help="QP backend (daqp-native, proxqp-persistent, osqp-persistent, or a qpsolvers "
-        "name: daqp, proxqp, osqp, quadprog, ...; default daqp-native) "
-        "or closed-form variant (wln, paper; default wln)",
+        help=f"step solver by formulation ({solver_help()})",
     )
     p.add_argument(
         "--tolerance-mm",

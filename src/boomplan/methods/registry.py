@@ -4,6 +4,9 @@
 the chosen step formulation suits it. A policy is any object with the hooks of
 :class:`Policy`; :class:`boomplan.methods.paper.WorkingSetPolicy` (the paper's
 methods) and the policies of :mod:`boomplan.methods.baselines` are the ones provided.
+
+Adding a method is one file in ``methods/`` (its settings and policy) and one
+:func:`register_method` line at the bottom of this file (or one call from outside).
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from boomplan.errors import InvalidInputError
+from boomplan.methods.alternative import Alternative
 from boomplan.methods.baselines import (
     MinKEPolicy,
     MinKESettings,
@@ -24,7 +28,7 @@ from boomplan.methods.baselines import (
     WLNSettings,
     baseline_settings,
 )
-from boomplan.methods.paper import METHODS, MethodSettings, WorkingSetPolicy, method_settings
+from boomplan.methods.paper import MethodSettings, WorkingSetPolicy, method_settings
 from boomplan.model.boom import BoomModel
 from boomplan.result import Event
 from boomplan.step.problem import StepProblem, StepSolver
@@ -32,11 +36,12 @@ from boomplan.step.problem import StepProblem, StepSolver
 __all__ = [
     "BASELINE_METHODS",
     "METHOD_SPECS",
-    "MethodSpec",
+    "MethodEntry",
     "Policy",
     "check_step_solver",
     "make_policy",
     "method_spec",
+    "register_method",
 ]
 
 
@@ -45,8 +50,6 @@ class Policy(Protocol):
 
     #: The method's settings: ``name`` and ``as_dict()`` go into the result.
     settings: Any
-    #: Switchable state, saved and restored around :meth:`alternatives`.
-    state: Any
 
     @property
     def working_names(self) -> tuple[str, ...]: ...
@@ -66,14 +69,26 @@ class Policy(Protocol):
         self, k: int, q_before: np.ndarray, q_after: np.ndarray, next_target: np.ndarray | None
     ) -> list[Event]: ...
 
-    def alternatives(
-        self, k: int, q: np.ndarray, target: np.ndarray
-    ) -> Iterator[tuple[str, Any, list[Event]]]: ...
+    def alternatives(self, k: int, q: np.ndarray, target: np.ndarray) -> Iterator[Alternative]:
+        """Other working sets to try at sub-trajectory k, in order of preference."""
+        ...
+
+    def try_alternative(self, alternative: Alternative) -> None:
+        """Switch to ``alternative`` (the planner then runs ``begin_target`` again)."""
+        ...
+
+    def keep_alternative(self) -> None:
+        """The alternative tried last reached the target: keep it."""
+        ...
+
+    def drop_alternatives(self) -> None:
+        """None reached the target: go back to the state before the first was tried."""
+        ...
 
 
 @dataclass(frozen=True)
-class MethodSpec:
-    """A planner method.
+class MethodEntry:
+    """A registered planner method.
 
     Attributes:
         name: Key shown in results ("AWNI", "MinKE", ...); looked up in any case.
@@ -84,6 +99,7 @@ class MethodSpec:
         default_formulation: Used when :func:`boomplan.plan` gets none.
         closed_form_variants: Closed-form variants the method takes.
         paper: Part of Liu et al. (2023); False for the baselines.
+        formulation_hint: Added to the error for a formulation the method does not take.
     """
 
     name: str
@@ -94,40 +110,32 @@ class MethodSpec:
     default_formulation: str = "qp"
     closed_form_variants: tuple[str, ...] = ("wln", "paper")
     paper: bool = True
-
-
-def _paper_spec(name: str) -> MethodSpec:
-    return MethodSpec(name, method_settings, WorkingSetPolicy, MethodSettings)
-
-
-def _baseline_spec(name: str, base: Any, policy: Callable, **kwargs: Any) -> MethodSpec:
-    def settings(method: Any, **options: Any) -> Any:
-        return baseline_settings(method if isinstance(method, type(base)) else base, **options)
-
-    return MethodSpec(name, settings, policy, type(base), paper=False, **kwargs)
+    formulation_hint: str = ""
 
 
 #: Every method, by its result name.
-METHOD_SPECS: dict[str, MethodSpec] = {
-    **{name: _paper_spec(name) for name in METHODS},
-    "WLN": _baseline_spec("WLN", WLNSettings(), WLNPolicy),
-    "SNS": _baseline_spec(
-        "SNS",
-        SNSSettings(),
-        SNSPolicy,
-        formulations=("sns",),
-        default_formulation="sns",
-        closed_form_variants=(),
-    ),
-    # The paper's closed-form variant takes diagonal weights only; M is a full matrix.
-    "MinKE": _baseline_spec("MinKE", MinKESettings(), MinKEPolicy, closed_form_variants=("wln",)),
-}
-
-#: The methods that are not the paper's.
-BASELINE_METHODS = tuple(name for name, spec in METHOD_SPECS.items() if not spec.paper)
+METHOD_SPECS: dict[str, MethodEntry] = {}
 
 
-def method_spec(method: str | Any) -> MethodSpec:
+def register_method(entry: MethodEntry) -> MethodEntry:
+    """Register a planner method under ``entry.name`` (replacing one of that name)."""
+    if not isinstance(entry, MethodEntry):
+        raise InvalidInputError(f"register_method takes a MethodEntry, got {type(entry).__name__}")
+    METHOD_SPECS[entry.name] = entry
+    return entry
+
+
+def baseline_entry(name: str, base: Any, policy: Callable, **kwargs: Any) -> MethodEntry:
+    """The entry of a method whose settings are a frozen dataclass like ``base``
+    (options checked by :func:`~boomplan.methods.baselines.baseline_settings`)."""
+
+    def settings(method: Any, **options: Any) -> Any:
+        return baseline_settings(method if isinstance(method, type(base)) else base, **options)
+
+    return MethodEntry(name, settings, policy, type(base), paper=False, **kwargs)
+
+
+def method_spec(method: str | Any) -> MethodEntry:
     """The method named ``method`` (any case), or the one a settings object belongs to."""
     if isinstance(method, str):
         for name, spec in METHOD_SPECS.items():
@@ -161,12 +169,7 @@ def check_step_solver(method: str | Any, solver: StepSolver) -> None:
     if solver.formulation not in spec.formulations:
         raise InvalidInputError(
             f"method {name} takes formulation {' or '.join(repr(f) for f in spec.formulations)}, "
-            f"not {solver.formulation!r}"
-            + (
-                " (SNS is its own step algorithm: leave the formulation out or give 'sns')"
-                if name == "SNS"
-                else ""
-            )
+            f"not {solver.formulation!r}" + spec.formulation_hint
         )
     if solver.formulation == "closed-form" and solver.name not in spec.closed_form_variants:
         raise InvalidInputError(
@@ -174,3 +177,31 @@ def check_step_solver(method: str | Any, solver: StepSolver) -> None:
             f"{' or '.join(repr(v) for v in spec.closed_form_variants)}, not {solver.name!r} "
             "(the paper's variant takes diagonal weights only)"
         )
+
+
+_SNS_HINT = " (SNS is its own step algorithm: leave the formulation out or give 'sns')"
+_WLN = ("wln",)
+
+# One line per method: name, settings, policy, settings type, formulations.
+register_method(MethodEntry("NI", method_settings, WorkingSetPolicy, MethodSettings))
+register_method(MethodEntry("WNI", method_settings, WorkingSetPolicy, MethodSettings))
+register_method(MethodEntry("AWNI", method_settings, WorkingSetPolicy, MethodSettings))
+register_method(baseline_entry("WLN", WLNSettings(), WLNPolicy))
+register_method(
+    baseline_entry(
+        "SNS",
+        SNSSettings(),
+        SNSPolicy,
+        formulations=("sns",),
+        default_formulation="sns",
+        closed_form_variants=(),
+        formulation_hint=_SNS_HINT,
+    )
+)
+# The paper's closed-form variant takes diagonal weights only; M is a full matrix.
+register_method(
+    baseline_entry("MinKE", MinKESettings(), MinKEPolicy, closed_form_variants=("wln",))
+)
+
+#: The methods that are not the paper's (registered here).
+BASELINE_METHODS = tuple(name for name, spec in METHOD_SPECS.items() if not spec.paper)

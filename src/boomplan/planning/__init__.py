@@ -1,11 +1,19 @@
 """Planning a tip path: the sub-trajectory loop (Algorithms 1 and 2) and the Newton iterations.
 
-* :mod:`~boomplan.planning.planner`: :func:`plan`.
+* :mod:`~boomplan.planning.planner`: :func:`plan_target` (one sub-trajectory) and the
+  :func:`plan` loop around it (with a progress callback).
 * :mod:`~boomplan.planning.newton`: Newton iterations towards one target (eqs. (6), (7)).
 * :mod:`~boomplan.result`: :class:`PlanResult` and its records.
 * :mod:`~boomplan.planning.diagnostics`: why a plan stopped.
 """
 
-from boomplan.planning.planner import plan
+from boomplan.planning.planner import (
+    NewtonSettings,
+    PlanProgress,
+    StepSolvers,
+    TargetPlan,
+    plan,
+    plan_target,
+)
 
-__all__ = ["plan"]
+__all__ = ["NewtonSettings", "PlanProgress", "StepSolvers", "TargetPlan", "plan", "plan_target"]

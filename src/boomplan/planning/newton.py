@@ -20,18 +20,15 @@ import numpy as np
 
 from boomplan.errors import BoomplanError
 from boomplan.model.boom import BoomModel
-from boomplan.solvers.closed_form import ClosedFormSolver
-from boomplan.solvers.persistent import DAQPBackend, OSQPBackend, ProxQPDenseBackend
-from boomplan.solvers.qp import QPStepSolver
-from boomplan.solvers.sns import SNSStepSolver
 from boomplan.step.problem import StepProblem, StepSolution, StepSolver, StepStatus, check_solution
 
 __all__ = [
     "DEFAULT_MAX_ITERATIONS",
     "DEFAULT_TOLERANCE",
     "TargetOutcome",
+    "checks_own_answers",
+    "guarded_solve",
     "reach_target",
-    "solve_checked",
 ]
 
 #: ξ of the paper, m (0.1 mm).
@@ -43,17 +40,6 @@ DEFAULT_MAX_ITERATIONS = 25
 #: Largest joint step of one Newton iteration, rad. A 0.1 m target never needs
 #: more than a few tenths of a degree; a larger step means a near-singular pose.
 DEFAULT_MAX_STEP = 0.35
-
-#: Solvers whose solve() ends in check_solution: their answers are not checked twice.
-#: (Exact types: a subclass may override solve().)
-_SELF_CHECKING = (
-    ClosedFormSolver,
-    QPStepSolver,
-    SNSStepSolver,
-    DAQPBackend,
-    ProxQPDenseBackend,
-    OSQPBackend,
-)
 
 ProblemBuilder = Callable[[np.ndarray, np.ndarray, np.ndarray], StepProblem]
 
@@ -79,7 +65,7 @@ class TargetOutcome:
     q: np.ndarray
     iterations: int
     residual: float
-    status: str
+    status: StepStatus
     message: str = ""
     solve_time: float = 0.0
     saturated: set[int] = field(default_factory=set)
@@ -119,7 +105,7 @@ def reach_target(
     task_scales: list[float] = []
     last_scale = 1.0
     first_residual = None
-    status = StepStatus.SOLVED.value
+    status = StepStatus.SOLVED
     for iteration in range(max_iterations + 1):
         tip, jacobian = boom.tip_kinematics(q)
         error = target - tip
@@ -135,15 +121,15 @@ def reach_target(
                 q_start,
                 iteration,
                 residual,
-                "diverged",
+                StepStatus.DIVERGED,
                 f"Newton iterations diverge (‖e‖ = {residual:.3g} m)",
                 solve_time,
             )
         if iteration == max_iterations:
             break
-        solution = solve_checked(solver, build_problem(q, jacobian, error))
+        solution = guarded_solve(solver, build_problem(q, jacobian, error))
         solve_time += solution.solve_time
-        status = solution.status.value
+        status = solution.status
         if not solution.ok:
             return _failed(
                 q_start, iteration, residual, status, solution.message, solve_time, task_scales
@@ -154,7 +140,7 @@ def reach_target(
                 q_start,
                 iteration,
                 residual,
-                StepStatus.SINGULAR.value,
+                StepStatus.SINGULAR,
                 f"a Newton step of {np.degrees(largest):.3g} deg exceeds the "
                 f"{np.degrees(max_step):.3g} deg cap (a near-singular pose, or a target too "
                 "far for one sub-trajectory)",
@@ -172,17 +158,30 @@ def reach_target(
     )
     if last_scale < 1.0:
         # The steps were scaled down to stay within the bounds: no step reaches the target.
-        status = StepStatus.INFEASIBLE.value
+        status = StepStatus.INFEASIBLE
         message += (
             f"; {len(task_scales)} steps were scaled down to keep within the bounds "
             f"(task scale s as low as {min(task_scales):.3g}), so the target is out of reach"
         )
     else:
-        status = "not_converged"
+        status = StepStatus.NOT_CONVERGED
     return _failed(q_start, max_iterations, residual, status, message, solve_time, task_scales)
 
 
-def solve_checked(solver: StepSolver, problem: StepProblem) -> StepSolution:
+def checks_own_answers(solver: object) -> bool:
+    """True when ``solver``'s ``solve()`` checks its answers itself.
+
+    A solver class says so with ``checks_own_answers = True``; it counts only in
+    the class that defines ``solve()``, so a subclass that overrides ``solve()``
+    without saying so again is checked.
+    """
+    for cls in type(solver).__mro__:
+        if "solve" in vars(cls):
+            return vars(cls).get("checks_own_answers", False) is True
+    return False
+
+
+def guarded_solve(solver: StepSolver, problem: StepProblem) -> StepSolution:
     """``solver.solve(problem)``, trusting nothing: a fault becomes SOLVER_FAILED.
 
     A solver that raises (other than a BoomplanError, which is bad input and
@@ -202,7 +201,7 @@ def solve_checked(solver: StepSolver, problem: StepProblem) -> StepSolution:
     if not isinstance(solution, StepSolution) or not isinstance(solution.status, StepStatus):
         message = f"{name} returned {type(solution).__name__}, not a StepSolution"
         return StepSolution.failed(StepStatus.SOLVER_FAILED, name, 0.0, message)
-    if not solution.ok or type(solver) in _SELF_CHECKING:
+    if not solution.ok or checks_own_answers(solver):
         return solution
     scale = solution.task_scale
     if not 0.0 < scale <= 1.0:
@@ -228,7 +227,7 @@ def _failed(
     q_start: np.ndarray,
     iterations: int,
     residual: float,
-    status: str,
+    status: StepStatus,
     message: str,
     solve_time: float,
     task_scales: list[float] | None = None,

@@ -2,25 +2,29 @@
 
 This is Algorithm 1 of Liu et al. (2023) with the policy of the chosen method:
 
-    for each sub-trajectory target P_goal,k (k = 1…N):
-        set the weights W for this sub-trajectory (constant, or eq. (18))
-        Newton iterations with the step problem of the chosen formulation
-        if the target cannot be reached: try other working sets (AWNI);
-            if none reaches it, stop and return what was planned
+    for each sub-trajectory target P_goal,k (k = 1…N):       plan()
+        plan_target():
+            set the weights W for this sub-trajectory (constant, or eq. (18))
+            Newton iterations with the step problem of the chosen formulation
+            (the fallback solver if the first one fails)
+            if the target cannot be reached: try the policy's other working
+                sets (AWNI); if none reaches it, stop and return what was planned
         switch working joints that passed their thresholds (Algorithm 2)
+        callback(progress, partial result): False stops the plan
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.methods.paper import MethodSettings
-from boomplan.methods.registry import check_step_solver, make_policy, method_spec
+from boomplan.methods.registry import Policy, check_step_solver, make_policy, method_spec
 from boomplan.model.boom import BoomModel
 from boomplan.paths import TipPath
 from boomplan.planning.diagnostics import explain_stop
@@ -28,6 +32,7 @@ from boomplan.planning.newton import (
     DEFAULT_MAX_ITERATIONS,
     DEFAULT_MAX_STEP,
     DEFAULT_TOLERANCE,
+    TargetOutcome,
     reach_target,
 )
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
@@ -36,20 +41,172 @@ from boomplan.step.problem import StepSolver, StepStatus
 from boomplan.tolerances import START_TOLERANCE
 from boomplan.validation import integer, positive_number
 
-__all__ = ["plan"]
+__all__ = [
+    "MAX_ITERATIONS_CAP",
+    "NewtonSettings",
+    "PlanCallback",
+    "PlanProgress",
+    "StepSolvers",
+    "TargetPlan",
+    "plan",
+    "plan_target",
+]
 
-
+#: Plan status of a target that could not be reached, by the status of its Newton iterations.
 _STATUS_OF_STEP = {
-    StepStatus.INFEASIBLE.value: PlanStatus.INFEASIBLE,
-    StepStatus.SINGULAR.value: PlanStatus.SINGULAR,
-    StepStatus.SOLVER_FAILED.value: PlanStatus.SOLVER_FAILED,
-    "not_converged": PlanStatus.NOT_CONVERGED,
-    "diverged": PlanStatus.NOT_CONVERGED,
+    StepStatus.INFEASIBLE: PlanStatus.INFEASIBLE,
+    StepStatus.SINGULAR: PlanStatus.SINGULAR,
+    StepStatus.SOLVER_FAILED: PlanStatus.SOLVER_FAILED,
+    StepStatus.NOT_CONVERGED: PlanStatus.NOT_CONVERGED,
+    StepStatus.DIVERGED: PlanStatus.NOT_CONVERGED,
 }
-
 
 #: Most Newton iterations allowed per sub-trajectory (bounds the time of a failing plan).
 MAX_ITERATIONS_CAP = 1000
+
+
+@dataclass(frozen=True)
+class NewtonSettings:
+    """How the Newton iterations of one sub-trajectory run.
+
+    Attributes:
+        tolerance: ξ, the tolerance on the tip position, m.
+        max_iterations: Newton iterations allowed per sub-trajectory.
+        max_step: Largest joint step of one Newton iteration, rad.
+    """
+
+    tolerance: float = DEFAULT_TOLERANCE
+    max_iterations: int = DEFAULT_MAX_ITERATIONS
+    max_step: float = DEFAULT_MAX_STEP
+
+
+@dataclass(frozen=True)
+class StepSolvers:
+    """The step solver of a plan, and the one it falls back to when that one fails."""
+
+    primary: StepSolver
+    fallback: StepSolver | None = None
+
+
+@dataclass
+class TargetPlan:
+    """What :func:`plan_target` did for one sub-trajectory.
+
+    Attributes:
+        outcome: The Newton iterations that reached the target, or the failed
+            ones (of the policy's own working set, not of an alternative).
+        events: Events of the sub-trajectory (solver failures, fallback, the
+            working-set change that reached it, or the infeasible first try).
+    """
+
+    outcome: TargetOutcome
+    events: list[Event] = field(default_factory=list)
+
+    @property
+    def reached(self) -> bool:
+        return self.outcome.reached
+
+
+@dataclass(frozen=True)
+class PlanProgress:
+    """Where a plan is, handed to its callback after every sub-trajectory.
+
+    Attributes:
+        k: The sub-trajectory just planned (1…N).
+        n_steps: N, the number of sub-trajectories of the path.
+        distance: Path distance planned so far, m.
+        length: Length of the whole path, m.
+        step_time: Wall time of sub-trajectory k, s (from the start of its Newton
+            iterations to the end of its switching, the callback excluded).
+        elapsed: Wall time since the plan started, s.
+    """
+
+    k: int
+    n_steps: int
+    distance: float
+    length: float
+    step_time: float
+    elapsed: float
+
+    @property
+    def fraction(self) -> float:
+        """k / N."""
+        return self.k / self.n_steps
+
+
+#: ``callback(progress, partial_result)``; returning False stops the plan.
+PlanCallback = Callable[[PlanProgress, PlanResult], "bool | None"]
+
+
+def plan_target(
+    boom: BoomModel,
+    policy: Policy,
+    q: np.ndarray,
+    target: np.ndarray,
+    k: int,
+    solvers: StepSolvers,
+    newton: NewtonSettings = NewtonSettings(),
+) -> TargetPlan:
+    """Plan sub-trajectory k: from ``q`` (rad) until the tip is within ξ of ``target`` (m).
+
+    Runs the Newton iterations under the policy's weights and bounds
+    (:meth:`Policy.begin_target`), with the fallback solver if the primary one
+    fails; if the target is not reached, tries the policy's alternatives in order
+    and keeps the first that reaches it. The policy's switching after the target
+    (:meth:`Policy.end_target`) is left to the caller.
+    """
+    events: list[Event] = []
+    policy.begin_target(k, q)
+    outcome = _reach(boom, policy, q, target, k, solvers, newton, events)
+    if outcome.reached:
+        return TargetPlan(outcome, events)
+    detail = f"{outcome.status}: {outcome.message}"
+    events.append(Event(k, EventKind.INFEASIBLE_STEP, None, detail))
+    for alternative in policy.alternatives(k, q, target):
+        policy.try_alternative(alternative)
+        policy.begin_target(k, q)
+        trial = _reach(boom, policy, q, target, k, solvers, newton, [])
+        if trial.reached:
+            policy.keep_alternative()
+            events.append(Event(k, EventKind.WORKING_SET_CHANGE, None, alternative.description))
+            events.extend(alternative.events)
+            return TargetPlan(trial, events)
+    policy.drop_alternatives()
+    return TargetPlan(outcome, events)
+
+
+def _reach(
+    boom: BoomModel,
+    policy: Policy,
+    q: np.ndarray,
+    target: np.ndarray,
+    k: int,
+    solvers: StepSolvers,
+    newton: NewtonSettings,
+    events: list[Event],
+) -> TargetOutcome:
+    """Newton iterations with the primary solver, then the fallback if the primary failed."""
+    primary, fallback = solvers.primary, solvers.fallback
+
+    def run(solver: StepSolver) -> TargetOutcome:
+        return reach_target(
+            boom, q, target, policy.build_problem, solver,
+            newton.tolerance, newton.max_iterations, newton.max_step,
+        )  # fmt: skip
+
+    outcome = run(primary)
+    if outcome.reached or fallback is None or outcome.status is not StepStatus.SOLVER_FAILED:
+        return outcome
+    events.append(Event(k, EventKind.SOLVER_FAILURE, None, f"{primary.name}: {outcome.message}"))
+    retry = run(fallback)
+    if retry.reached:
+        events.append(Event(k, EventKind.FALLBACK, None, f"reached with {fallback.name}"))
+    else:
+        retry.message = (
+            f"{primary.name} failed ({outcome.message}), then the fallback {fallback.name} "
+            f"did not reach the target either: {retry.message}"
+        )
+    return retry
 
 
 def plan(
@@ -66,6 +223,7 @@ def plan(
     solver_settings: Mapping[str, Any] | None = None,
     fallback: StepSolver | str | None = None,
     step_solver: StepSolver | None = None,
+    callback: PlanCallback | None = None,
     **options: Any,
 ) -> PlanResult:
     """Plan joint motion that takes the tip of ``boom`` along ``path``.
@@ -91,26 +249,71 @@ def plan(
             returns nothing, or returns a step that fails the checks (not when
             the step is infeasible or singular).
         step_solver: A ready step solver, overriding ``formulation``/``solver``.
+        callback: Called after every planned sub-trajectory as
+            ``callback(progress, partial)`` with a :class:`PlanProgress` and the
+            :class:`PlanResult` so far (status ``in_progress``). Returning False
+            stops the plan; it then returns what was planned with status
+            ``cancelled``, as it does on a KeyboardInterrupt raised while it plans.
         **options: Method options (see :class:`boomplan.methods.paper.MethodSettings`
             and :mod:`boomplan.methods.baselines`), e.g. ``threshold=np.radians(4)``,
             ``max_working=4``, ``weights=[...]``.
 
     Returns:
-        A :class:`PlanResult`. If the path cannot be completed its status says
-        why and where, and it holds everything planned up to there.
+        A :class:`PlanResult`. If the path cannot be completed (or the plan is
+        cancelled) its status says why and where, and it holds everything
+        planned up to there.
 
     Raises:
         InvalidInputError: malformed arguments (shape, NaN, limits, names).
         SolverUnavailableError: unknown or missing solver.
     """
     started = time.perf_counter()
+    _check_arguments(boom, path, callback)
+    q0 = boom.check_configuration(q0, "start configuration")
+    newton = _newton_settings(path, tolerance, max_iterations, max_step)
+    policy = make_policy(boom, method, **options)
+    if step_solver is not None:
+        primary = as_step_solver(step_solver, "step_solver")
+    else:
+        chosen_formulation = formulation or method_spec(method).default_formulation
+        primary = make_step_solver(chosen_formulation, solver, solver_settings)
+    solvers = StepSolvers(
+        primary, None if fallback is None else as_step_solver(fallback, "fallback")
+    )
+    for chosen in (solvers.primary, solvers.fallback):
+        if chosen is not None:
+            check_step_solver(method, chosen)
+    start_gap = float(np.linalg.norm(boom.tip_position(q0) - path.start))
+    if start_gap > START_TOLERANCE:
+        raise InvalidInputError(
+            f"the path starts {start_gap:.4g} m from the tip at the start configuration; "
+            "start it at boom.tip_position(q0)"
+        )
+    run = _PlanRun(boom, path, policy, solvers, newton, started, q0)
+    run.events.extend(policy.start(q0, path.points[1]))
+    try:
+        run.plan_all(callback)
+    except KeyboardInterrupt:
+        run.interrupted()
+    return run.result()
+
+
+def _check_arguments(boom: Any, path: Any, callback: Any) -> None:
     if not isinstance(boom, BoomModel):
         raise InvalidInputError(f"boom must be a BoomModel, got {type(boom).__name__}")
     if not isinstance(path, TipPath):
         raise InvalidInputError(
             f"path must be a TipPath (see boomplan.line), got {type(path).__name__}"
         )
-    q0 = boom.check_configuration(q0, "start configuration")
+    if callback is not None and not callable(callback):
+        raise InvalidInputError(
+            f"callback must be callable (progress, partial result), got {type(callback).__name__}"
+        )
+
+
+def _newton_settings(
+    path: TipPath, tolerance: float, max_iterations: int, max_step: float
+) -> NewtonSettings:
     tolerance = positive_number("tolerance", tolerance, "m")
     max_step = positive_number("max_step", max_step, "rad")
     max_iterations = integer("max_iterations", max_iterations, 1, MAX_ITERATIONS_CAP)
@@ -122,148 +325,146 @@ def plan(
             f"tolerance {tolerance:g} m is not below half the path's sub-trajectory length "
             f"({longest:g} m): targets would count as reached without moving there"
         )
-    policy = make_policy(boom, method, **options)
-    settings = policy.settings
-    primary = (
-        as_step_solver(step_solver, "step_solver")
-        if step_solver is not None
-        else make_step_solver(
-            formulation or method_spec(method).default_formulation, solver, solver_settings
-        )
-    )
-    if fallback is not None:
-        fallback = as_step_solver(fallback, "fallback")
-    for chosen in (primary, fallback):
-        if chosen is not None:
-            check_step_solver(method, chosen)
-    start_gap = float(np.linalg.norm(boom.tip_position(q0) - path.start))
-    if start_gap > START_TOLERANCE:
-        raise InvalidInputError(
-            f"the path starts {start_gap:.4g} m from the tip at the start configuration; "
-            "start it at boom.tip_position(q0)"
+    return NewtonSettings(tolerance, max_iterations, max_step)
+
+
+class _PlanRun:
+    """The state of one plan() call: what was planned so far, and how it ends."""
+
+    def __init__(
+        self,
+        boom: BoomModel,
+        path: TipPath,
+        policy: Policy,
+        solvers: StepSolvers,
+        newton: NewtonSettings,
+        started: float,
+        q0: np.ndarray,
+    ) -> None:
+        self.boom, self.path, self.policy = boom, path, policy
+        self.solvers, self.newton, self.started = solvers, newton, started
+        self.q = q0
+        self.trajectory = [q0]
+        self.tips = [boom.tip_position(q0)]
+        self.records: list[SubTrajectory] = []
+        self.events: list[Event] = []
+        self.status = PlanStatus.COMPLETED
+        self.message = f"all {path.n_steps} sub-trajectories planned"
+        self.k = 0
+
+    def where(self, k: int) -> str:
+        done = self.path.distance[k - 1]
+        return (
+            f"sub-trajectory {k} of {self.path.n_steps} (after {done:.3f} m of "
+            f"{self.path.length:.3f} m)"
         )
 
-    trajectory = [q0]
-    tips = [boom.tip_position(q0)]
-    records: list[SubTrajectory] = []
-    events = policy.start(q0, path.points[1]) if path.n_steps else []
-    status, message = PlanStatus.COMPLETED, f"all {path.n_steps} sub-trajectories planned"
-    q = q0
-    for k in range(1, path.n_steps + 1):
-        target = path.points[k]
-        step_events: list[Event] = []
-        policy.begin_target(k, q)
-        outcome = _reach(
-            boom,
-            q,
-            target,
-            policy,
-            primary,
-            fallback,
-            tolerance,
-            max_iterations,
-            max_step,
-            k,
-            step_events,
-        )
-        if not outcome.reached:
-            failure = outcome
-            step_events.append(
-                Event(k, EventKind.INFEASIBLE_STEP, None, f"{outcome.status}: {outcome.message}")
+    def plan_all(self, callback: PlanCallback | None) -> None:
+        """Plan k = 1…N until the path ends, a target is out of reach or the callback stops."""
+        for k in range(1, self.path.n_steps + 1):
+            self.k = k
+            step_started = time.perf_counter()
+            if not self.plan_one(k):
+                return
+            if callback is None:
+                continue
+            progress = PlanProgress(
+                k,
+                self.path.n_steps,
+                float(self.path.distance[k]),
+                self.path.length,
+                time.perf_counter() - step_started,
+                time.perf_counter() - self.started,
             )
-            for alternative in policy.alternatives(k, q, target):
-                policy.try_alternative(alternative)
-                policy.begin_target(k, q)
-                trial = _reach(
-                    boom,
-                    q,
-                    target,
-                    policy,
-                    primary,
-                    fallback,
-                    tolerance,
-                    max_iterations,
-                    max_step,
-                    k,
-                    [],
-                )
-                if trial.reached:
-                    outcome = trial
-                    policy.keep_alternative()
-                    step_events.append(
-                        Event(k, EventKind.WORKING_SET_CHANGE, None, alternative.description)
-                    )
-                    step_events.extend(alternative.events)
-                    break
-            else:
-                policy.drop_alternatives()
-        if not outcome.reached:
-            step_events.extend(_scaling_events(k, failure))
-            status = _STATUS_OF_STEP.get(failure.status, PlanStatus.SOLVER_FAILED)
-            distance = path.distance[k - 1]
-            message = (
-                f"stopped at sub-trajectory {k} of {path.n_steps} (after {distance:.3f} m of "
-                f"{path.length:.3f} m): {failure.message}"
-                + "".join(f"; {hint}" for hint in explain_stop(policy, q, target))
+            partial = self.result(PlanStatus.IN_PROGRESS, f"{k} of {self.path.n_steps} planned")
+            if callback(progress, partial) is False:
+                self.cancel(f"cancelled by the callback after {self.where(k)}", k)
+                return
+
+    def plan_one(self, k: int) -> bool:
+        """Plan sub-trajectory k and record it; False (with the status set) if out of reach."""
+        target = self.path.points[k]
+        planned = plan_target(self.boom, self.policy, self.q, target, k, self.solvers, self.newton)
+        outcome, step_events = planned.outcome, planned.events
+        if not planned.reached:
+            step_events.extend(_scaling_events(k, outcome))
+            self.status = _STATUS_OF_STEP.get(outcome.status, PlanStatus.SOLVER_FAILED)
+            self.message = f"stopped at {self.where(k)}: {outcome.message}" + "".join(
+                f"; {hint}" for hint in explain_stop(self.policy, self.q, target)
             )
-            step_events.append(Event(k, EventKind.STOP, None, message))
-            events.extend(step_events)
-            break
-        for i in sorted(outcome.saturated):
-            step_events.append(
-                Event(
-                    k,
-                    EventKind.SATURATION,
-                    boom.joint_names[i],
-                    f"held at a bound by the {primary.formulation} step",
-                )
-            )
+            step_events.append(Event(k, EventKind.STOP, None, self.message))
+            self.events.extend(step_events)
+            return False
+        step_events.extend(self._saturation_events(k, outcome))
         step_events.extend(_scaling_events(k, outcome))
-        next_target = path.points[k + 1] if k < path.n_steps else None
-        working_during = policy.working_names
-        switch_events = policy.end_target(k, q, outcome.q, next_target)
-        records.append(
-            SubTrajectory(
-                index=k,
-                target=target.copy(),
-                iterations=outcome.iterations,
-                working=working_during,
-                weights=policy.weights.copy(),
-                residual=outcome.residual,
-                solver_status=outcome.status,
-                solve_time=outcome.solve_time,
-                events=tuple(step_events + switch_events),
-            )
+        next_target = self.path.points[k + 1] if k < self.path.n_steps else None
+        working_during = self.policy.working_names
+        switch_events = self.policy.end_target(k, self.q, outcome.q, next_target)
+        record = SubTrajectory(
+            index=k,
+            target=target.copy(),
+            iterations=outcome.iterations,
+            working=working_during,
+            weights=self.policy.weights.copy(),
+            residual=outcome.residual,
+            solver_status=outcome.status,
+            solve_time=outcome.solve_time,
+            events=tuple(step_events + switch_events),
         )
-        events.extend(step_events + switch_events)
-        q = outcome.q
-        trajectory.append(q)
-        tips.append(outcome.tip)  # computed by the Newton loop's last FK at q
+        # Committed together, so that an interrupt leaves whole sub-trajectories only.
+        self.records.append(record)
+        self.events.extend(record.events)
+        self.trajectory.append(outcome.q)
+        self.tips.append(outcome.tip)  # computed by the Newton loop's last FK at q
+        self.q = outcome.q
+        return True
 
-    return PlanResult(
-        boom=boom,
-        path=path,
-        method=settings.name,
-        formulation=primary.formulation,
-        solver=primary.name,
-        q=np.array(trajectory),
-        tip=np.array(tips),
-        steps=records,
-        events=events,
-        status=status,
-        message=message,
-        settings={
-            "tolerance_m": tolerance,
-            "max_iterations": int(max_iterations),
-            "max_step_rad": max_step,
-            "fallback": None if fallback is None else fallback.name,
-            **settings.as_dict(),
-        },
-        planning_time=time.perf_counter() - started,
-    )
+    def _saturation_events(self, k: int, outcome: TargetOutcome) -> list[Event]:
+        detail = f"held at a bound by the {self.solvers.primary.formulation} step"
+        names = self.boom.joint_names
+        return [Event(k, EventKind.SATURATION, names[i], detail) for i in sorted(outcome.saturated)]
+
+    def cancel(self, message: str, k: int) -> None:
+        self.status, self.message = PlanStatus.CANCELLED, message
+        self.events.append(Event(k, EventKind.STOP, None, message))
+
+    def interrupted(self) -> None:
+        """A KeyboardInterrupt: keep the whole sub-trajectories planned before it."""
+        n = len(self.records)
+        del self.trajectory[n + 1 :], self.tips[n + 1 :]
+        self.events = [e for e in self.events if e.step <= n]
+        reset = getattr(self.solvers.primary, "reset", None)
+        if callable(reset):  # a persistent solver may have been stopped mid-solve
+            reset()
+        k = min(n + 1, self.path.n_steps)
+        self.cancel(f"cancelled by a KeyboardInterrupt during {self.where(k)}", k)
+
+    def result(self, status: PlanStatus | None = None, message: str | None = None) -> PlanResult:
+        settings = self.policy.settings
+        return PlanResult(
+            boom=self.boom,
+            path=self.path,
+            method=settings.name,
+            formulation=self.solvers.primary.formulation,
+            solver=self.solvers.primary.name,
+            q=np.array(self.trajectory),
+            tip=np.array(self.tips),
+            steps=list(self.records),
+            events=list(self.events),
+            status=self.status if status is None else status,
+            message=self.message if message is None else message,
+            settings={
+                "tolerance_m": self.newton.tolerance,
+                "max_iterations": int(self.newton.max_iterations),
+                "max_step_rad": self.newton.max_step,
+                "fallback": None if self.solvers.fallback is None else self.solvers.fallback.name,
+                **settings.as_dict(),
+            },
+            planning_time=time.perf_counter() - self.started,
+        )
 
 
-def _scaling_events(k: int, outcome) -> list[Event]:
+def _scaling_events(k: int, outcome: TargetOutcome) -> list[Event]:
     """One event for the Newton steps of sub-trajectory k that reached only s·e (SNS)."""
     if not outcome.task_scales:
         return []
@@ -276,26 +477,3 @@ def _scaling_events(k: int, outcome) -> list[Event]:
             f"task scale s = {min(outcome.task_scales):.4g} at the lowest",
         )
     ]
-
-
-def _reach(
-    boom, q, target, policy, primary, fallback, tolerance, max_iterations, max_step, k, events
-):
-    """Newton iterations with the primary solver, then the fallback if the primary failed."""
-    outcome = reach_target(
-        boom, q, target, policy.build_problem, primary, tolerance, max_iterations, max_step
-    )
-    if outcome.reached or fallback is None or outcome.status != StepStatus.SOLVER_FAILED.value:
-        return outcome
-    events.append(Event(k, EventKind.SOLVER_FAILURE, None, f"{primary.name}: {outcome.message}"))
-    retry = reach_target(
-        boom, q, target, policy.build_problem, fallback, tolerance, max_iterations, max_step
-    )
-    if retry.reached:
-        events.append(Event(k, EventKind.FALLBACK, None, f"reached with {fallback.name}"))
-    else:
-        retry.message = (
-            f"{primary.name} failed ({outcome.message}), then the fallback {fallback.name} "
-            f"did not reach the target either: {retry.message}"
-        )
-    return retry

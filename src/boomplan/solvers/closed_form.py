@@ -132,6 +132,8 @@ class ClosedFormSolver:
     """
 
     formulation = "closed-form"
+    #: :meth:`solve` ends in check_solution: the Newton loop need not check again.
+    checks_own_answers = True
 
     def __init__(self, variant: str = "wln", max_condition: float = MAX_CONDITION) -> None:
         if variant not in ("wln", "paper"):

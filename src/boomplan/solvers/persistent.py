@@ -17,7 +17,7 @@ its data, starting each solve from the previous answer:
 They are step solvers like any other (``formulation = "qp"``, ``name``,
 ``solve(problem)``), selectable by name through
 :func:`boomplan.solvers.registry.make_step_solver`, and every answer goes through
-:func:`boomplan.solvers.qp.solve_checked`: the singular-Jacobian test before the solve,
+:func:`boomplan.solvers.qp.checked_qp_solve`: the singular-Jacobian test before the solve,
 boomplan's own infeasibility test when the backend finds nothing, and the
 residual checks of :func:`boomplan.step.problem.check_solution` when it finds a step.
 After a failed solve the workspace is dropped, so that a bad answer never
@@ -29,13 +29,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from ctypes import c_int
 from dataclasses import replace
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import scipy.sparse as sparse
 
 from boomplan.errors import InvalidInputError, SolverUnavailableError
-from boomplan.solvers.qp import SOLVER_SETTINGS, solve_checked
+from boomplan.solvers.qp import checked_qp_solve
 from boomplan.step.problem import (
     BOUND_TOLERANCE,
     MAX_CONDITION,
@@ -47,7 +47,6 @@ from boomplan.tolerances import PROXQP_MULTIPLIER_SCALE
 
 __all__ = [
     "BACKENDS",
-    "DEFAULT_QP_BACKEND",
     "DAQPBackend",
     "OSQPBackend",
     "PersistentBackend",
@@ -80,6 +79,10 @@ class PersistentBackend:
     name = ""
     #: The Python package the backend needs (for the install hint).
     package = ""
+    #: boomplan's settings for the backend, overridden by the ``settings`` argument.
+    default_settings: ClassVar[dict[str, Any]] = {}
+    #: :meth:`solve` ends in :func:`checked_qp_solve`: the Newton loop need not check again.
+    checks_own_answers = True
 
     def __init__(
         self,
@@ -87,7 +90,7 @@ class PersistentBackend:
         warm_start: bool = True,
         max_condition: float = MAX_CONDITION,
     ) -> None:
-        self.settings = dict(settings or {})
+        self.settings = {**self.default_settings, **(settings or {})}
         self.warm_start = bool(warm_start)
         self.max_condition = max_condition
         self._shape: tuple[int, bool] | None = None
@@ -96,21 +99,21 @@ class PersistentBackend:
         self.cold_retries = 0
 
     def solve(self, problem: StepProblem) -> StepSolution:
-        """Solve ``problem`` and check the answer (see :func:`boomplan.solvers.qp.solve_checked`).
+        """Solve ``problem`` and check the answer (:func:`boomplan.solvers.qp.checked_qp_solve`).
 
         A warm-started solve that fails (no answer, or one that fails the
         checks) is repeated once from a fresh workspace, so that a warm start
         never makes the backend less reliable than a cold one; ``cold_retries``
         counts those repeats.
         """
-        solution = solve_checked(problem, self.name, self._trusted_solve, self.max_condition)
+        solution = checked_qp_solve(problem, self.name, self._trusted_solve, self.max_condition)
         if solution.ok:
             return solution
         warm = self._warm
         self.reset()
         if warm and solution.status is StepStatus.SOLVER_FAILED:
             self.cold_retries += 1
-            retry = solve_checked(problem, self.name, self._trusted_solve, self.max_condition)
+            retry = checked_qp_solve(problem, self.name, self._trusted_solve, self.max_condition)
             if not retry.ok:
                 self.reset()
             return replace(retry, solve_time=retry.solve_time + solution.solve_time)
@@ -168,12 +171,14 @@ class DAQPBackend(PersistentBackend):
     The constraints are DAQP's: the first n rows of ``blower ≤ (x; A x) ≤ bupper``
     are the box bounds on Δθ (``lb = ub`` holds a joint), the last 3 the
     equalities J Δθ = e. Settings are DAQP's (``primal_tol``, ``iter_limit``...);
-    boomplan's defaults (:data:`boomplan.solvers.qp.SOLVER_SETTINGS`) tighten
-    ``primal_tol`` to 1e-10 rad, below the planner's bound tolerance.
+    boomplan's defaults tighten ``primal_tol`` to 1e-10 rad, below the planner's
+    bound tolerance (DAQP's 1e-6 let a bound be violated by 4.4e-7 rad, see
+    :class:`boomplan.solvers.qp.QPStepSolver`).
     """
 
     name = "daqp-native"
     package = "daqp"
+    default_settings: ClassVar[dict[str, Any]] = {"primal_tol": 1e-10}
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -181,7 +186,6 @@ class DAQPBackend(PersistentBackend):
 
         self._daqp = daqp
         self._model: Any = None
-        self.settings = {**SOLVER_SETTINGS["daqp"], **self.settings}
 
     def _data(self, problem: StepProblem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """H, bupper, blower, written into buffers kept from set-up (fewer allocations)."""
@@ -230,15 +234,15 @@ class DAQPBackend(PersistentBackend):
 class ProxQPDenseBackend(PersistentBackend):
     """ProxQP's dense solver, box constraints native: ``QP(n, 3, 0, box_constraints=True)``.
 
-    Settings are attributes of ``proxqp.Settings``; boomplan's defaults
-    (:data:`boomplan.solvers.qp.SOLVER_SETTINGS`) tighten ``eps_abs`` to 1e-10 because
-    ProxQP's 1e-5 leaves micrometre residuals. The warm-start mode is set
-    before ``init()``: setting it between ``init()`` and the first ``solve()``
-    crashed proxsuite 0.8.0.
+    Settings are attributes of ``proxqp.Settings``; boomplan's defaults tighten
+    ``eps_abs`` to 1e-10 because ProxQP's 1e-5 leaves micrometre residuals. The
+    warm-start mode is set before ``init()``: setting it between ``init()`` and
+    the first ``solve()`` crashed proxsuite 0.8.0.
     """
 
     name = "proxqp-persistent"
     package = "proxsuite"
+    default_settings: ClassVar[dict[str, Any]] = {"eps_abs": 1e-10, "eps_rel": 0.0}
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -246,7 +250,6 @@ class ProxQPDenseBackend(PersistentBackend):
 
         self._proxqp = proxqp
         self._qp: Any = None
-        self.settings = {**SOLVER_SETTINGS["proxqp"], **self.settings}
         known = {k for k in dir(proxqp.Settings) if not k.startswith("_")}
         unknown = sorted(set(self.settings) - known)
         if unknown:
@@ -327,13 +330,19 @@ class OSQPBackend(PersistentBackend):
     upper triangle of P = W, and for A = [J; I] every entry of J plus the
     identity, with zeros stored explicitly; every update is checked for length.
 
-    Settings are OSQP's; boomplan's defaults (:data:`boomplan.solvers.qp.SOLVER_SETTINGS`)
-    tighten eps_abs and eps_rel to 1e-10 with polishing, because OSQP's 1e-3
-    is a millimetre here.
+    Settings are OSQP's; boomplan's defaults tighten eps_abs and eps_rel to 1e-10
+    with polishing, because OSQP's 1e-3 is a millimetre here (``verbose`` is
+    always off).
     """
 
     name = "osqp-persistent"
     package = "osqp"
+    default_settings: ClassVar[dict[str, Any]] = {
+        "eps_abs": 1e-10,
+        "eps_rel": 1e-10,
+        "polishing": True,
+        "max_iter": 20000,
+    }
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -341,8 +350,7 @@ class OSQPBackend(PersistentBackend):
 
         self._osqp = osqp
         self._solver: Any = None
-        defaults = {k: v for k, v in SOLVER_SETTINGS["osqp"].items() if k != "raise_error"}
-        self.settings = {**defaults, **self.settings, "verbose": False}
+        self.settings = {**self.settings, "verbose": False}
 
     def _pattern(self, n: int) -> None:
         rows, cols = np.triu_indices(n)
@@ -404,11 +412,6 @@ class OSQPBackend(PersistentBackend):
         super().reset()
         self._solver = None
 
-
-#: The planner's default QP backend: DAQP called directly, warm-started along each
-#: sub-trajectory, checked like every QP backend (it gives the steps of the qpsolvers
-#: "daqp" path to 1e-11 rad on the benchmark's step problems, at about half the cost).
-DEFAULT_QP_BACKEND = "daqp-native"
 
 #: The persistent backends by name.
 BACKENDS: dict[str, type[PersistentBackend]] = {

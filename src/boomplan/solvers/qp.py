@@ -15,7 +15,7 @@ from __future__ import annotations
 import time
 import warnings
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import qpsolvers
@@ -32,41 +32,19 @@ from boomplan.step.problem import (
 from boomplan.tolerances import INFEASIBLE_FIT_RESIDUAL
 
 __all__ = [
-    "DEFAULT_QP_SOLVER",
-    "SOLVER_SETTINGS",
+    "DEFAULT_QPSOLVERS_BACKEND",
     "QPStepSolver",
+    "RawSolve",
     "bounded_fit_residual",
+    "checked_qp_solve",
     "install_hint",
-    "solve_checked",
 ]
 
-#: The default qpsolvers backend: exact active-set solver, handles lb = ub natively.
-#: (The planner's default QP backend is DAQP called directly: boomplan.solvers.persistent.)
-DEFAULT_QP_SOLVER = "daqp"
-
-#: Settings per backend. Defaults are kept where they are already exact.
-#: ProxQP's default eps_abs = 1e-5 leaves ~1e-6 m residuals, and OSQP's default
-#: eps = 1e-3 is a millimetre here (and was seen to break a direction bound),
-#: so both are tightened; OSQP also polishes, which makes active bounds exact.
-#: DAQP's default primal_tol = 1e-6 rad lets a bound be violated by more than
-#: the planner accepts (1e-8): seen once on the step problems of the paper's
-#: cases (case 1, Δθ_threshold = 7°: 4.4e-7 rad past a direction bound) and
-#: when starting on a joint limit.
-SOLVER_SETTINGS: dict[str, dict[str, Any]] = {
-    "daqp": {"primal_tol": 1e-10},
-    "quadprog": {},
-    "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
-    "osqp": {
-        "eps_abs": 1e-10,
-        "eps_rel": 1e-10,
-        "polishing": True,
-        "max_iter": 20000,
-        "raise_error": False,
-    },
-    "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
-    "piqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
-    "highs": {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
-}
+#: The default backend of the one-shot qpsolvers path (:class:`QPStepSolver` with no
+#: name): exact active-set solver, handles lb = ub natively. The planner's default QP
+#: backend is another: DAQP called directly
+#: (:data:`boomplan.solvers.registry.DEFAULT_QP_BACKEND`).
+DEFAULT_QPSOLVERS_BACKEND = "daqp"
 
 #: Backends that want sparse matrices (converting here avoids a warning per call).
 _SPARSE_BACKENDS = {"osqp", "clarabel", "scs", "highs", "piqp", "gurobi", "mosek"}
@@ -118,9 +96,19 @@ def _check_available(solver: str) -> None:
 class QPStepSolver:
     """The QP formulation through ``qpsolvers.solve_problem`` with a named backend.
 
+    Settings: :attr:`default_settings` per qpsolvers backend, where boomplan tightens
+    the backend's own defaults; the others run with theirs. ProxQP's default
+    eps_abs = 1e-5 leaves ~1e-6 m residuals, and OSQP's default eps = 1e-3 is a
+    millimetre here (and was seen to break a direction bound), so both are
+    tightened; OSQP also polishes, which makes active bounds exact. DAQP's default
+    primal_tol = 1e-6 rad lets a bound be violated by more than the planner accepts
+    (1e-8): seen once on the step problems of the paper's cases (case 1,
+    Δθ_threshold = 7°: 4.4e-7 rad past a direction bound) and when starting on a
+    joint limit.
+
     Args:
-        solver: qpsolvers backend name (default ``"daqp"``).
-        settings: Backend settings overriding :data:`SOLVER_SETTINGS`.
+        solver: qpsolvers backend name (default :data:`DEFAULT_QPSOLVERS_BACKEND`).
+        settings: Backend settings overriding :attr:`default_settings`.
         max_condition: Condition number of the free joints' Jacobian above which
             the step is refused as singular before the solver is called.
 
@@ -130,16 +118,35 @@ class QPStepSolver:
     """
 
     formulation = "qp"
+    #: :meth:`solve` ends in :func:`checked_qp_solve`: the Newton loop need not check again.
+    checks_own_answers = True
+
+    #: boomplan's settings per qpsolvers backend (see the class docstring).
+    default_settings: ClassVar[dict[str, dict[str, Any]]] = {
+        "daqp": {"primal_tol": 1e-10},
+        "quadprog": {},
+        "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
+        "osqp": {
+            "eps_abs": 1e-10,
+            "eps_rel": 1e-10,
+            "polishing": True,
+            "max_iter": 20000,
+            "raise_error": False,
+        },
+        "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+        "piqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
+        "highs": {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
+    }
 
     def __init__(
         self,
-        solver: str = DEFAULT_QP_SOLVER,
+        solver: str = DEFAULT_QPSOLVERS_BACKEND,
         settings: Mapping[str, Any] | None = None,
         max_condition: float = MAX_CONDITION,
     ) -> None:
         _check_available(solver)
         self.name = solver
-        self.settings = {**SOLVER_SETTINGS.get(solver, {}), **(settings or {})}
+        self.settings = {**self.default_settings.get(solver, {}), **(settings or {})}
         self.max_condition = max_condition
 
     def problem(self, step: StepProblem) -> qpsolvers.Problem:
@@ -154,7 +161,7 @@ class QPStepSolver:
 
     def solve(self, problem: StepProblem) -> StepSolution:
         """Solve ``problem`` with the backend and check the answer."""
-        return solve_checked(problem, self.name, self._solve, self.max_condition, quiet=True)
+        return checked_qp_solve(problem, self.name, self._solve, self.max_condition, quiet=True)
 
     def _solve(self, problem: StepProblem) -> tuple[bool, np.ndarray | None]:
         solution = qpsolvers.solve_problem(self.problem(problem), solver=self.name, **self.settings)
@@ -165,7 +172,7 @@ class QPStepSolver:
 RawSolve = Callable[[StepProblem], tuple[bool, np.ndarray | None]]
 
 
-def solve_checked(
+def checked_qp_solve(
     problem: StepProblem,
     solver: str,
     raw_solve: RawSolve,

@@ -118,6 +118,8 @@ class SNSStepSolver:
 
     formulation = "sns"
     name = "sns"
+    #: :meth:`solve` ends in check_solution: the Newton loop need not check again.
+    checks_own_answers = True
 
     def __init__(
         self, max_condition: float = MAX_CONDITION, min_task_scale: float = MIN_TASK_SCALE

@@ -50,7 +50,7 @@ __all__ = [
 
 
 class StepStatus(StrEnum):
-    """Outcome of one step solve."""
+    """Outcome of one step solve, or of the Newton iterations towards one target."""
 
     SOLVED = "solved"
     #: No step satisfies J Δθ = e within the bounds.
@@ -59,6 +59,10 @@ class StepStatus(StrEnum):
     SINGULAR = "singular"
     #: The solver failed, raised, or returned a step that fails the checks.
     SOLVER_FAILED = "solver_failed"
+    #: Newton iterations only: the iteration cap was reached with ‖e‖ > ξ.
+    NOT_CONVERGED = "not_converged"
+    #: Newton iterations only: ‖e‖ grew past ten times its first value.
+    DIVERGED = "diverged"
 
 
 @dataclass(frozen=True)
