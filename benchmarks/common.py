@@ -168,8 +168,12 @@ def loglog_slope(x: Sequence[float], y: Sequence[float]) -> float:
 
 @dataclass
 class SubTrajectoryClock:
-    """Timestamps of the start of every sub-trajectory of the plans run under :meth:`running`.
+    """The (k, attempt) a step solve belongs to, for the plans run under :meth:`running`.
 
+    For counting and recording step problems by sub-trajectory and working-set
+    attempt (timing uses the plan's callback, :func:`timed_plan`). The progress
+    callback runs after a sub-trajectory, too late to tell which attempt a solve
+    belongs to, so this clock still wraps the policy.
     ``plan()`` asks its policy ``begin_target(k, q)`` when it starts
     sub-trajectory k, and again for every other working set it tries there.
     The clock wraps the policy the planner makes (noting the time and k, then
@@ -226,9 +230,15 @@ class SubTrajectoryClock:
 
 
 def timed_plan(*args: object, **kwargs: object) -> tuple[boomplan.PlanResult, dict[int, float]]:
-    """``boomplan.plan(*args, **kwargs)`` and the wall time of each of its sub-trajectories, s."""
-    clock = SubTrajectoryClock()
-    with clock.running():
-        result = boomplan.plan(*args, **kwargs)
-        end = time.perf_counter()
-    return result, clock.durations(end)
+    """``boomplan.plan(*args, **kwargs)`` and the wall time of each planned sub-trajectory, s.
+
+    The times come from the plan's own progress callback (``PlanProgress.step_time``:
+    from the start of sub-trajectory k's Newton iterations to the end of its switching).
+    """
+    durations: dict[int, float] = {}
+
+    def clock(progress: boomplan.PlanProgress, partial: boomplan.PlanResult) -> None:
+        durations[progress.k] = progress.step_time
+
+    result = boomplan.plan(*args, callback=clock, **kwargs)  # type: ignore[arg-type]
+    return result, durations

@@ -69,6 +69,7 @@ from boomplan.weights.mass import scaled_mass_matrix
 from boomplan.weights.wln import limit_criterion, limit_criterion_gradient, wln_weights
 
 __all__ = [
+    "AllJointsPolicy",
     "MinKEPolicy",
     "MinKESettings",
     "SNSPolicy",
@@ -162,17 +163,19 @@ def baseline_settings(base: BaselineSettings, **overrides: Any) -> BaselineSetti
 
 
 # --------------------------------------------------------------------- policies
-class _AllJointsPolicy:
+class AllJointsPolicy:
     """All joints work, no direction rule, no switching; bounds: the joint-limit room.
 
     Implements the planner's policy hooks (see :mod:`boomplan.methods.registry`).
+    A method built on it sets :attr:`step_weights` in :meth:`begin_target` and
+    may append limits to :attr:`limits` (see README, "Extending boomplan").
     """
 
     def __init__(self, boom: BoomModel, settings: BaselineSettings) -> None:
         self.boom = boom
         self.settings = settings
         self._q_start = np.zeros(boom.nq)
-        self._weights = np.ones(boom.nq)
+        self.step_weights = np.ones(boom.nq)
         self._held = np.zeros(boom.nq, dtype=bool)
         #: The limits of every step (a subclass adds its own before the held mask).
         self.limits: list[Limit] = [JointRoomLimit(boom.lower, boom.upper)]
@@ -184,7 +187,7 @@ class _AllJointsPolicy:
     @property
     def weights(self) -> np.ndarray:
         """Weights recorded for the current sub-trajectory (all joints)."""
-        return self._weights
+        return self.step_weights
 
     def start(self, q0: np.ndarray, first_target: np.ndarray) -> list[Event]:
         return []
@@ -200,7 +203,7 @@ class _AllJointsPolicy:
 
     def build_problem(self, q: np.ndarray, jacobian: np.ndarray, error: np.ndarray) -> StepProblem:
         lower, upper = self.bounds(q)
-        return StepProblem(jacobian, error, self._weights, lower, upper)
+        return StepProblem(jacobian, error, self.step_weights, lower, upper)
 
     def end_target(
         self, k: int, q_before: np.ndarray, q_after: np.ndarray, next_target: np.ndarray | None
@@ -220,7 +223,7 @@ class _AllJointsPolicy:
         pass
 
 
-class WLNPolicy(_AllJointsPolicy):
+class WLNPolicy(AllJointsPolicy):
     """Chan & Dubey's weighted least norm (see the module docstring)."""
 
     def __init__(self, boom: BoomModel, settings: WLNSettings) -> None:
@@ -252,7 +255,7 @@ class WLNPolicy(_AllJointsPolicy):
         super().begin_target(k, q)
         w = wln_weights(q, self.boom.lower, self.boom.upper, self.growing)
         self._held = ~np.isfinite(w)  # on the limit it moves towards: cannot move on
-        self._weights = np.where(self._held, 1.0, w) * self.T
+        self.step_weights = np.where(self._held, 1.0, w) * self.T
 
     def end_target(
         self, k: int, q_before: np.ndarray, q_after: np.ndarray, next_target: np.ndarray | None
@@ -266,7 +269,7 @@ class WLNPolicy(_AllJointsPolicy):
         return []
 
 
-class SNSPolicy(_AllJointsPolicy):
+class SNSPolicy(AllJointsPolicy):
     """Bounds and unit weights for the SNS step (:mod:`boomplan.solvers.sns`)."""
 
     def __init__(self, boom: BoomModel, settings: SNSSettings) -> None:
@@ -278,12 +281,12 @@ class SNSPolicy(_AllJointsPolicy):
             self.limits.append(limit)  # joint-limit room, cut to the step limit
 
 
-class MinKEPolicy(_AllJointsPolicy):
+class MinKEPolicy(AllJointsPolicy):
     """Minimum kinetic energy: W = M(θ) at every Newton iteration (see the module docstring)."""
 
     def begin_target(self, k: int, q: np.ndarray) -> None:
         super().begin_target(k, q)
-        self._weights = scaled_mass_matrix(self.boom, q).diagonal().copy()
+        self.step_weights = scaled_mass_matrix(self.boom, q).diagonal().copy()
 
     def build_problem(self, q: np.ndarray, jacobian: np.ndarray, error: np.ndarray) -> StepProblem:
         lower, upper = self.bounds(q)

@@ -1,0 +1,98 @@
+"""plan(..., callback=...): progress after every sub-trajectory, clean cancellation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import boomplan
+from boomplan.errors import InvalidInputError
+from boomplan.solvers.registry import make_step_solver
+
+
+@pytest.fixture(scope="module")
+def straight(boom, q_paper):
+    path = boomplan.line(boom.tip_position(q_paper), delta=[0.8, 0, 0], step=0.1)
+    return path, boomplan.plan(boom, q_paper, path, method="awni")
+
+
+def test_the_callback_sees_every_sub_trajectory_and_the_partial_result(boom, q_paper, straight):
+    path, full = straight
+    seen = []
+
+    def callback(progress, partial):
+        seen.append(progress)
+        assert partial.status == "in_progress" and not partial.ok
+        np.testing.assert_array_equal(partial.q, full.q[: progress.k + 1])
+        assert progress.step_time > 0 and progress.elapsed >= progress.step_time
+
+    result = boomplan.plan(boom, q_paper, path, method="awni", callback=callback)
+    assert result.ok
+    assert [p.k for p in seen] == list(range(1, path.n_steps + 1))
+    assert [p.distance for p in seen] == pytest.approx(path.distance[1:])
+    assert seen[-1].fraction == 1.0 and seen[-1].length == pytest.approx(0.8)
+    np.testing.assert_array_equal(result.q, full.q)  # the callback changes nothing
+
+
+def test_returning_false_stops_cleanly_with_what_was_planned(boom, q_paper, straight):
+    path, full = straight
+    result = boomplan.plan(
+        boom, q_paper, path, method="awni", callback=lambda progress, _: progress.k < 3
+    )
+    assert result.status == boomplan.PlanStatus.CANCELLED and not result.ok
+    assert "sub-trajectory 3 of 8" in result.message and "callback" in result.message
+    assert result.completed_steps == 3 and len(result.steps) == 3 and len(result.tip) == 4
+    np.testing.assert_array_equal(result.q, full.q[:4])
+    assert result.events[-1].kind == boomplan.EventKind.STOP
+
+
+class _InterruptAt:
+    """A step solver that raises KeyboardInterrupt (a Ctrl-C) at its n-th solve."""
+
+    formulation = "qp"
+
+    def __init__(self, n):
+        self.inner = make_step_solver("qp")
+        self.name = self.inner.name
+        self.n, self.calls = n, 0
+
+    def solve(self, problem):
+        self.calls += 1
+        if self.calls == self.n:
+            raise KeyboardInterrupt
+        return self.inner.solve(problem)
+
+
+def test_a_keyboard_interrupt_inside_plan_returns_the_whole_sub_trajectories(
+    boom, q_paper, straight
+):
+    path, full = straight
+    per_step = full.steps[0].iterations
+    solver = _InterruptAt(3 * per_step + 1)  # the first solve of sub-trajectory 4, or before
+    result = boomplan.plan(boom, q_paper, path, method="awni", step_solver=solver)
+    assert result.status == "cancelled"
+    assert "KeyboardInterrupt" in result.message
+    k = result.completed_steps + 1
+    assert f"during sub-trajectory {k} of 8" in result.message
+    assert 1 <= k <= 4
+    np.testing.assert_array_equal(result.q, full.q[:k])
+    assert len(result.steps) == k - 1 and len(result.tip) == k
+    assert all(e.step <= k for e in result.events)
+
+
+def test_a_callback_must_be_callable(boom, q_paper, straight):
+    path, _ = straight
+    with pytest.raises(InvalidInputError, match="callback must be callable"):
+        boomplan.plan(boom, q_paper, path, callback=3)
+
+
+def test_plan_target_plans_one_sub_trajectory_like_plan(boom, q_paper, straight):
+    path, full = straight
+    from boomplan.methods.registry import make_policy
+    from boomplan.planning.planner import StepSolvers, plan_target
+
+    policy = make_policy(boom, "awni")
+    policy.start(q_paper, path.points[1])
+    planned = plan_target(boom, policy, q_paper, path.points[1], 1, StepSolvers(make_step_solver()))
+    assert planned.reached
+    np.testing.assert_array_equal(planned.outcome.q, full.q[1])
