@@ -223,6 +223,31 @@ class _TargetSetup:
     blocked: list[int] = field(default_factory=list)
 
 
+def _check_switching_settings(boom: BoomModel, settings: MethodSettings) -> None:
+    """Refuse a threshold, working-set size or switching option that cannot work on ``boom``."""
+    boom_idx = list(boom.boom_indices)
+    threshold = positive_number("threshold", settings.threshold, "rad")
+    if settings.adaptive or settings.max_working is not None:
+        ranges = boom.upper[boom_idx] - boom.lower[boom_idx]
+        narrowest = int(np.argmin(ranges))
+        if 2.0 * threshold >= ranges[narrowest]:
+            raise InvalidInputError(
+                f"threshold {np.degrees(threshold):.4g} deg leaves joint "
+                f"{boom.boom_joint_names[narrowest]} (range {np.degrees(ranges[narrowest]):.4g}"
+                " deg) no working range; it must be below half of every boom joint's range"
+            )
+    if settings.max_working is not None:
+        integer("max_working", settings.max_working, 1, len(boom_idx))
+    integer("ramp_steps", settings.ramp_steps, 0)
+    if settings.threshold_rule not in ("decelerate", "switch"):
+        raise InvalidInputError(
+            f"threshold_rule must be 'decelerate' or 'switch', got {settings.threshold_rule!r}"
+        )
+    stop_fraction = positive_number("stop_fraction", settings.stop_fraction, "")
+    if not stop_fraction < 1.0:
+        raise InvalidInputError(f"stop_fraction must be below 1, got {stop_fraction}")
+
+
 class WorkingSetPolicy:
     """NI / WNI / AWNI policy for one boom (see the module docstring).
 
@@ -262,26 +287,7 @@ class WorkingSetPolicy:
                 if not self.is_boom[index]:
                     raise InvalidInputError(f"adaptive joint {name!r} is not a boom joint")
                 self.adaptive[index] = True
-        threshold = positive_number("threshold", settings.threshold, "rad")
-        if settings.adaptive or settings.max_working is not None:
-            ranges = boom.upper[boom_idx] - boom.lower[boom_idx]
-            narrowest = int(np.argmin(ranges))
-            if 2.0 * threshold >= ranges[narrowest]:
-                raise InvalidInputError(
-                    f"threshold {np.degrees(threshold):.4g} deg leaves joint "
-                    f"{boom.boom_joint_names[narrowest]} (range {np.degrees(ranges[narrowest]):.4g}"
-                    " deg) no working range; it must be below half of every boom joint's range"
-                )
-        if settings.max_working is not None:
-            integer("max_working", settings.max_working, 1, n_boom)
-        integer("ramp_steps", settings.ramp_steps, 0)
-        if settings.threshold_rule not in ("decelerate", "switch"):
-            raise InvalidInputError(
-                f"threshold_rule must be 'decelerate' or 'switch', got {settings.threshold_rule!r}"
-            )
-        stop_fraction = positive_number("stop_fraction", settings.stop_fraction, "")
-        if not stop_fraction < 1.0:
-            raise InvalidInputError(f"stop_fraction must be below 1, got {stop_fraction}")
+        _check_switching_settings(boom, settings)
         self.switching = settings.max_working is not None
         self.state = WorkingState(
             working=np.zeros(nq, dtype=bool),
@@ -307,7 +313,7 @@ class WorkingSetPolicy:
         assert self._setup is not None
         return self._setup.weights
 
-    def _name(self, i: int) -> str:
+    def _name(self, i: int | np.integer) -> str:
         return self.boom.joint_names[i]
 
     def _initial_working(self) -> np.ndarray:
@@ -345,7 +351,7 @@ class WorkingSetPolicy:
             step[:] = 0.0
         return step
 
-    def _past_threshold(self, q: np.ndarray, i: int, direction: int) -> bool:
+    def _past_threshold(self, q: np.ndarray, i: int | np.integer, direction: int) -> bool:
         if direction == 0:
             return False
         th = threshold_towards(
@@ -385,7 +391,7 @@ class WorkingSetPolicy:
                     events.append(self._lock_event(0, i))
         return events
 
-    def _lock_event(self, k: int, i: int) -> Event:
+    def _lock_event(self, k: int, i: int | np.integer) -> Event:
         sign = "increasing" if self.state.direction[i] > 0 else "decreasing"
         return Event(k, EventKind.DIRECTION_LOCK, self._name(i), f"moves {sign} only")
 

@@ -117,14 +117,8 @@ def reach_target(
         if first_residual is None:
             first_residual = residual
         elif residual > 10.0 * first_residual:
-            return _failed(
-                q_start,
-                iteration,
-                residual,
-                StepStatus.DIVERGED,
-                f"Newton iterations diverge (‖e‖ = {residual:.3g} m)",
-                solve_time,
-            )
+            message = f"Newton iterations diverge (‖e‖ = {residual:.3g} m)"
+            return _failed(q_start, iteration, residual, StepStatus.DIVERGED, message, solve_time)
         if iteration == max_iterations:
             break
         solution = guarded_solve(solver, build_problem(q, jacobian, error))
@@ -134,38 +128,49 @@ def reach_target(
             return _failed(
                 q_start, iteration, residual, status, solution.message, solve_time, task_scales
             )
-        largest = float(np.abs(solution.dtheta).max())
+        dtheta = solution.dtheta
+        assert dtheta is not None  # a SOLVED solution has a step
+        largest = float(np.abs(dtheta).max())
         if largest > max_step:
-            return _failed(
-                q_start,
-                iteration,
-                residual,
-                StepStatus.SINGULAR,
-                f"a Newton step of {np.degrees(largest):.3g} deg exceeds the "
-                f"{np.degrees(max_step):.3g} deg cap (a near-singular pose, or a target too "
-                "far for one sub-trajectory)",
-                solve_time,
-            )
+            message = _too_large(largest, max_step)
+            return _failed(q_start, iteration, residual, StepStatus.SINGULAR, message, solve_time)
         saturated.update(solution.saturated)
         last_scale = solution.task_scale
         if last_scale < 1.0:
             task_scales.append(last_scale)
         # The bounds keep q inside the limits; the clip only removes rounding.
-        q = np.minimum(np.maximum(q + solution.dtheta, boom.lower), boom.upper)  # np.clip
+        q = np.minimum(np.maximum(q + dtheta, boom.lower), boom.upper)  # np.clip
+    status, message = _cap_reached(residual, max_iterations, tolerance, task_scales, last_scale)
+    return _failed(q_start, max_iterations, residual, status, message, solve_time, task_scales)
+
+
+def _too_large(largest: float, max_step: float) -> str:
+    return (
+        f"a Newton step of {np.degrees(largest):.3g} deg exceeds the "
+        f"{np.degrees(max_step):.3g} deg cap (a near-singular pose, or a target too "
+        "far for one sub-trajectory)"
+    )
+
+
+def _cap_reached(
+    residual: float,
+    max_iterations: int,
+    tolerance: float,
+    task_scales: list[float],
+    last_scale: float,
+) -> tuple[StepStatus, str]:
+    """Status and message when the iteration cap is reached with ‖e‖ > ξ."""
     message = (
         f"‖e‖ = {residual:.3g} m after {max_iterations} Newton iterations "
         f"(tolerance {tolerance:g} m)"
     )
-    if last_scale < 1.0:
-        # The steps were scaled down to stay within the bounds: no step reaches the target.
-        status = StepStatus.INFEASIBLE
-        message += (
-            f"; {len(task_scales)} steps were scaled down to keep within the bounds "
-            f"(task scale s as low as {min(task_scales):.3g}), so the target is out of reach"
-        )
-    else:
-        status = StepStatus.NOT_CONVERGED
-    return _failed(q_start, max_iterations, residual, status, message, solve_time, task_scales)
+    if last_scale >= 1.0:
+        return StepStatus.NOT_CONVERGED, message
+    # The steps were scaled down to stay within the bounds: no step reaches the target.
+    return StepStatus.INFEASIBLE, message + (
+        f"; {len(task_scales)} steps were scaled down to keep within the bounds "
+        f"(task scale s as low as {min(task_scales):.3g}), so the target is out of reach"
+    )
 
 
 def checks_own_answers(solver: object) -> bool:

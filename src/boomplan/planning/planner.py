@@ -415,6 +415,7 @@ class _PlanRun:
         self.records.append(record)
         self.events.extend(record.events)
         self.trajectory.append(outcome.q)
+        assert outcome.tip is not None  # a reached target has its tip
         self.tips.append(outcome.tip)  # computed by the Newton loop's last FK at q
         self.q = outcome.q
         return True

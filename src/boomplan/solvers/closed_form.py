@@ -146,7 +146,7 @@ class ClosedFormSolver:
     def solve(self, problem: StepProblem) -> StepSolution:
         """Solve ``problem`` in closed form; bounds by saturation (see module docstring)."""
         start = time.perf_counter()
-        J, W, lower, upper = problem.jacobian, problem.weights, problem.lower, problem.upper
+        W, lower, upper = problem.weights, problem.lower, problem.upper
         if self.name == "paper" and W.ndim != 1:
             raise InvalidInputError("the paper's closed form takes diagonal weights only")
         n = problem.n
@@ -158,41 +158,10 @@ class ClosedFormSolver:
         for _ in range(n + 1):
             condition = problem.condition_above(self.max_condition, free)
             if condition is not None:
-                elapsed = time.perf_counter() - start
-                if saturated:
-                    return StepSolution.failed(
-                        StepStatus.INFEASIBLE,
-                        self.name,
-                        elapsed,
-                        f"out of joints: after holding joints {saturated} at their bounds "
-                        f"the rest cannot follow the path (condition number {condition:.3g})",
-                        saturated=tuple(saturated),
-                    )
-                return StepSolution.failed(
-                    StepStatus.SINGULAR,
-                    self.name,
-                    elapsed,
-                    f"the working joints' Jacobian is singular (condition number {condition:.3g})",
-                )
-            # Index only what is held (this runs at every Newton iteration).
+                return self._no_step(condition, saturated, time.perf_counter() - start)
             all_free = np.count_nonzero(free) == n
-            held = ~free
-            remaining_error = problem.error
-            if saturated or nonzero_held:  # else every held joint sits at 0: nothing to subtract
-                remaining_error = remaining_error - J[:, held] @ values[held]
-            J_free = J if all_free else J[:, free]
-            if W.ndim == 1:
-                W_free = W if all_free else W[free]
-            else:
-                W_free = W if all_free else W[np.ix_(free, free)]
             try:
-                if self.name == "paper":
-                    step_free = paper_step(J_free, remaining_error, W_free)
-                else:
-                    linear = None
-                    if W.ndim == 2 and np.any(values[held] != 0.0):
-                        linear = W[np.ix_(free, held)] @ values[held]
-                    step_free = weighted_least_norm_step(J_free, remaining_error, W_free, linear)
+                step_free = self._free_step(problem, free, values, bool(saturated or nonzero_held))
             except np.linalg.LinAlgError:  # J W⁻¹ Jᵀ singular to working precision
                 return StepSolution.failed(
                     StepStatus.SINGULAR,
@@ -225,3 +194,48 @@ class ClosedFormSolver:
             tuple(saturated),
             optimality_tolerance=None,
         )
+
+    def _no_step(self, condition: float, saturated: list[int], elapsed: float) -> StepSolution:
+        """Out of joints (some saturated) or singular: the free joints' J is ill-conditioned."""
+        if saturated:
+            return StepSolution.failed(
+                StepStatus.INFEASIBLE,
+                self.name,
+                elapsed,
+                f"out of joints: after holding joints {saturated} at their bounds "
+                f"the rest cannot follow the path (condition number {condition:.3g})",
+                saturated=tuple(saturated),
+            )
+        return StepSolution.failed(
+            StepStatus.SINGULAR,
+            self.name,
+            elapsed,
+            f"the working joints' Jacobian is singular (condition number {condition:.3g})",
+        )
+
+    def _free_step(
+        self, problem: StepProblem, free: np.ndarray, values: np.ndarray, subtract_held: bool
+    ) -> np.ndarray:
+        """The step of the free joints with the held ones at ``values``, rad.
+
+        Raises:
+            np.linalg.LinAlgError: J W⁻¹ Jᵀ singular to working precision.
+        """
+        # Index only what is held (this runs at every Newton iteration).
+        J, W = problem.jacobian, problem.weights
+        all_free = np.count_nonzero(free) == problem.n
+        held = ~free
+        remaining_error = problem.error
+        if subtract_held:  # else every held joint sits at 0: nothing to subtract
+            remaining_error = remaining_error - J[:, held] @ values[held]
+        J_free = J if all_free else J[:, free]
+        if W.ndim == 1:
+            W_free = W if all_free else W[free]
+        else:
+            W_free = W if all_free else W[np.ix_(free, free)]
+        if self.name == "paper":
+            return paper_step(J_free, remaining_error, W_free)
+        linear = None
+        if W.ndim == 2 and np.any(values[held] != 0.0):
+            linear = W[np.ix_(free, held)] @ values[held]
+        return weighted_least_norm_step(J_free, remaining_error, W_free, linear)

@@ -144,7 +144,7 @@ class PersistentBackend:
 
     def _trusted_solve(self, problem: StepProblem) -> tuple[bool, np.ndarray | None]:
         found, x = self.raw_solve(problem)
-        return found and self._consistent(x), x
+        return found and (x is None or self._consistent(x)), x
 
     def _consistent(self, x: np.ndarray) -> bool:
         """Whatever the backend can tell beyond the residual checks (default: nothing)."""

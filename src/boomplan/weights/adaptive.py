@@ -13,6 +13,8 @@ interior). Far from the boundary the factor is small; at the threshold it is 1
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from boomplan.tolerances import ON_BOUNDARY
@@ -29,10 +31,14 @@ __all__ = [
 
 # ON_BOUNDARY: boomplan.tolerances; the hold rule it feeds: boomplan.weights.hold.
 
+#: Angles, rad: one joint's (a float, for the switching test after every
+#: sub-trajectory) or an array of them; the result has the same form.
+Angles = float | np.floating | np.ndarray
+#: +1, −1 or 0 per joint (one int, or an array).
+Directions = int | np.integer | np.ndarray
 
-def boundary_towards(
-    q: np.ndarray, lower: np.ndarray, upper: np.ndarray, direction: np.ndarray
-) -> np.ndarray:
+
+def boundary_towards(q: Angles, lower: Angles, upper: Angles, direction: Directions) -> Any:
     """The limit each joint is moving towards, rad.
 
     Args:
@@ -53,12 +59,8 @@ def boundary_towards(
 
 
 def threshold_towards(
-    q: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    direction: np.ndarray,
-    margin: float | np.ndarray,
-) -> np.ndarray:
+    q: Angles, lower: Angles, upper: Angles, direction: Directions, margin: Angles
+) -> Any:
     """θ_threshold = θ_boundary − Δθ_threshold, taken inwards from the boundary, rad."""
     boundary = boundary_towards(q, lower, upper, direction)
     if not isinstance(boundary, np.ndarray):
