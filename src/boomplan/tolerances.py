@@ -10,6 +10,7 @@ from __future__ import annotations
 
 __all__ = [
     "ACTIVE_BOUND_TOLERANCE",
+    "BOUNDED_FIT_SOLVER_TOLERANCE",
     "BOUND_TOLERANCE",
     "CLOSED_FORM_BOUND_EDGE",
     "DIRECTION_EPSILON",
@@ -69,6 +70,10 @@ MAX_CONDITION = 1e8
 #: A step problem is infeasible when even the bound-respecting least-squares fit
 #: of JΔθ = e misses e by more than this, m (far below ξ, far above rounding).
 INFEASIBLE_FIT_RESIDUAL = 1e-9
+
+#: Tolerance of scipy's bounded least squares (BVLS) in that infeasibility test: near
+#: machine precision, so that the fit residual is exact to far below INFEASIBLE_FIT_RESIDUAL.
+BOUNDED_FIT_SOLVER_TOLERANCE = 1e-14
 
 #: ProxQP's box multipliers count as active above this fraction of the largest one
 #: (a multiplier of the wrong sign at that size is a wrong answer, not rounding).

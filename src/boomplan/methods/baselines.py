@@ -21,8 +21,10 @@ lb = θ_min − θ ≤ Δθ ≤ θ_max − θ = ub.
   |∂H/∂θ_i| at the start of this sub-trajectory ≥ its value at the start of
   the previous one. For the first sub-trajectory, which has no previous one, the
   motion is predicted by the pseudo-inverse step towards the first target
-  (|∂H/∂θ_i| grows iff the joint moves away from mid-range). A joint standing on
-  a limit it moves towards has w_i = ∞ and is held still for the sub-trajectory.
+  (|∂H/∂θ_i| grows iff the joint moves away from mid-range). A joint moving
+  towards a limit it is within 1e-6 rad of, or whose weight would pass 1e6, is
+  held still for the sub-trajectory instead (the hold rule shared with AWNI,
+  :mod:`boomplan.weights.hold`; weights of ~1e12 made DAQP fail, issue 13).
   Option ``proximal_weights=True`` multiplies w_i by the constant
   proximal-heavy weights T_i (WNI's [6, 5, 4, 3, 2, 1]; ``weights=`` to change
   them); the result's settings say so. Formulations: closed form (both

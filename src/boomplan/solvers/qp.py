@@ -29,7 +29,7 @@ from boomplan.step.problem import (
     StepStatus,
     check_solution,
 )
-from boomplan.tolerances import INFEASIBLE_FIT_RESIDUAL
+from boomplan.tolerances import BOUNDED_FIT_SOLVER_TOLERANCE, INFEASIBLE_FIT_RESIDUAL
 
 __all__ = [
     "DEFAULT_QPSOLVERS_BACKEND",
@@ -263,6 +263,6 @@ def bounded_fit_residual(problem: StepProblem) -> float:
         rhs,
         bounds=(problem.lower[free], problem.upper[free]),
         method="bvls",
-        tol=1e-14,
+        tol=BOUNDED_FIT_SOLVER_TOLERANCE,
     )
     return float(np.linalg.norm(fit.fun))
