@@ -24,13 +24,16 @@ at the middle of each step with ω_t and α_t.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.result import EventKind, PlanResult
 from boomplan.tolerances import MOTION_EPSILON
+
+if TYPE_CHECKING:
+    from boomplan.model.boom import BoomModel
 
 __all__ = ["DEFAULT_TIP_SPEED", "MOTION_EPSILON", "Evaluation", "evaluate", "motion_profile"]
 
@@ -128,6 +131,28 @@ def _reversals(dq: np.ndarray) -> np.ndarray:
     return np.array(counts, dtype=int)
 
 
+def _nothing_planned(boom: BoomModel) -> Evaluation:
+    """The evaluation of a plan that stopped at its first sub-trajectory: all zero."""
+    zeros = np.zeros(boom.nq)
+    return Evaluation(
+        0.0,
+        0.0,
+        zeros,
+        zeros,
+        zeros,
+        0.0,
+        0.0,
+        zeros,
+        np.zeros(boom.nq, dtype=int),
+        0,
+        (),
+        0,
+        0.0,
+        0.0,
+        boom.joint_names,
+    )
+
+
 def evaluate(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> Evaluation:
     """Evaluate the planned part of ``result`` (eqs. (16)–(17) and more).
 
@@ -140,24 +165,7 @@ def evaluate(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> Evalua
     m = result.completed_steps
     names = boom.joint_names
     if m == 0:
-        zeros = np.zeros(boom.nq)
-        return Evaluation(
-            0.0,
-            0.0,
-            zeros,
-            zeros,
-            zeros,
-            0.0,
-            0.0,
-            zeros,
-            np.zeros(boom.nq, dtype=int),
-            0,
-            (),
-            0,
-            0.0,
-            0.0,
-            names,
-        )
+        return _nothing_planned(boom)
     lengths = result.path.step_lengths[:m]
     Z = float(lengths.sum())
     dt, omega, alpha, jerk = motion_profile(q, lengths, tip_speed)
@@ -180,7 +188,7 @@ def evaluate(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> Evalua
 
     moving = np.abs(dq) > MOTION_EPSILON
     boom_moving = moving[:, list(boom.boom_indices)].sum(axis=1)
-    used = tuple(n for n, u in zip(names, moving.any(axis=0), strict=True) if u)
+    used = tuple(n for n, u in zip(names, np.atleast_1d(moving.any(axis=0)), strict=True) if u)
     switches = sum(1 for e in result.events if e.kind is EventKind.SWITCH_ON and e.step > 0)
     return Evaluation(
         E1=E1,

@@ -154,4 +154,4 @@ def line(
     """
     start = _as_point(start, "start")
     delta = _as_point(delta, "move")
-    return polyline([start, start + delta], step=step)
+    return polyline(np.array([start, start + delta]), step=step)
