@@ -28,9 +28,13 @@ class DirectionLimit(Limit):
         direction = np.asarray(direction)
         self.forward_only = direction > 0
         self.backward_only = direction < 0
+        # −inf / +inf where a joint is not locked that way, 0 where it is (added below).
+        self._lower_free = np.where(self.forward_only, 0.0, -np.inf)
+        self._upper_free = np.where(self.backward_only, 0.0, np.inf)
 
     def bounds(self, q: np.ndarray, q_start: np.ndarray) -> BoxBounds:
         back_to_start = q_start - q
-        lower = np.where(self.forward_only, np.minimum(back_to_start, 0.0), -np.inf)
-        upper = np.where(self.backward_only, np.maximum(back_to_start, 0.0), np.inf)
+        # min(back, 0) on the locked joints; −inf + anything stays −inf on the others.
+        lower = np.minimum(back_to_start, 0.0) + self._lower_free
+        upper = np.maximum(back_to_start, 0.0) + self._upper_free
         return BoxBounds(lower, upper)

@@ -31,6 +31,9 @@ class Limit(ABC):
     def bounds(self, q: np.ndarray, q_start: np.ndarray) -> BoxBounds:
         """Bounds on Δθ at the pose ``q``, rad.
 
+        The arrays may be kept by the limit (constant bounds): callers must not
+        change them (:func:`compose_bounds` returns new ones).
+
         Args:
             q: Current configuration (the Newton iterate), rad.
             q_start: Configuration at the start of the sub-trajectory, rad (limits
@@ -39,11 +42,19 @@ class Limit(ABC):
 
 
 def compose_bounds(limits: Sequence[Limit], q: np.ndarray, q_start: np.ndarray) -> BoxBounds:
-    """The intersection of the limits' boxes at ``q`` (no limit: unbounded)."""
-    lower = np.full(q.shape, -np.inf)
-    upper = np.full(q.shape, np.inf)
-    for limit in limits:
+    """The intersection of the limits' boxes at ``q`` (no limit: unbounded).
+
+    The arrays returned are new (a limit may hand out arrays it keeps).
+    """
+    if not limits:
+        return BoxBounds(np.full(q.shape, -np.inf), np.full(q.shape, np.inf))
+    # This runs at every Newton iteration: no ±inf start, one maximum/minimum per limit.
+    first = limits[0].bounds(q, q_start)
+    lower, upper = first.lower, first.upper
+    for limit in limits[1:]:
         box = limit.bounds(q, q_start)
         lower = np.maximum(lower, box.lower)
         upper = np.minimum(upper, box.upper)
+    if len(limits) == 1:
+        lower, upper = lower.copy(), upper.copy()
     return BoxBounds(lower, upper)

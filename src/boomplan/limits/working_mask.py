@@ -18,6 +18,8 @@ class WorkingMaskLimit(Limit):
 
     def __init__(self, fixed: np.ndarray) -> None:
         self.fixed = np.array(fixed, dtype=bool)
+        # Constant over the sub-trajectory: computed once.
+        self._box = BoxBounds(np.where(self.fixed, 0.0, -np.inf), np.where(self.fixed, 0.0, np.inf))
 
     def bounds(self, q: np.ndarray, q_start: np.ndarray) -> BoxBounds:
-        return BoxBounds(np.where(self.fixed, 0.0, -np.inf), np.where(self.fixed, 0.0, np.inf))
+        return self._box
