@@ -31,6 +31,9 @@ class PlanStatus(StrEnum):
     NOT_CONVERGED = "not_converged"
     #: The step solver failed and no fallback was configured (or it failed too).
     SOLVER_FAILED = "solver_failed"
+    #: The path cannot be followed without a boom section coming closer to an
+    #: obstacle than the clearance (the message names the section and the obstacle).
+    BLOCKED = "blocked"
     #: Stopped by the plan's callback (it returned False) or by a KeyboardInterrupt.
     CANCELLED = "cancelled"
     #: A partial result handed to the plan's callback: planning goes on.

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 __all__ = [
     "ACTIVE_BOUND_TOLERANCE",
+    "ACTIVE_ROW_TOLERANCE",
     "BOUNDED_FIT_SOLVER_TOLERANCE",
     "BOUND_TOLERANCE",
     "CLOSED_FORM_BOUND_EDGE",
     "DIRECTION_EPSILON",
     "EQUALITY_TOLERANCE",
+    "INEQUALITY_TOLERANCE",
     "INFEASIBLE_FIT_RESIDUAL",
     "LIMIT_TOLERANCE",
     "LOCK_EPSILON",
@@ -58,6 +60,13 @@ OPTIMALITY_TOLERANCE = 1e-4
 
 #: A joint within this (rad) of a bound counts as held there by the optimality check.
 ACTIVE_BOUND_TOLERANCE = 1e-7
+
+#: Largest accepted violation of an inequality row G Δθ ≤ h (obstacle rows), in the
+#: rows' unit (m): the same scale as BOUND_TOLERANCE, far below any clearance.
+INEQUALITY_TOLERANCE = 1e-8
+
+#: A row within this (m) of its bound counts as active in the optimality check.
+ACTIVE_ROW_TOLERANCE = 1e-7
 
 #: A stationarity residual the 3 × 3 normal equations show below this is trusted;
 #: above it, lstsq judges again (the normal equations lose accuracy near rank deficiency).

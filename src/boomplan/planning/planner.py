@@ -16,7 +16,7 @@ This is Algorithm 1 of Liu et al. (2023) with the policy of the chosen method:
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,12 +26,15 @@ from boomplan.errors import InvalidInputError
 from boomplan.methods.paper import MethodSettings
 from boomplan.methods.registry import Policy, check_step_solver, make_policy, method_spec
 from boomplan.model.boom import BoomModel
+from boomplan.obstacles.clearance import DEFAULT_CLEARANCE, ClearanceField
+from boomplan.obstacles.shapes import Obstacle
 from boomplan.paths import TipPath
 from boomplan.planning.diagnostics import explain_stop
 from boomplan.planning.newton import (
     DEFAULT_MAX_ITERATIONS,
     DEFAULT_MAX_STEP,
     DEFAULT_TOLERANCE,
+    ProblemBuilder,
     TargetOutcome,
     reach_target,
 )
@@ -146,6 +149,7 @@ def plan_target(
     k: int,
     solvers: StepSolvers,
     newton: NewtonSettings = NewtonSettings(),
+    build: ProblemBuilder | None = None,
 ) -> TargetPlan:
     """Plan sub-trajectory k: from ``q`` (rad) until the tip is within ξ of ``target`` (m).
 
@@ -153,11 +157,13 @@ def plan_target(
     (:meth:`Policy.begin_target`), with the fallback solver if the primary one
     fails; if the target is not reached, tries the policy's alternatives in order
     and keeps the first that reaches it. The policy's switching after the target
-    (:meth:`Policy.end_target`) is left to the caller.
+    (:meth:`Policy.end_target`) is left to the caller. ``build`` poses the step
+    problems (None: ``policy.build_problem``; the obstacle field wraps it).
     """
+    build = policy.build_problem if build is None else build
     events: list[Event] = []
     policy.begin_target(k, q)
-    outcome = _reach(boom, policy, q, target, k, solvers, newton, events)
+    outcome = _reach(boom, build, q, target, k, solvers, newton, events)
     if outcome.reached:
         return TargetPlan(outcome, events)
     detail = f"{outcome.status}: {outcome.message}"
@@ -165,7 +171,7 @@ def plan_target(
     for alternative in policy.alternatives(k, q, target):
         policy.try_alternative(alternative)
         policy.begin_target(k, q)
-        trial = _reach(boom, policy, q, target, k, solvers, newton, [])
+        trial = _reach(boom, build, q, target, k, solvers, newton, [])
         if trial.reached:
             policy.keep_alternative()
             events.append(Event(k, EventKind.WORKING_SET_CHANGE, None, alternative.description))
@@ -177,7 +183,7 @@ def plan_target(
 
 def _reach(
     boom: BoomModel,
-    policy: Policy,
+    build: ProblemBuilder,
     q: np.ndarray,
     target: np.ndarray,
     k: int,
@@ -190,7 +196,7 @@ def _reach(
 
     def run(solver: StepSolver) -> TargetOutcome:
         return reach_target(
-            boom, q, target, policy.build_problem, solver,
+            boom, q, target, build, solver,
             newton.tolerance, newton.max_iterations, newton.max_step,
         )  # fmt: skip
 
@@ -223,6 +229,8 @@ def plan(
     solver_settings: Mapping[str, Any] | None = None,
     fallback: StepSolver | str | None = None,
     step_solver: StepSolver | None = None,
+    obstacles: Sequence[Obstacle] | None = None,
+    clearance: float = DEFAULT_CLEARANCE,
     callback: PlanCallback | None = None,
     **options: Any,
 ) -> PlanResult:
@@ -249,6 +257,12 @@ def plan(
             returns nothing, or returns a step that fails the checks (not when
             the step is infeasible or singular).
         step_solver: A ready step solver, overriding ``formulation``/``solver``.
+        obstacles: Obstacles to keep every boom section clear of
+            (:class:`boomplan.Ground`, :class:`boomplan.Box`, :class:`boomplan.Capsule`,
+            :class:`boomplan.HalfSpace`; world frame, m), as inequality rows of the
+            step QP (:mod:`boomplan.obstacles.clearance`). QP formulation only.
+        clearance: Smallest distance between a section's surface and an
+            obstacle's, m, at every planned pose and along the motion between them.
         callback: Called after every planned sub-trajectory as
             ``callback(progress, partial)`` with a :class:`PlanProgress` and the
             :class:`PlanResult` so far (status ``in_progress``). Returning False
@@ -264,7 +278,8 @@ def plan(
         planned up to there.
 
     Raises:
-        InvalidInputError: malformed arguments (shape, NaN, limits, names).
+        InvalidInputError: malformed arguments (shape, NaN, limits, names), obstacles
+            with a non-QP formulation, or a start pose already within the clearance.
         SolverUnavailableError: unknown or missing solver.
     """
     started = time.perf_counter()
@@ -289,7 +304,8 @@ def plan(
             f"the path starts {start_gap:.4g} m from the tip at the start configuration; "
             "start it at boom.tip_position(q0)"
         )
-    run = _PlanRun(boom, path, policy, solvers, newton, started, q0)
+    field = _clearance_field(boom, q0, obstacles, clearance, (solvers.primary, solvers.fallback))
+    run = _PlanRun(boom, path, policy, solvers, newton, started, q0, field)
     run.events.extend(policy.start(q0, path.points[1]))
     try:
         run.plan_all(callback)
@@ -340,10 +356,15 @@ class _PlanRun:
         newton: NewtonSettings,
         started: float,
         q0: np.ndarray,
+        field: ClearanceField | None = None,
     ) -> None:
         self.boom, self.path, self.policy = boom, path, policy
         self.solvers, self.newton, self.started = solvers, newton, started
         self.q = q0
+        self.field = field
+        self.build = (
+            policy.build_problem if field is None else field.constrain(policy.build_problem)
+        )
         self.trajectory = [q0]
         self.tips = [boom.tip_position(q0)]
         self.records: list[SubTrajectory] = []
@@ -384,14 +405,21 @@ class _PlanRun:
     def plan_one(self, k: int) -> bool:
         """Plan sub-trajectory k and record it; False (with the status set) if out of reach."""
         target = self.path.points[k]
-        planned = plan_target(self.boom, self.policy, self.q, target, k, self.solvers, self.newton)
+        planned = plan_target(
+            self.boom, self.policy, self.q, target, k, self.solvers, self.newton, self.build
+        )
         outcome, step_events = planned.outcome, planned.events
-        if not planned.reached:
-            step_events.extend(_scaling_events(k, outcome))
-            self.status = _STATUS_OF_STEP.get(outcome.status, PlanStatus.SOLVER_FAILED)
-            self.message = f"stopped at {self.where(k)}: {outcome.message}" + "".join(
-                f"; {hint}" for hint in explain_stop(self.policy, self.q, target)
-            )
+        blocked = None if self.field is None else _blocked(self.field, self.q, outcome)
+        if not planned.reached or blocked:
+            if blocked:
+                self.status, reason = PlanStatus.BLOCKED, blocked
+            else:
+                step_events.extend(_scaling_events(k, outcome))
+                self.status = _STATUS_OF_STEP.get(outcome.status, PlanStatus.SOLVER_FAILED)
+                reason = outcome.message + "".join(
+                    f"; {hint}" for hint in explain_stop(self.policy, self.q, target)
+                )
+            self.message = f"stopped at {self.where(k)}: {reason}"
             step_events.append(Event(k, EventKind.STOP, None, self.message))
             self.events.extend(step_events)
             return False
@@ -460,6 +488,7 @@ class _PlanRun:
                 "max_step_rad": self.newton.max_step,
                 "fallback": None if self.solvers.fallback is None else self.solvers.fallback.name,
                 **settings.as_dict(),
+                **({} if self.field is None else self.field.settings()),
             },
             planning_time=time.perf_counter() - self.started,
         )
@@ -478,3 +507,36 @@ def _scaling_events(k: int, outcome: TargetOutcome) -> list[Event]:
             f"task scale s = {min(outcome.task_scales):.4g} at the lowest",
         )
     ]
+
+
+def _clearance_field(boom, q0, obstacles, clearance, solvers) -> ClearanceField | None:
+    """The plan's obstacle field (None without obstacles), its start pose checked clear."""
+    if obstacles is None or (isinstance(obstacles, Sequence) and len(obstacles) == 0):
+        return None
+    field = ClearanceField(boom, obstacles, clearance)
+    for chosen in solvers:
+        if chosen is not None and chosen.formulation != "qp":
+            raise InvalidInputError(
+                f"obstacles need the QP formulation (inequality rows); the "
+                f"{chosen.formulation!r} step solver {chosen.name!r} cannot take them"
+            )
+    field.check_start(q0)
+    return field
+
+
+def _blocked(field: ClearanceField, q: np.ndarray, outcome) -> str | None:
+    """Why the obstacles stop the plan at this sub-trajectory, or None if they do not."""
+    if outcome.reached:
+        violation = field.motion_violation(q, outcome.q)
+        if violation is None:
+            return None
+        s, pair = violation
+        return f"the motion to the planned pose breaks the clearance at s = {s:g}: " + (
+            field.pair_text(pair)
+        )
+    blocking = field.blocking_pair()
+    field.last_rows = None  # the next sub-trajectory starts afresh
+    if blocking is None:
+        return None
+    reason = "the target cannot be reached while keeping clear of the obstacles: "
+    return reason + field.pair_text(blocking)
