@@ -24,6 +24,7 @@ from boomplan.errors import (
     UnknownJointError,
 )
 from boomplan.methods.paper import METHODS, MethodSettings, method_settings
+from boomplan.methods.registry import MethodEntry, register_method
 from boomplan.metrics import Evaluation, evaluate
 from boomplan.model.boom import (
     BoomModel,
@@ -36,9 +37,9 @@ from boomplan.model.boom import (
 from boomplan.obstacles import Box, Capsule, Ground, HalfSpace, Obstacle, load_obstacles
 from boomplan.paths import TipPath, line, polyline
 from boomplan.planning.batch import BatchResults, plan_many
-from boomplan.planning.planner import plan
+from boomplan.planning.planner import PlanProgress, plan, plan_target
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
-from boomplan.solvers.registry import make_step_solver
+from boomplan.solvers.registry import make_step_solver, register_solver
 from boomplan.step.problem import StepProblem, StepSolution, StepStatus
 from boomplan.timing.evaluate import TimedEvaluation, evaluate_timed
 from boomplan.timing.parameterize import time_parameterize
@@ -62,8 +63,10 @@ __all__ = [
     "Ground",
     "HalfSpace",
     "InvalidInputError",
+    "MethodEntry",
     "MethodSettings",
     "Obstacle",
+    "PlanProgress",
     "PlanResult",
     "PlanStatus",
     "SolverUnavailableError",
@@ -89,7 +92,10 @@ __all__ = [
     "paper_boom",
     "plan",
     "plan_many",
+    "plan_target",
     "polyline",
+    "register_method",
+    "register_solver",
     "second_boom",
     "time_parameterize",
     "view",

@@ -30,6 +30,10 @@ import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.result import EventKind, PlanResult
+from boomplan.tolerances import MOTION_EPSILON
+
+if TYPE_CHECKING:
+    from boomplan.model.boom import BoomModel
 
 if TYPE_CHECKING:
     from boomplan.timing.evaluate import TimedEvaluation
@@ -39,9 +43,6 @@ __all__ = ["DEFAULT_TIP_SPEED", "MOTION_EPSILON", "Evaluation", "evaluate", "mot
 
 #: Tip speed used to time the sub-trajectories, m/s (Δt = 0.1 s per 0.1 m).
 DEFAULT_TIP_SPEED = 1.0
-
-#: A joint "moves" in a sub-trajectory when |Δθ| exceeds this, rad.
-MOTION_EPSILON = 1e-9
 
 
 @dataclass(frozen=True)
@@ -134,6 +135,28 @@ def _reversals(dq: np.ndarray) -> np.ndarray:
     return np.array(counts, dtype=int)
 
 
+def _nothing_planned(boom: BoomModel) -> Evaluation:
+    """The evaluation of a plan that stopped at its first sub-trajectory: all zero."""
+    zeros = np.zeros(boom.nq)
+    return Evaluation(
+        0.0,
+        0.0,
+        zeros,
+        zeros,
+        zeros,
+        0.0,
+        0.0,
+        zeros,
+        np.zeros(boom.nq, dtype=int),
+        0,
+        (),
+        0,
+        0.0,
+        0.0,
+        boom.joint_names,
+    )
+
+
 @overload
 def evaluate(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> Evaluation: ...
 @overload
@@ -164,24 +187,7 @@ def evaluate(
     m = result.completed_steps
     names = boom.joint_names
     if m == 0:
-        zeros = np.zeros(boom.nq)
-        return Evaluation(
-            0.0,
-            0.0,
-            zeros,
-            zeros,
-            zeros,
-            0.0,
-            0.0,
-            zeros,
-            np.zeros(boom.nq, dtype=int),
-            0,
-            (),
-            0,
-            0.0,
-            0.0,
-            names,
-        )
+        return _nothing_planned(boom)
     lengths = result.path.step_lengths[:m]
     Z = float(lengths.sum())
     dt, omega, alpha, jerk = motion_profile(q, lengths, tip_speed)
@@ -204,7 +210,7 @@ def evaluate(
 
     moving = np.abs(dq) > MOTION_EPSILON
     boom_moving = moving[:, list(boom.boom_indices)].sum(axis=1)
-    used = tuple(n for n, u in zip(names, moving.any(axis=0), strict=True) if u)
+    used = tuple(n for n, u in zip(names, np.atleast_1d(moving.any(axis=0)), strict=True) if u)
     switches = sum(1 for e in result.events if e.kind is EventKind.SWITCH_ON and e.step > 0)
     return Evaluation(
         E1=E1,

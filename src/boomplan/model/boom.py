@@ -28,6 +28,7 @@ from boomplan.model.urdf_check import (
     check_model,
     read_urdf_file,
 )
+from boomplan.tolerances import LIMIT_TOLERANCE
 
 __all__ = [
     "BoomModel",
@@ -37,9 +38,6 @@ __all__ = [
     "paper_boom",
     "second_boom",
 ]
-
-#: Tolerance (rad) within which a configuration counts as inside its limits.
-LIMIT_TOLERANCE = 1e-9
 
 
 class BoomModel:

@@ -20,18 +20,15 @@ import numpy as np
 
 from boomplan.errors import BoomplanError
 from boomplan.model.boom import BoomModel
-from boomplan.solvers.closed_form import ClosedFormSolver
-from boomplan.solvers.persistent import DAQPBackend, OSQPBackend, ProxQPDenseBackend
-from boomplan.solvers.qp import QPStepSolver
-from boomplan.solvers.sns import SNSStepSolver
 from boomplan.step.problem import StepProblem, StepSolution, StepSolver, StepStatus, check_solution
 
 __all__ = [
     "DEFAULT_MAX_ITERATIONS",
     "DEFAULT_TOLERANCE",
     "TargetOutcome",
+    "checks_own_answers",
+    "guarded_solve",
     "reach_target",
-    "solve_checked",
 ]
 
 #: ξ of the paper, m (0.1 mm).
@@ -43,17 +40,6 @@ DEFAULT_MAX_ITERATIONS = 25
 #: Largest joint step of one Newton iteration, rad. A 0.1 m target never needs
 #: more than a few tenths of a degree; a larger step means a near-singular pose.
 DEFAULT_MAX_STEP = 0.35
-
-#: Solvers whose solve() ends in check_solution: their answers are not checked twice.
-#: (Exact types: a subclass may override solve().)
-_SELF_CHECKING = (
-    ClosedFormSolver,
-    QPStepSolver,
-    SNSStepSolver,
-    DAQPBackend,
-    ProxQPDenseBackend,
-    OSQPBackend,
-)
 
 ProblemBuilder = Callable[[np.ndarray, np.ndarray, np.ndarray], StepProblem]
 
@@ -79,7 +65,7 @@ class TargetOutcome:
     q: np.ndarray
     iterations: int
     residual: float
-    status: str
+    status: StepStatus
     message: str = ""
     solve_time: float = 0.0
     saturated: set[int] = field(default_factory=set)
@@ -119,7 +105,7 @@ def reach_target(
     task_scales: list[float] = []
     last_scale = 1.0
     first_residual = None
-    status = StepStatus.SOLVED.value
+    status = StepStatus.SOLVED
     for iteration in range(max_iterations + 1):
         tip, jacobian = boom.tip_kinematics(q)
         error = target - tip
@@ -131,58 +117,76 @@ def reach_target(
         if first_residual is None:
             first_residual = residual
         elif residual > 10.0 * first_residual:
-            return _failed(
-                q_start,
-                iteration,
-                residual,
-                "diverged",
-                f"Newton iterations diverge (‖e‖ = {residual:.3g} m)",
-                solve_time,
-            )
+            message = f"Newton iterations diverge (‖e‖ = {residual:.3g} m)"
+            return _failed(q_start, iteration, residual, StepStatus.DIVERGED, message, solve_time)
         if iteration == max_iterations:
             break
-        solution = solve_checked(solver, build_problem(q, jacobian, error))
+        solution = guarded_solve(solver, build_problem(q, jacobian, error))
         solve_time += solution.solve_time
-        status = solution.status.value
+        status = solution.status
         if not solution.ok:
             return _failed(
                 q_start, iteration, residual, status, solution.message, solve_time, task_scales
             )
-        largest = float(np.abs(solution.dtheta).max())
+        dtheta = solution.dtheta
+        assert dtheta is not None  # a SOLVED solution has a step
+        largest = float(np.abs(dtheta).max())
         if largest > max_step:
-            return _failed(
-                q_start,
-                iteration,
-                residual,
-                StepStatus.SINGULAR.value,
-                f"a Newton step of {np.degrees(largest):.3g} deg exceeds the "
-                f"{np.degrees(max_step):.3g} deg cap (a near-singular pose, or a target too "
-                "far for one sub-trajectory)",
-                solve_time,
-            )
+            message = _too_large(largest, max_step)
+            return _failed(q_start, iteration, residual, StepStatus.SINGULAR, message, solve_time)
         saturated.update(solution.saturated)
         last_scale = solution.task_scale
         if last_scale < 1.0:
             task_scales.append(last_scale)
         # The bounds keep q inside the limits; the clip only removes rounding.
-        q = np.minimum(np.maximum(q + solution.dtheta, boom.lower), boom.upper)  # np.clip
+        q = np.minimum(np.maximum(q + dtheta, boom.lower), boom.upper)  # np.clip
+    status, message = _cap_reached(residual, max_iterations, tolerance, task_scales, last_scale)
+    return _failed(q_start, max_iterations, residual, status, message, solve_time, task_scales)
+
+
+def _too_large(largest: float, max_step: float) -> str:
+    return (
+        f"a Newton step of {np.degrees(largest):.3g} deg exceeds the "
+        f"{np.degrees(max_step):.3g} deg cap (a near-singular pose, or a target too "
+        "far for one sub-trajectory)"
+    )
+
+
+def _cap_reached(
+    residual: float,
+    max_iterations: int,
+    tolerance: float,
+    task_scales: list[float],
+    last_scale: float,
+) -> tuple[StepStatus, str]:
+    """Status and message when the iteration cap is reached with ‖e‖ > ξ."""
     message = (
         f"‖e‖ = {residual:.3g} m after {max_iterations} Newton iterations "
         f"(tolerance {tolerance:g} m)"
     )
-    if last_scale < 1.0:
-        # The steps were scaled down to stay within the bounds: no step reaches the target.
-        status = StepStatus.INFEASIBLE.value
-        message += (
-            f"; {len(task_scales)} steps were scaled down to keep within the bounds "
-            f"(task scale s as low as {min(task_scales):.3g}), so the target is out of reach"
-        )
-    else:
-        status = "not_converged"
-    return _failed(q_start, max_iterations, residual, status, message, solve_time, task_scales)
+    if last_scale >= 1.0:
+        return StepStatus.NOT_CONVERGED, message
+    # The steps were scaled down to stay within the bounds: no step reaches the target.
+    return StepStatus.INFEASIBLE, message + (
+        f"; {len(task_scales)} steps were scaled down to keep within the bounds "
+        f"(task scale s as low as {min(task_scales):.3g}), so the target is out of reach"
+    )
 
 
-def solve_checked(solver: StepSolver, problem: StepProblem) -> StepSolution:
+def checks_own_answers(solver: object) -> bool:
+    """True when ``solver``'s ``solve()`` checks its answers itself.
+
+    A solver class says so with ``checks_own_answers = True``; it counts only in
+    the class that defines ``solve()``, so a subclass that overrides ``solve()``
+    without saying so again is checked.
+    """
+    for cls in type(solver).__mro__:
+        if "solve" in vars(cls):
+            return vars(cls).get("checks_own_answers", False) is True
+    return False
+
+
+def guarded_solve(solver: StepSolver, problem: StepProblem) -> StepSolution:
     """``solver.solve(problem)``, trusting nothing: a fault becomes SOLVER_FAILED.
 
     A solver that raises (other than a BoomplanError, which is bad input and
@@ -202,7 +206,7 @@ def solve_checked(solver: StepSolver, problem: StepProblem) -> StepSolution:
     if not isinstance(solution, StepSolution) or not isinstance(solution.status, StepStatus):
         message = f"{name} returned {type(solution).__name__}, not a StepSolution"
         return StepSolution.failed(StepStatus.SOLVER_FAILED, name, 0.0, message)
-    if not solution.ok or type(solver) in _SELF_CHECKING:
+    if not solution.ok or checks_own_answers(solver):
         return solution
     scale = solution.task_scale
     if not 0.0 < scale <= 1.0:
@@ -228,7 +232,7 @@ def _failed(
     q_start: np.ndarray,
     iterations: int,
     residual: float,
-    status: str,
+    status: StepStatus,
     message: str,
     solve_time: float,
     task_scales: list[float] | None = None,

@@ -28,6 +28,17 @@ from typing import Protocol
 import numpy as np
 from scipy.linalg import lapack
 
+from boomplan.tolerances import (
+    ACTIVE_BOUND_TOLERANCE,
+    ACTIVE_ROW_TOLERANCE,
+    BOUND_TOLERANCE,
+    EQUALITY_TOLERANCE,
+    INEQUALITY_TOLERANCE,
+    MAX_CONDITION,
+    NORMAL_EQUATIONS_STATIONARITY,
+    OPTIMALITY_TOLERANCE,
+)
+
 __all__ = [
     "BOUND_TOLERANCE",
     "EQUALITY_TOLERANCE",
@@ -41,35 +52,11 @@ __all__ = [
     "check_solution",
 ]
 
-#: Largest accepted ‖JΔθ − e‖ of a step, m. Well below the Newton tolerance
-#: (0.1 mm), so an inexact solver costs an iteration, never accuracy.
-EQUALITY_TOLERANCE = 1e-6
-
-#: Largest accepted bound violation of a step, rad (the step is then clipped).
-BOUND_TOLERANCE = 1e-8
-
-#: Largest accepted distance from stationarity of a step, relative to ‖WΔθ‖
-#: (see :meth:`StepProblem.stationarity_residual`). Exact solvers reach 1e-14,
-#: ProxQP at its default accuracy 1e-5; a step with a null-space component
-#: added, i.e. not the minimiser, is at order 1.
-OPTIMALITY_TOLERANCE = 1e-4
-
-#: Largest accepted violation of an inequality row G Δθ ≤ h, in the rows' unit (m).
-INEQUALITY_TOLERANCE = 1e-8
-
-#: A row within this (m) of its bound counts as active in the optimality check.
-ACTIVE_ROW_TOLERANCE = 1e-7
-
-#: A joint within this (rad) of a bound counts as held there by the optimality check.
-ACTIVE_BOUND_TOLERANCE = 1e-7
-
-#: Condition number of the working joints' Jacobian beyond which the step is
-#: refused as singular (a fully stretched boom, or too few working joints).
-MAX_CONDITION = 1e8
+# The step checks' tolerances live in boomplan.tolerances (re-exported here).
 
 
 class StepStatus(StrEnum):
-    """Outcome of one step solve."""
+    """Outcome of one step solve, or of the Newton iterations towards one target."""
 
     SOLVED = "solved"
     #: No step satisfies J Δθ = e within the bounds.
@@ -78,6 +65,10 @@ class StepStatus(StrEnum):
     SINGULAR = "singular"
     #: The solver failed, raised, or returned a step that fails the checks.
     SOLVER_FAILED = "solver_failed"
+    #: Newton iterations only: the iteration cap was reached with ‖e‖ > ξ.
+    NOT_CONVERGED = "not_converged"
+    #: Newton iterations only: ‖e‖ grew past ten times its first value.
+    DIVERGED = "diverged"
 
 
 @dataclass(frozen=True)
@@ -180,7 +171,7 @@ class StepProblem:
             if info == 0:
                 remainder = g_free + J_free.T @ multipliers
                 residual = math.sqrt(remainder @ remainder) / scale
-                if residual <= 1e-8:
+                if residual <= NORMAL_EQUATIONS_STATIONARITY:
                     return residual
         multipliers = np.linalg.lstsq(J_free.T, -g_free, rcond=None)[0]
         remainder = g_free + J_free.T @ multipliers
