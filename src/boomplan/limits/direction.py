@@ -32,6 +32,12 @@ class DirectionLimit(Limit):
         self._lower_free = np.where(self.forward_only, 0.0, -np.inf)
         self._upper_free = np.where(self.backward_only, 0.0, np.inf)
 
+    @property
+    def free_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The constant parts added to min(θ_start − θ, 0) and max(θ_start − θ, 0):
+        0 where the joint is locked that way, ∓inf elsewhere (do not change them)."""
+        return self._lower_free, self._upper_free
+
     def bounds(self, q: np.ndarray, q_start: np.ndarray) -> BoxBounds:
         back_to_start = q_start - q
         # min(back, 0) on the locked joints; −inf + anything stays −inf on the others.

@@ -53,6 +53,7 @@ Choices the paper leaves open, and how they are made here:
 from __future__ import annotations
 
 import contextlib
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from math import radians
@@ -61,11 +62,11 @@ import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.limits import (
+    BoxBounds,
     DirectionLimit,
     JointRoomLimit,
     Limit,
     WorkingMaskLimit,
-    compose_bounds,
 )
 from boomplan.methods.alternative import Alternative
 from boomplan.model.boom import BoomModel
@@ -74,7 +75,7 @@ from boomplan.solvers.closed_form import weighted_least_norm_step
 from boomplan.step.problem import StepProblem
 from boomplan.tolerances import DIRECTION_EPSILON, LOCK_EPSILON, STALLED_MOTION
 from boomplan.validation import finite_array, integer, names, positive_number
-from boomplan.weights.adaptive import adaptive_weights, boundary_towards, threshold_towards
+from boomplan.weights.adaptive import adaptive_weight, threshold_towards
 from boomplan.weights.constant import constant_weights, default_weights
 
 __all__ = [
@@ -299,13 +300,19 @@ class WorkingSetPolicy:
         self._setup: _TargetSetup | None = None
         self._last_motion = np.zeros(nq)
         self._room = JointRoomLimit(boom.lower, boom.upper)
+        # Plain-float copies for the per-sub-trajectory eq. (18) (begin_target).
+        self._T_list, self._S_list = self.T.tolist(), self.S.tolist()
+        self._lower_list, self._upper_list = boom.lower.tolist(), boom.upper.tolist()
+        #: The constant parts of the direction and mask boxes of the sub-trajectory.
+        self._fused: tuple[tuple[np.ndarray, np.ndarray], BoxBounds] | None = None
         #: The state before the alternatives tried at a sub-trajectory (None: none tried).
         self._saved_state: WorkingState | None = None
 
     # ------------------------------------------------------------- queries
     @property
     def working_names(self) -> tuple[str, ...]:
-        return tuple(n for n, w in zip(self.boom.joint_names, self.state.working, strict=True) if w)
+        names = self.boom.joint_names
+        return tuple(names[i] for i in np.flatnonzero(self.state.working).tolist())
 
     @property
     def weights(self) -> np.ndarray:
@@ -396,42 +403,71 @@ class WorkingSetPolicy:
         return Event(k, EventKind.DIRECTION_LOCK, self._name(i), f"moves {sign} only")
 
     def begin_target(self, k: int, q: np.ndarray) -> None:
-        """Weights (eq. (18) from θ_original = q) and masks for sub-trajectory k."""
-        state, s, boom = self.state, self.settings, self.boom
+        """Weights (eq. (18) from θ_original = q) and masks for sub-trajectory k.
+
+        Computed once per sub-trajectory, in plain floats over the adaptive joints
+        (:func:`~boomplan.weights.adaptive.adaptive_weight`, the same arithmetic as
+        the vectorised eq. (18)), so that the Newton iterations only read them.
+        """
+        state, s = self.state, self.settings
         weights = self.T.copy()
-        adaptive = self.adaptive & state.working
         blocked: list[int] = []
-        if adaptive.any():
-            idx = np.flatnonzero(adaptive)
-            ramping = (k - state.activated_at[idx]) <= s.ramp_steps
-            S = np.where(ramping | state.decelerating[idx], self.S[idx], 0.0)
-            lower, upper, direction = boom.lower[idx], boom.upper[idx], state.direction[idx]
-            boundary = boundary_towards(q[idx], lower, upper, direction)
-            threshold = threshold_towards(q[idx], lower, upper, direction, s.threshold)
-            w = adaptive_weights(self.T[idx], S, q[idx], boundary, threshold)
-            finite = np.isfinite(w)
-            weights[idx[finite]] = w[finite]
-            blocked = [int(i) for i in idx[~finite]]  # on its boundary: cannot move on
+        adaptive = np.flatnonzero(self.adaptive & state.working).tolist()
+        if adaptive:
+            T, S, lower, upper = self._T_list, self._S_list, self._lower_list, self._upper_list
+            angles, activated = q.tolist(), state.activated_at.tolist()
+            direction, crossing = state.direction.tolist(), state.crossing_motion.tolist()
+            for i in adaptive:
+                # S_i while accelerating (ramp) or decelerating (past the threshold).
+                active = k - activated[i] <= s.ramp_steps or crossing[i] > 0.0
+                w = adaptive_weight(
+                    T[i], S[i] if active else 0.0, angles[i], lower[i], upper[i],
+                    direction[i], s.threshold,
+                )  # fmt: skip
+                if math.isfinite(w):
+                    weights[i] = w
+                else:
+                    blocked.append(i)  # on its boundary: cannot move on
         fixed = ~state.working
         if blocked:
-            fixed = fixed.copy()
             fixed[blocked] = True
+        direction_limit = DirectionLimit(state.direction)
+        mask = WorkingMaskLimit(fixed)
         self._setup = _TargetSetup(
             q_start=q.copy(),
             weights=weights,
-            limits=[self._room, DirectionLimit(state.direction), WorkingMaskLimit(fixed)],
+            limits=[self._room, direction_limit, mask],
             blocked=blocked,
         )
+        # The three boxes' constant parts, read by build_problem's fused intersection.
+        self._fused = (direction_limit.free_bounds, mask.bounds(q, q))
 
     def build_problem(self, q: np.ndarray, jacobian: np.ndarray, error: np.ndarray) -> StepProblem:
         """The step problem at one Newton iteration: limit room, directions, mask.
 
         The limits (:mod:`boomplan.limits`) are those set by :meth:`begin_target`;
-        the direction bound applies to the net motion of the sub-trajectory.
+        the direction bound applies to the net motion of the sub-trajectory. Their
+        intersection is computed in two fresh arrays with in-place operations, in
+        the order and with the operations of :func:`~boomplan.limits.compose_bounds`
+        (so the bounds are bitwise the same), without its temporaries.
         """
-        setup = self._setup
-        assert setup is not None, "begin_target() must be called first"
-        lower, upper = compose_bounds(setup.limits, q, setup.q_start)
+        setup, fused = self._setup, self._fused
+        assert setup is not None and fused is not None, "begin_target() must be called first"
+        (lower_free, upper_free), (mask_lower, mask_upper) = fused
+        room = self._room
+        lower = np.subtract(room.lower, q)  # JointRoomLimit
+        np.minimum(lower, 0.0, out=lower)
+        upper = np.subtract(room.upper, q)
+        np.maximum(upper, 0.0, out=upper)
+        back = np.subtract(setup.q_start, q)  # DirectionLimit
+        part = np.minimum(back, 0.0)
+        part += lower_free
+        np.maximum(lower, part, out=lower)
+        np.maximum(back, 0.0, out=back)
+        back += upper_free
+        np.minimum(upper, back, out=upper)
+        np.maximum(lower, mask_lower, out=lower)  # WorkingMaskLimit
+        np.minimum(upper, mask_upper, out=upper)
         return StepProblem(jacobian, error, setup.weights, lower, upper)
 
     def end_target(

@@ -106,8 +106,11 @@ def reach_target(
     last_scale = 1.0
     first_residual = None
     status = StepStatus.SOLVED
+    # Looked up once: the loop body runs at every Newton iteration.
+    kinematics, lower, upper = boom.tip_kinematics, boom.lower, boom.upper
+    trusted = checks_own_answers(solver)
     for iteration in range(max_iterations + 1):
-        tip, jacobian = boom.tip_kinematics(q)
+        tip, jacobian = kinematics(q)
         error = target - tip
         residual = math.sqrt(float(error @ error))  # ‖e‖₂, without np.linalg.norm's overhead
         if residual <= tolerance:
@@ -121,7 +124,7 @@ def reach_target(
             return _failed(q_start, iteration, residual, StepStatus.DIVERGED, message, solve_time)
         if iteration == max_iterations:
             break
-        solution = guarded_solve(solver, build_problem(q, jacobian, error))
+        solution = guarded_solve(solver, build_problem(q, jacobian, error), trusted)
         solve_time += solution.solve_time
         status = solution.status
         if not solution.ok:
@@ -139,7 +142,9 @@ def reach_target(
         if last_scale < 1.0:
             task_scales.append(last_scale)
         # The bounds keep q inside the limits; the clip only removes rounding.
-        q = np.minimum(np.maximum(q + dtheta, boom.lower), boom.upper)  # np.clip
+        q = q + dtheta
+        np.maximum(q, lower, out=q)  # np.clip, in place
+        np.minimum(q, upper, out=q)
     status, message = _cap_reached(residual, max_iterations, tolerance, task_scales, last_scale)
     return _failed(q_start, max_iterations, residual, status, message, solve_time, task_scales)
 
@@ -186,28 +191,35 @@ def checks_own_answers(solver: object) -> bool:
     return False
 
 
-def guarded_solve(solver: StepSolver, problem: StepProblem) -> StepSolution:
+def guarded_solve(
+    solver: StepSolver, problem: StepProblem, trusted: bool | None = None
+) -> StepSolution:
     """``solver.solve(problem)``, trusting nothing: a fault becomes SOLVER_FAILED.
 
     A solver that raises (other than a BoomplanError, which is bad input and
     propagates), returns something other than a StepSolution, or says SOLVED
     with a step that fails :func:`~boomplan.step.problem.check_solution` (shape,
     finiteness, equality, bounds, optimality) is reported as failed, so that its
-    step is never used and the planner can fall back or stop.
+    step is never used and the planner can fall back or stop. ``trusted`` is
+    :func:`checks_own_answers` of ``solver``, when the caller has it (None: asked here).
     """
-    name = str(getattr(solver, "name", type(solver).__name__))
     try:
         solution = solver.solve(problem)
     except BoomplanError:
         raise
     except Exception as error:  # a faulty solver must not crash the host
+        name = _name(solver)
         message = f"{name} raised {type(error).__name__}: {error}"
         return StepSolution.failed(StepStatus.SOLVER_FAILED, name, 0.0, message)
     if not isinstance(solution, StepSolution) or not isinstance(solution.status, StepStatus):
+        name = _name(solver)
         message = f"{name} returned {type(solution).__name__}, not a StepSolution"
         return StepSolution.failed(StepStatus.SOLVER_FAILED, name, 0.0, message)
-    if not solution.ok or checks_own_answers(solver):
+    if trusted is None:
+        trusted = checks_own_answers(solver)
+    if solution.status is not StepStatus.SOLVED or trusted:
         return solution
+    name = _name(solver)
     scale = solution.task_scale
     if not 0.0 < scale <= 1.0:
         message = f"{name} returned a task scale of {scale}, outside (0, 1]"
@@ -226,6 +238,10 @@ def guarded_solve(solver: StepSolver, problem: StepProblem) -> StepSolution:
     return check_solution(
         problem, solution.dtheta, solution.solver, solution.solve_time, solution.saturated
     )
+
+
+def _name(solver: object) -> str:
+    return str(getattr(solver, "name", type(solver).__name__))
 
 
 def _failed(

@@ -13,17 +13,19 @@ interior). Far from the boundary the factor is small; at the threshold it is 1
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
-from boomplan.tolerances import ON_BOUNDARY
+from boomplan.tolerances import MAX_WEIGHT_FACTOR, ON_BOUNDARY
 from boomplan.weights.constant import PAPER_CONSTANT_WEIGHTS
 from boomplan.weights.hold import hold_near_boundary
 
 __all__ = [
     "ON_BOUNDARY",
     "PAPER_CONSTANT_WEIGHTS",
+    "adaptive_weight",
     "adaptive_weights",
     "boundary_towards",
     "threshold_towards",
@@ -96,3 +98,38 @@ def adaptive_weights(
     factor = np.where(away, span / np.where(away, distance, 1.0), np.inf)
     factor = hold_near_boundary(factor, distance)
     return (np.asarray(T, dtype=float) + np.asarray(S, dtype=float)) * factor
+
+
+def adaptive_weight(
+    T: float, S: float, q_original: float, lower: float, upper: float, direction: int, margin: float
+) -> float:
+    """Eq. (18) for one joint, in plain floats: the arithmetic of :func:`adaptive_weights`.
+
+    The policy computes it once per joint and sub-trajectory; for the handful of
+    joints of a boom, float arithmetic is several times cheaper than the dozen
+    small array operations of the vectorised form, and the operations (and so the
+    rounding) are the same, so the weight is bitwise that of :func:`adaptive_weights`
+    with :func:`boundary_towards` and :func:`threshold_towards`.
+
+    Args:
+        T, S: T_i and S_i (dimensionless). q_original: θ_original, rad.
+        lower, upper: The joint's limits, rad. direction: +1, −1 or 0.
+        margin: Δθ_threshold, rad.
+
+    Returns:
+        W_i, or +inf for a joint held at its boundary
+        (:func:`boomplan.weights.hold.hold_near_boundary`).
+    """
+    if direction > 0:
+        boundary = upper
+    elif direction < 0:
+        boundary = lower
+    else:
+        boundary = upper if upper - q_original <= q_original - lower else lower
+    threshold = boundary + (-1.0 if boundary == upper else 1.0) * margin
+    span = abs(boundary - threshold)
+    distance = abs(boundary - q_original)
+    factor = span / distance if distance > ON_BOUNDARY else math.inf
+    if distance <= ON_BOUNDARY or not factor <= MAX_WEIGHT_FACTOR:
+        return math.inf
+    return (T + S) * factor
