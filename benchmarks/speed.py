@@ -18,7 +18,10 @@ processes against serial plans (≥ 1.6×), and a profile of one AWNI-QP path.
 
 Usage (from the repository root):
 
-    python benchmarks/speed.py [--rounds 7] [--bare-loops PATH] [--no-profile]
+    python benchmarks/speed.py [--rounds 7] [--bare-loops PATH] [--no-profile] [--output F]
+
+It writes ``benchmarks/results/speed.md`` (``--output``), with the date and the
+machine's load average in its header; benchmarks/readme_figures.py quotes it.
 
 Without the shared floors (``--bare-loops``, ``$BOOMPLAN_BARE_LOOPS``, or a
 ``shared/bench/bare_loops.py`` beside or above the checkout), it says so and exits.
@@ -35,6 +38,7 @@ import os
 import pstats
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 from types import ModuleType
@@ -140,31 +144,41 @@ def per_path_times(bare: ModuleType, rounds: int) -> dict[str, dict[int, float]]
     return {n: {c: statistics.median(t) for c, t in by.items()} for n, by in samples.items()}
 
 
-def print_ratios(medians: dict[str, dict[int, float]]) -> None:
-    print(f"\nmedian per 10 m path, ms ({', '.join(f'case {c}' for c in CASE_NUMBERS)}; mean)")
+#: The issue's targets: (numerator, denominator, target, "high" or "low" is better).
+TARGETS = (
+    ("pink", "AWNI-QP", 3.0, "high"),
+    ("AWNI-QP", "bare QP loop", 2.0, "low"),
+    ("WNI closed form", "bare WLN loop", 1.5, "low"),
+)
+
+
+def ratios(medians: dict[str, dict[int, float]]) -> list[tuple[str, str, float, float, bool]]:
+    """(a, b, ratio, target, met): the mean over the cases of the per-case ratio of medians."""
+    out = []
+    for a, b, target, better in TARGETS:
+        value = float(np.mean([medians[a][c] / medians[b][c] for c in CASE_NUMBERS]))
+        met = value >= target if better == "high" else value <= target
+        out.append((a, b, value, target, met))
+    return out
+
+
+def medians_markdown(medians: dict[str, dict[int, float]]) -> str:
+    """The medians per path (ms) and the ratios, as the markdown tables of speed.md."""
+    head = " | ".join(f"case {c}" for c in CASE_NUMBERS)
+    lines = [f"| contender | {head} | mean |", "| --- |" + " ---: |" * (len(CASE_NUMBERS) + 1)]
     for name, by_case in medians.items():
         values = [by_case[c] * 1e3 for c in CASE_NUMBERS]
-        cells = "  ".join(f"{v:7.2f}" for v in values)
-        print(f"  {name:<16} {cells}   {np.mean(values):7.2f}")
-
-    def ratio(a: str, b: str) -> float:
-        return float(np.mean([medians[a][c] / medians[b][c] for c in CASE_NUMBERS]))
-
-    print("\nratios (mean over the four cases of the per-case ratio of medians)")
-    for a, b, target, better in (
-        ("pink", "AWNI-QP", 3.0, "high"),
-        ("AWNI-QP", "bare QP loop", 2.0, "low"),
-        ("WNI closed form", "bare WLN loop", 1.5, "low"),
-    ):
-        value = ratio(a, b)
-        met = value >= target if better == "high" else value <= target
-        sign = "≥" if better == "high" else "≤"
-        print(
-            f"  {a} / {b}: {value:.2f}×  (target {sign} {target}×: {'met' if met else 'NOT met'})"
-        )
+        cells = " | ".join(f"{v:.2f}" for v in values)
+        lines.append(f"| {name} | {cells} | {np.mean(values):.2f} |")
+    lines += ["", "| ratio | value | target | |", "| --- | ---: | --- | --- |"]
+    for a, b, value, target, met in ratios(medians):
+        sign = "≥" if (a, b) == ("pink", "AWNI-QP") else "≤"
+        verdict = "met" if met else "missed"
+        lines.append(f"| {a} / {b} | {value:.2f}× | {sign} {target}× | {verdict} |")
+    return "\n".join(lines)
 
 
-def throughput(rounds: int) -> None:
+def throughput(rounds: int) -> str:
     """plan_many on 2 processes (a warm pool, and its own pool) against serial plans."""
     boom = boomplan.paper_boom()
     starts, paths = [], []
@@ -186,19 +200,15 @@ def throughput(rounds: int) -> None:
             )
             cold.append(timed(lambda: boomplan.plan_many(boom, starts, paths, progress=False)))
     s, w, c = (statistics.median(x) for x in (serial, warm, cold))
-    print(
-        f"\nplan_many, {len(paths)} plans of 10 m: serial {s:.3f} s; 2 processes "
-        f"(warm pool) {w:.3f} s = {s / w:.2f}× throughput (target ≥ 1.6×); "
-        f"own pool incl. start-up {c:.3f} s = {s / c:.2f}×"
-    )
-    print(
-        f"  cores available: {len(os.sched_getaffinity(0))}; load average "
-        f"{', '.join(f'{v:.1f}' for v in os.getloadavg())}"
+    return (
+        f"plan_many, {len(paths)} plans of 10 m (medians of {len(serial)} rounds): serial "
+        f"{s:.3f} s; 2 processes (warm pool) {w:.3f} s = {s / w:.2f}× throughput (target "
+        f"≥ 1.6×); own pool incl. start-up {c:.3f} s = {s / c:.2f}×"
     )
 
 
-def profile_one_path() -> None:
-    """cProfile of one AWNI-QP path (case 3): where the time goes."""
+def profile_one_path() -> str:
+    """cProfile of one AWNI-QP path (case 3): where the time goes (markdown)."""
     boom = boomplan.paper_boom()
     q0, path = CASES[3].start(boom), CASES[3].path(boom)
     boomplan.plan(boom, q0, path)
@@ -210,14 +220,30 @@ def profile_one_path() -> None:
     stats = pstats.Stats(profiler, stream=(text := io.StringIO()))
     total = stats.total_tt  # type: ignore[attr-defined]
     stats.sort_stats("tottime").print_stats(18)
-    print(
-        f"\nprofile of one AWNI-QP path (case 3; times under cProfile): {total * 1e3:.1f} ms, "
+    summary = (
+        f"One AWNI-QP path (case 3; times under cProfile): {total * 1e3:.1f} ms, "
         f"{path.n_steps} sub-trajectories, {iterations} Newton iterations (with the final "
         f"check: {iterations + path.n_steps} kinematics calls) -> "
         f"{total / path.n_steps * 1e6:.0f} µs per sub-trajectory, "
-        f"{total / iterations * 1e6:.0f} µs per Newton iteration"
+        f"{total / iterations * 1e6:.0f} µs per Newton iteration."
     )
-    print("\n".join(text.getvalue().splitlines()[6:32]))
+    lines = text.getvalue().splitlines()
+    first = next((i for i, line in enumerate(lines) if "ncalls" in line), 0)
+    listing = [line.replace(str(ROOT) + "/", "") for line in lines[first : first + 19]]
+    return summary + "\n\n```\n" + "\n".join(listing).strip("\n") + "\n```"
+
+
+def load() -> str:
+    return ", ".join(f"{v:.1f}" for v in os.getloadavg())
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(tmp, path)
 
 
 def main() -> int:
@@ -226,6 +252,11 @@ def main() -> int:
     parser.add_argument("--bare-loops", help="path of shared/bench/bare_loops.py")
     parser.add_argument("--no-profile", action="store_true")
     parser.add_argument("--no-throughput", action="store_true")
+    parser.add_argument(
+        "--output",
+        default=str(ROOT / "benchmarks" / "results" / "speed.md"),
+        help="results file to write ('' to write none)",
+    )
     args = parser.parse_args()
     found = find_bare_loops(args.bare_loops)
     if found is None:
@@ -235,15 +266,47 @@ def main() -> int:
         )
         return 0
     bare = import_by_path(found)
-    print(
+    started, load_before = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), load()
+    header = (
         f"floors from {found}; boomplan {boomplan.__version__}, pin {pin.__version__}, "
         f"{args.rounds} rounds"
     )
-    print_ratios(per_path_times(bare, args.rounds))
+    print(header)
+    medians = per_path_times(bare, args.rounds)
+    table = medians_markdown(medians)
+    print(table)
+    parts = [table]
     if not args.no_throughput:
-        throughput(args.rounds)
+        parts.append(throughput(args.rounds))
+        print(parts[-1])
     if not args.no_profile:
-        profile_one_path()
+        parts.append("## Profile\n\n" + profile_one_path())
+        print(parts[-1])
+    settings = [
+        "| setting | value |",
+        "| --- | --- |",
+        f"| date | {started} |",
+        f"| cores available | {len(os.sched_getaffinity(0))} |",
+        f"| load average (1, 5, 15 min) at start | {load_before} |",
+        f"| load average (1, 5, 15 min) at end | {load()} |",
+        f"| rounds | {args.rounds} (medians per path; contenders interleaved in each round) |",
+        f"| versions | boomplan {boomplan.__version__}, pin {pin.__version__} |",
+        "| command | `python benchmarks/speed.py"
+        + (f" --rounds {args.rounds}" if args.rounds != 7 else "")
+        + " --bare-loops .../shared/bench/bare_loops.py` |",
+    ]
+    text = (
+        "# Speed against pink and the shared floors (benchmarks/speed.py)\n\n"
+        "Written by benchmarks/speed.py; do not edit. Wall times on a shared machine: "
+        "the load average says how shared.\n\n"
+        + "\n".join(settings)
+        + "\n\n## Medians per 10 m path, ms, and ratios\n\n"
+        + "\n\n".join(parts)
+        + "\n"
+    )
+    if args.output:
+        write_atomically(Path(args.output), text)
+        print(f"wrote {args.output}")
     return 0
 
 

@@ -13,16 +13,22 @@ the bundled boom, within the default limits (0.2 rad/s, 0.1 rad/s²):
   tip distance from the planned polyline;
 * the jerk-limited profile (``j_max = boom.jerk_limits``) against the unlimited one.
 
-    python benchmarks/timing.py [--repeats 5]
+    python benchmarks/timing.py [--repeats 5] [--output F]
+
+It writes ``benchmarks/results/timing.md`` (``--output``), with the date and the
+machine's load average in its header; benchmarks/readme_figures.py quotes it.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
+import tempfile
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -100,9 +106,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--cases", default="3,4,5,6")
+    parser.add_argument(
+        "--output",
+        default=str(Path(__file__).resolve().parent / "results" / "timing.md"),
+        help="results file to write ('' to write none)",
+    )
     args = parser.parse_args(argv)
+    started, load_before = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), _load()
     boom = boomplan.paper_boom()
     rows = []
+    table = [
+        "| case | method | ours ms | toppra engine ms | plain ms | ours s | plain s | ratio "
+        "| extra reversals | plain acc. over limit | plain tip mm | jerk-limited s |",
+        "| ---: | --- |" + " ---: |" * 10,
+    ]
     print(
         f"{'case':>4} {'method':<6} {'ours ms':>8} {'toppra-eng ms':>13} {'plain ms':>9} "
         f"{'ours s':>7} {'plain s':>8} {'ratio':>6} {'extra rev':>10} {'plain acc':>9} "
@@ -129,22 +146,61 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"{plain['backward_samples']:>10d} {plain['acc_over']:>9.2f} "
                 f"{plain['tip_mm']:>12.2f} {jerk:>7.1f}"
             )
+            table.append(
+                f"| {c} | {method} | {cost:.1f} | {cost_toppra:.1f} | {plain['cost_ms']:.1f} | "
+                f"{ours.duration:.2f} | {plain['duration']:.2f} | {ratio:.3f} | "
+                f"{plain['backward_samples']} | {plain['acc_over']:.2f} | {plain['tip_mm']:.2f} "
+                f"| {jerk:.1f} |"
+            )
     costs, toppra_costs, ratios, jerk_ratios = (np.array(x) for x in zip(*rows, strict=True))
-    print()
-    print(
+    summary = [
         f"cost per 100-waypoint plan: median {np.median(costs):.1f} ms "
         f"(max {costs.max():.1f}; target <= 20 ms); toppra's solver on the same path: median "
-        f"{np.median(toppra_costs):.1f} ms"
-    )
-    print(
+        f"{np.median(toppra_costs):.1f} ms",
         f"duration / plain TOPP-RA's: median {np.median(ratios):.3f} "
-        f"(range {ratios.min():.3f}-{ratios.max():.3f})"
-    )
-    print(
+        f"(range {ratios.min():.3f}-{ratios.max():.3f})",
         f"jerk-limited / unlimited duration: median {np.median(jerk_ratios):.1f} "
-        f"(range {jerk_ratios.min():.1f}-{jerk_ratios.max():.1f})"
-    )
+        f"(range {jerk_ratios.min():.1f}-{jerk_ratios.max():.1f})",
+    ]
+    print()
+    print("\n".join(summary))
+    if args.output:
+        settings = [
+            "| setting | value |",
+            "| --- | --- |",
+            f"| date | {started} |",
+            f"| cores available | {len(os.sched_getaffinity(0))} |",
+            f"| load average (1, 5, 15 min) at start | {load_before} |",
+            f"| load average (1, 5, 15 min) at end | {_load()} |",
+            f"| repeats | {args.repeats} (CPU time, medians) |",
+            f"| command | `python benchmarks/timing.py --repeats {args.repeats}` |",
+        ]
+        text = (
+            "# Time parameterisation (benchmarks/timing.py)\n\n"
+            "Written by benchmarks/timing.py; do not edit. CPU times (process time) on a "
+            "shared machine: the load average says how shared.\n\n"
+            + "\n".join(settings)
+            + "\n\n## Per plan\n\n"
+            + "\n".join(table)
+            + "\n\n## Summary\n\n"
+            + "\n".join(f"* {line}" for line in summary)
+            + "\n"
+        )
+        _write_atomically(Path(args.output), text)
+        print(f"wrote {args.output}")
     return 0
+
+
+def _load() -> str:
+    return ", ".join(f"{v:.1f}" for v in os.getloadavg())
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(tmp, path)
 
 
 if __name__ == "__main__":

@@ -117,14 +117,23 @@ class PersistentBackend:
         never makes the backend less reliable than a cold one; ``cold_retries``
         counts those repeats.
         """
-        solution = checked_qp_solve(problem, self.name, self._trusted_solve, self.max_condition)
+        solution = checked_qp_solve(
+            problem,
+            self.name,
+            self._trusted_solve,
+            self.max_condition,
+            multipliers=self.multipliers,
+        )
         if solution.ok:
             return solution
         warm = self._warm
         self.reset()
         if warm and solution.status is StepStatus.SOLVER_FAILED:
             self.cold_retries += 1
-            retry = checked_qp_solve(problem, self.name, self._trusted_solve, self.max_condition)
+            retry = checked_qp_solve(
+                problem, self.name, self._trusted_solve, self.max_condition,
+                multipliers=self.multipliers,
+            )  # fmt: skip
             if not retry.ok:
                 self.reset()
             return replace(retry, solve_time=retry.solve_time + solution.solve_time)
@@ -160,6 +169,12 @@ class PersistentBackend:
     def _consistent(self, x: np.ndarray) -> bool:
         """Whatever the backend can tell beyond the residual checks (default: nothing)."""
         return True
+
+    def multipliers(self) -> np.ndarray | None:
+        """λ of J Δθ = e from the last solve, with W Δθ + Jᵀλ = 0 on the free joints
+        (None: the backend does not give them). Only a hint: the check tries them
+        first and, when they do not show the step stationary, decides without them."""
+        return None
 
     # Subclasses: set up for the problem's shape, update the data, run the solver.
     def _setup(self, problem: StepProblem) -> None:
@@ -198,6 +213,7 @@ class DAQPBackend(PersistentBackend):
 
         self._daqp = daqp
         self._model: Any = None
+        self._lam: Any = None
 
     def _data(self, problem: StepProblem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """H, bupper, blower, written into buffers kept from set-up (fewer allocations)."""
@@ -248,12 +264,22 @@ class DAQPBackend(PersistentBackend):
             raise _ProblemRefusedError(f"daqp update failed (exit flag {flag})")
 
     def _run(self) -> tuple[bool, np.ndarray | None]:
-        x, _, flag, _ = self._model.solve()
+        x, _, flag, info = self._model.solve()
+        self._lam = info.get("lam")
         return flag > 0, np.array(x)  # a copy: the model reuses its buffers
+
+    def multipliers(self) -> np.ndarray | None:
+        """DAQP's multipliers of the 3 equality rows (H x + Aᵀλ = 0 in its convention)."""
+        lam, shape = self._lam, self._shape
+        if lam is None or shape is None or len(lam) != shape[0] + 3 + shape[2]:
+            return None
+        n = shape[0]
+        return np.array(lam[n : n + 3])
 
     def reset(self) -> None:
         super().reset()
         self._model = None
+        self._lam = None
 
 
 class ProxQPDenseBackend(PersistentBackend):

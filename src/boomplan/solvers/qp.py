@@ -179,6 +179,7 @@ def checked_qp_solve(
     raw_solve: RawSolve,
     max_condition: float = MAX_CONDITION,
     quiet: bool = False,
+    multipliers: Callable[[], np.ndarray | None] | None = None,
 ) -> StepSolution:
     """Run a QP backend on ``problem`` and check its answer: the one path of every QP backend.
 
@@ -195,6 +196,8 @@ def checked_qp_solve(
         max_condition: Condition number above which the step is singular.
         quiet: Silence the warnings the backend emits (qpsolvers warns on
             infeasible problems; the status says it).
+        multipliers: The backend's λ of J Δθ = e after the solve (or None), tried
+            first by the stationarity check (:func:`~boomplan.step.problem.check_solution`).
     """
     start = time.perf_counter()
     condition = problem.condition_above(max_condition)
@@ -222,7 +225,8 @@ def checked_qp_solve(
     elapsed = time.perf_counter() - start
     if not found:
         return _infeasible_or_failed(problem, x, solver, elapsed)
-    return check_solution(problem, x, solver, elapsed)
+    hint = None if multipliers is None else multipliers()
+    return check_solution(problem, x, solver, elapsed, multipliers=hint)
 
 
 def _infeasible_or_failed(

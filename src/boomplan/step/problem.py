@@ -283,6 +283,7 @@ def check_solution(
     equality_tolerance: float = EQUALITY_TOLERANCE,
     bound_tolerance: float = BOUND_TOLERANCE,
     optimality_tolerance: float | None = OPTIMALITY_TOLERANCE,
+    multipliers: np.ndarray | None = None,
 ) -> StepSolution:
     """Check a candidate step and wrap it in a :class:`StepSolution`.
 
@@ -292,6 +293,12 @@ def check_solution(
     :data:`INEQUALITY_TOLERANCE`); it is then clipped onto the bounds, so that masked joints
     are exactly still and direction bounds exactly hold. ``optimality_tolerance
     = None`` skips the stationarity check (for steps optimal by construction).
+
+    The stationarity check runs cheapest first: the solver's own multipliers λ of
+    J Δθ = e (``multipliers``, if it gives them), then λ from the 3 × 3 normal
+    equations, then least squares. Any λ bounds the distance from stationarity
+    from above, so the first that shows the step stationary settles it; a step
+    none of them shows stationary is refused by the last, which decides.
     """
     if dtheta is None:
         return StepSolution.failed(
@@ -337,8 +344,12 @@ def check_solution(
     clipped = np.minimum(np.maximum(x, problem.lower), problem.upper)  # np.clip, cheaper
     # Stationarity: first an explicit multiplier from a 3 × 3 solve (O(n) work); a step it
     # does not show stationary gets the full check (least squares), which decides.
-    if optimality_tolerance is not None and not _stationary_by_multiplier(
-        problem, clipped, optimality_tolerance
+    if optimality_tolerance is not None and not (
+        (
+            multipliers is not None
+            and _stationary_with(problem, clipped, multipliers, optimality_tolerance)
+        )
+        or _stationary_by_multiplier(problem, clipped, optimality_tolerance)
     ):
         stationarity = problem.stationarity_residual(clipped)
         if not stationarity <= optimality_tolerance:
@@ -354,6 +365,28 @@ def check_solution(
     return StepSolution(
         StepStatus.SOLVED, clipped, equality, violation, solver, solve_time, saturated=saturated
     )
+
+
+def _stationary_with(
+    problem: StepProblem, dtheta: np.ndarray, multipliers: np.ndarray, tolerance: float
+) -> bool:
+    """True when the given λ (a solver's) shows ``dtheta`` within ``tolerance`` of stationarity.
+
+    ‖(WΔθ + Jᵀλ)_F‖ ≤ tolerance · ‖WΔθ‖ on the free joints F drawn as in
+    :meth:`StepProblem.stationarity_residual` (which minimises the left side over λ,
+    so this bounds it from above). Diagonal W and no inequality rows only (else
+    False: "not shown"); a handful of 7-element operations, no Gram matrix.
+    """
+    if problem.weights.ndim != 1 or problem.n_inequalities or multipliers.shape != (3,):
+        return False
+    gradient = problem.weights * dtheta
+    remainder = gradient + problem.jacobian.T @ multipliers
+    inside = (dtheta > problem.lower + ACTIVE_BOUND_TOLERANCE) & (
+        dtheta < problem.upper - ACTIVE_BOUND_TOLERANCE
+    )
+    remainder = remainder[inside]
+    # A NaN (a faulty λ) compares False: "not shown", never accepted.
+    return bool(remainder @ remainder <= tolerance * tolerance * (gradient @ gradient))
 
 
 def _stationary_by_multiplier(problem: StepProblem, dtheta: np.ndarray, tolerance: float) -> bool:
