@@ -303,6 +303,7 @@ class WorkingSetPolicy:
         # Plain-float copies for the per-sub-trajectory eq. (18) (begin_target).
         self._T_list, self._S_list = self.T.tolist(), self.S.tolist()
         self._lower_list, self._upper_list = boom.lower.tolist(), boom.upper.tolist()
+        self._box_cache: dict[tuple[bytes, bytes], tuple[DirectionLimit, WorkingMaskLimit]] = {}
         #: The constant parts of the direction and mask boxes of the sub-trajectory.
         self._fused: tuple[tuple[np.ndarray, np.ndarray], BoxBounds] | None = None
         #: The state before the alternatives tried at a sub-trajectory (None: none tried).
@@ -431,8 +432,7 @@ class WorkingSetPolicy:
         fixed = ~state.working
         if blocked:
             fixed[blocked] = True
-        direction_limit = DirectionLimit(state.direction)
-        mask = WorkingMaskLimit(fixed)
+        direction_limit, mask = self._box_limits(state.direction, fixed)
         self._setup = _TargetSetup(
             q_start=q.copy(),
             weights=weights,
@@ -441,6 +441,22 @@ class WorkingSetPolicy:
         )
         # The three boxes' constant parts, read by build_problem's fused intersection.
         self._fused = (direction_limit.free_bounds, mask.bounds(q, q))
+
+    def _box_limits(
+        self, direction: np.ndarray, fixed: np.ndarray
+    ) -> tuple[DirectionLimit, WorkingMaskLimit]:
+        """The direction and mask limits for these directions and held joints.
+
+        They change only when a joint switches or locks, so they are kept by value
+        (the limits copy what they are given) instead of being rebuilt per sub-trajectory.
+        """
+        key = (direction.tobytes(), fixed.tobytes())
+        limits = self._box_cache.get(key)
+        if limits is None:
+            if len(self._box_cache) >= 64:
+                self._box_cache.clear()
+            limits = self._box_cache[key] = (DirectionLimit(direction), WorkingMaskLimit(fixed))
+        return limits
 
     def build_problem(self, q: np.ndarray, jacobian: np.ndarray, error: np.ndarray) -> StepProblem:
         """The step problem at one Newton iteration: limit room, directions, mask.
