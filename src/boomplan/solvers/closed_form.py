@@ -151,17 +151,20 @@ class ClosedFormSolver:
             raise InvalidInputError("the paper's closed form takes diagonal weights only")
         n = problem.n
         free = ~problem.fixed
+        # Counted once per pass (this runs at every Newton iteration), not per use.
+        all_free = np.count_nonzero(free) == n
         values = np.where(free, 0.0, lower)  # fixed joints sit on their bound
-        nonzero_held = np.count_nonzero(values) > 0
+        nonzero_held = not all_free and np.count_nonzero(values) > 0
         saturated: list[int] = []
         low_edge, high_edge = lower - CLOSED_FORM_BOUND_EDGE, upper + CLOSED_FORM_BOUND_EDGE
         for _ in range(n + 1):
             condition = problem.condition_above(self.max_condition, free)
             if condition is not None:
                 return self._no_step(condition, saturated, time.perf_counter() - start)
-            all_free = np.count_nonzero(free) == n
             try:
-                step_free = self._free_step(problem, free, values, bool(saturated or nonzero_held))
+                step_free = self._free_step(
+                    problem, free, values, bool(saturated or nonzero_held), all_free
+                )
             except np.linalg.LinAlgError:  # J W⁻¹ Jᵀ singular to working precision
                 return StepSolution.failed(
                     StepStatus.SINGULAR,
@@ -184,6 +187,7 @@ class ClosedFormSolver:
             newly = np.flatnonzero(outside)
             saturated.extend(int(i) for i in newly)
             free = free & ~outside
+            all_free = False
         # The step is the minimiser by construction (free joints: eqs. (8)-(15) with the
         # saturated ones held), so the stationarity check is skipped; the rest is checked.
         return check_solution(
@@ -214,16 +218,24 @@ class ClosedFormSolver:
         )
 
     def _free_step(
-        self, problem: StepProblem, free: np.ndarray, values: np.ndarray, subtract_held: bool
+        self,
+        problem: StepProblem,
+        free: np.ndarray,
+        values: np.ndarray,
+        subtract_held: bool,
+        all_free: bool | None = None,
     ) -> np.ndarray:
         """The step of the free joints with the held ones at ``values``, rad.
+
+        ``all_free``: whether every joint is free, when the caller has counted it.
 
         Raises:
             np.linalg.LinAlgError: J W⁻¹ Jᵀ singular to working precision.
         """
         # Index only what is held (this runs at every Newton iteration).
         J, W = problem.jacobian, problem.weights
-        all_free = np.count_nonzero(free) == problem.n
+        if all_free is None:
+            all_free = np.count_nonzero(free) == problem.n
         held = ~free
         remaining_error = problem.error
         if subtract_held:  # else every held joint sits at 0: nothing to subtract
