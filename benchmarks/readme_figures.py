@@ -287,6 +287,66 @@ def block_breakdown_sum() -> str:
     )
 
 
+# ----------------------------------------------------------------------------- speed
+def speed_md() -> Path:
+    return RESULTS / "speed.md"
+
+
+def _run_header(path: Path) -> str:
+    return (
+        f"Run of {setting(path, 'date')} on {setting(path, 'cores available')} cores; load "
+        f"average {setting(path, 'load average (1, 5, 15 min) at start')} at the start and "
+        f"{setting(path, 'load average (1, 5, 15 min) at end')} at the end (1, 5, 15 min)"
+    )
+
+
+def block_speed_header() -> str:
+    path = speed_md()
+    return f"{_run_header(path)}; rounds: {setting(path, 'rounds')}."
+
+
+def block_speed_table() -> str:
+    """The medians per path and the ratios, verbatim from speed.md."""
+    found = tables(sections(speed_md())["Medians per 10 m path, ms, and ratios"])
+    medians = next(t for t in found if t.startswith("| contender"))
+    ratio_table = next(t for t in found if t.startswith("| ratio"))
+    return f"Median per 10 m path, ms:\n\n{medians}\n\n{ratio_table}"
+
+
+def block_speed_throughput() -> str:
+    text = sections(speed_md())["Medians per 10 m path, ms, and ratios"]
+    line = next((x for x in text.splitlines() if x.startswith("plan_many")), None)
+    return line or "plan_many's throughput was not measured in this run (--no-throughput)."
+
+
+def block_speed_profile() -> str:
+    text = sections(speed_md()).get("Profile", "").strip()
+    return text or "No profile in this run (--no-profile)."
+
+
+# ----------------------------------------------------------------------------- timing
+def timing_md() -> Path:
+    return RESULTS / "timing.md"
+
+
+def block_timing_summary() -> str:
+    path = timing_md()
+    summary = sections(path)["Summary"].strip()
+    per_plan = rows(tables(sections(path)["Per plan"])[0])
+    reversals = {
+        f"case {r['case']} {r['method'].upper()}": int(r["extra reversals"])
+        for r in per_plan
+        if int(r["extra reversals"]) > 0
+    }
+    over = max(number(r["plain acc. over limit"]) for r in per_plan)
+    extra = "; ".join(f"{n} extra sign changes on {w}" for w, n in reversals.items()) or "none"
+    return (
+        f"{_run_header(path)}; repeats: {setting(path, 'repeats')}.\n\n{summary}\n"
+        f"* plain TOPP-RA reverses joints where the plan does not ({extra}, at 1 kHz) and "
+        f"exceeds the acceleration limit by up to {round((over - 1.0) * 100):.0f} %"
+    )
+
+
 BLOCKS: dict[str, Callable[[], str]] = {
     "test-set": block_test_set,
     "solvers-tight": block_solvers_tight,
@@ -301,6 +361,11 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "targets": block_targets,
     "breakdown-table": block_breakdown_table,
     "breakdown-sum": block_breakdown_sum,
+    "speed-header": block_speed_header,
+    "speed-table": block_speed_table,
+    "speed-throughput": block_speed_throughput,
+    "speed-profile": block_speed_profile,
+    "timing-summary": block_timing_summary,
 }
 
 

@@ -306,6 +306,7 @@ class WorkingSetPolicy:
         self._box_cache: dict[tuple[bytes, bytes], tuple[DirectionLimit, WorkingMaskLimit]] = {}
         #: The constant parts of the direction and mask boxes of the sub-trajectory.
         self._fused: tuple[tuple[np.ndarray, np.ndarray], BoxBounds] | None = None
+        self._fused_active = (True, True)  # (some joint locked, some joint held)
         #: The state before the alternatives tried at a sub-trajectory (None: none tried).
         self._saved_state: WorkingState | None = None
 
@@ -441,6 +442,7 @@ class WorkingSetPolicy:
         )
         # The three boxes' constant parts, read by build_problem's fused intersection.
         self._fused = (direction_limit.free_bounds, mask.bounds(q, q))
+        self._fused_active = (bool(state.direction.any()), bool(fixed.any()))
 
     def _box_limits(
         self, direction: np.ndarray, fixed: np.ndarray
@@ -475,15 +477,20 @@ class WorkingSetPolicy:
         np.minimum(lower, 0.0, out=lower)
         upper = np.subtract(room.upper, q)
         np.maximum(upper, 0.0, out=upper)
-        back = np.subtract(setup.q_start, q)  # DirectionLimit
-        part = np.minimum(back, 0.0)
-        part += lower_free
-        np.maximum(lower, part, out=lower)
-        np.maximum(back, 0.0, out=back)
-        back += upper_free
-        np.minimum(upper, back, out=upper)
-        np.maximum(lower, mask_lower, out=lower)  # WorkingMaskLimit
-        np.minimum(upper, mask_upper, out=upper)
+        locked, held = self._fused_active
+        # A box that bounds nothing (no joint locked, none held) is ±inf throughout, and
+        # max(x, −inf) = x: skipping it gives the same bounds.
+        if locked:
+            back = np.subtract(setup.q_start, q)  # DirectionLimit
+            part = np.minimum(back, 0.0)
+            part += lower_free
+            np.maximum(lower, part, out=lower)
+            np.maximum(back, 0.0, out=back)
+            back += upper_free
+            np.minimum(upper, back, out=upper)
+        if held:
+            np.maximum(lower, mask_lower, out=lower)  # WorkingMaskLimit
+            np.minimum(upper, mask_upper, out=upper)
         return StepProblem(jacobian, error, setup.weights, lower, upper)
 
     def end_target(
