@@ -28,9 +28,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from boomplan.errors import InvalidInputError
+from boomplan.io import atomic_write_text
 from boomplan.methods.paper import METHODS, MethodSettings
 from boomplan.metrics import DEFAULT_TIP_SPEED, MOTION_EPSILON, Evaluation, evaluate
 from boomplan.model.boom import BoomModel, paper_boom
@@ -40,7 +40,9 @@ from boomplan.paper.published import PAPER_START_TIP_MM
 from boomplan.paths import DEFAULT_STEP
 from boomplan.planning.newton import DEFAULT_TOLERANCE
 from boomplan.planning.planner import plan
+from boomplan.postures import joint_points
 from boomplan.result import EventKind, PlanResult
+from boomplan.switches import replacements
 
 __all__ = [
     "SWEEP_METHOD",
@@ -356,61 +358,6 @@ class Reproduction:
         return data
 
 
-def joint_points(boom: BoomModel, q: np.ndarray) -> np.ndarray:
-    """World positions of every joint origin and the tip, m, shape (nq + 1, 3)."""
-    model = boom.pinocchio_model
-    data = model.createData()
-    pin.forwardKinematics(model, data, np.asarray(q, dtype=float))
-    points = [np.array(data.oMi[j].translation) for j in range(1, model.njoints)]
-    points.append(boom.tip_position(q))
-    return np.array(points)
-
-
-def replacements(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> list[dict[str, Any]]:
-    """Switches after the start as (step, off, on): a joint off and one on at one step.
-
-    ``off`` is None for a joint added, ``on`` None for a joint retired without
-    a replacement; ``off_speed_deg_s`` is the speed of the joint switched off
-    in sub-trajectory ``step`` (timed at ``tip_speed``, m/s).
-    """
-    out: list[dict[str, Any]] = []
-    pending: list[dict[str, Any]] = []
-    distance = result.path.distance
-    for e in result.events:
-        if e.step <= 0 or e.kind not in (EventKind.SWITCH_ON, EventKind.SWITCH_OFF):
-            continue
-        pending = [p for p in pending if p["step"] == e.step]
-        if e.kind is EventKind.SWITCH_OFF:
-            item = {"step": e.step, "distance_m": float(distance[e.step]), "off": e.joint}
-            item["on"] = None
-            if e.step <= result.completed_steps and e.joint is not None:
-                # Speed of the joint in the last sub-trajectory it worked in, deg/s: k
-                # for a switch after sub-trajectory k, k − 1 for one made to reach k.
-                k = e.step if e.joint in result.steps[e.step - 1].working else e.step - 1
-                if k >= 1:
-                    i = result.boom.index(e.joint)
-                    dt = result.path.step_lengths[k - 1] / tip_speed
-                    step = result.q[k, i] - result.q[k - 1, i]
-                    item["off_speed_deg_s"] = float(np.degrees(abs(step) / dt))
-                    angle = result.q[k, i]
-                    item["off_on_limit"] = bool(
-                        min(abs(angle - result.boom.lower[i]), abs(angle - result.boom.upper[i]))
-                        <= 1e-9
-                    )
-            out.append(item)
-            pending.append(item)
-        elif pending:
-            named = [p for p in pending if e.detail == f"replaces {p['off']}"]
-            match = named[0] if named else pending[0]
-            pending.remove(match)
-            match["on"] = e.joint
-        else:
-            out.append(
-                {"step": e.step, "distance_m": float(distance[e.step]), "off": None, "on": e.joint}
-            )
-    return out
-
-
 def _truncated(result: PlanResult, steps: int) -> PlanResult:
     """The first ``steps`` sub-trajectories of a plan (for a common-prefix evaluation)."""
     return replace(
@@ -533,6 +480,10 @@ def write_outputs(
 ) -> dict[str, Any]:
     """Write the report (and figures) into ``out_dir`` and the JSON to ``json_path``.
 
+    Without matplotlib (the ``boomplan[plots]`` extra) the report is written
+    without figures, and ``progress`` is told so in one line. Every file is
+    written atomically.
+
     Returns:
         The JSON document (:meth:`Reproduction.as_dict`).
     """
@@ -545,25 +496,32 @@ def write_outputs(
             out.mkdir(parents=True, exist_ok=True)
         except OSError as error:
             raise InvalidInputError(f"cannot create {out}: {error.strerror}") from None
-        figure_files: dict[str, list[str]] = {}
-        if figures:
-            from boomplan.paper.plots import write_figures
-
-            if progress is not None:
-                progress(f"writing figures to {out}")
-            figure_files = write_figures(repro, out)
+        figure_files = _write_figures(repro, out, progress) if figures else {}
         report = write_report(data, out, figure_files)
         if progress is not None:
             progress(f"wrote {report}")
     if json_path is not None:
-        path = Path(json_path)
-        try:
-            path.write_text(json.dumps(data, indent=2) + "\n")
-        except OSError as error:
-            raise InvalidInputError(f"cannot write {path}: {error.strerror}") from None
+        path = atomic_write_text(json_path, json.dumps(data, indent=2) + "\n")
         if progress is not None:
             progress(f"wrote {path}")
     return data
 
 
-# --------------------------------------------------------------------- command line
+def _write_figures(
+    repro: Reproduction, out: Path, progress: Callable[[str], None] | None
+) -> dict[str, list[str]]:
+    """The figures, or none (said in one line) where matplotlib is not installed."""
+    try:
+        from boomplan.paper.plots import write_figures
+    except ImportError as error:
+        if (error.name or "").startswith("boomplan"):
+            raise  # our own bug, not a missing extra
+        if progress is not None:
+            progress(
+                f"no figures: matplotlib is not installed ({error.name or error}); "
+                "pip install 'boomplan[plots]'"
+            )
+        return {}
+    if progress is not None:
+        progress(f"writing figures to {out}")
+    return write_figures(repro, out)

@@ -1,4 +1,13 @@
-"""Figures of a reproduction (PNG, matplotlib's Agg backend), after the paper's Figs. 4–8.
+"""Figures of a reproduction (PNG), after the paper's Figs. 4–8.
+
+Drawn with matplotlib's object API (:class:`matplotlib.figure.Figure` on an Agg
+canvas): no pyplot, so the user's backend and pyplot's figure list are never
+touched. matplotlib is the optional ``boomplan[plots]`` extra; importing this
+module without it raises ImportError, which
+:func:`boomplan.paper.experiments.write_outputs` reports in one line.
+
+
+Files:
 
 * ``postures_case<N>.png`` (Fig. 6): the boom every n-th sub-trajectory, per
   method; working joints filled, idle joints hollow.
@@ -14,18 +23,21 @@ Distances are in metres, angles in degrees, speeds in deg/s.
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
-
-matplotlib.use("Agg")  # files only, no display
-
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
+from boomplan.io import atomic_write_bytes
 from boomplan.metrics import motion_profile
 from boomplan.paper.published import PAPER_E1_J_PER_M, PAPER_E2_RAD_S3, PAPER_TABLE_METHODS
+from boomplan.postures import joint_points
+from boomplan.switches import replacements
 
 if TYPE_CHECKING:
     from boomplan.paper.experiments import CaseRun, Reproduction
@@ -39,9 +51,22 @@ POSTURE_EVERY = 10
 _DPI = 110
 
 
-def _save(fig: plt.Figure, out: Path, name: str) -> str:
-    fig.savefig(out / name, dpi=_DPI)
-    plt.close(fig)
+def new_figure(**kwargs: Any) -> Figure:
+    """A figure on its own Agg canvas (no pyplot, no backend switch)."""
+    fig = Figure(**kwargs)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def save_png(fig: Figure, path: Path, dpi: float = _DPI) -> None:
+    """Render ``fig`` as PNG and write it to ``path`` atomically."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi)
+    atomic_write_bytes(path, buffer.getvalue())
+
+
+def _save(fig: Figure, out: Path, name: str) -> str:
+    save_png(fig, out / name)
     return name
 
 
@@ -51,16 +76,15 @@ def _grid(n: int, ncols: int = 3) -> tuple[int, int]:
 
 
 def _postures(case: int, runs: dict[str, CaseRun], out: Path) -> str:
-    from boomplan.paper.experiments import joint_points
-
     rows, cols = _grid(len(runs))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.4 * cols, 3.0 * rows), squeeze=False)
+    fig = new_figure(figsize=(4.4 * cols, 3.0 * rows))
+    axes = fig.subplots(rows, cols, squeeze=False)
     for ax, (key, run) in zip(axes.flat, runs.items(), strict=False):
         result = run.result
         boom = result.boom
         m = result.completed_steps
         shown = sorted(set(range(0, m + 1, POSTURE_EVERY)) | {m})
-        colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(shown)))
+        colours = matplotlib.colormaps["viridis"](np.linspace(0.0, 0.9, len(shown)))
         for colour, k in zip(colours, shown, strict=True):
             pts = joint_points(boom, result.q[k])
             working = result.steps[max(k, 1) - 1].working if result.steps else ()
@@ -92,9 +116,7 @@ def _postures(case: int, runs: dict[str, CaseRun], out: Path) -> str:
     return _save(fig, out, f"postures_case{case}.png")
 
 
-def _switch_lines(ax: plt.Axes, result: PlanResult) -> None:
-    from boomplan.paper.experiments import replacements
-
+def _switch_lines(ax: Axes, result: PlanResult) -> None:
     for swap in replacements(result):
         ax.axvline(swap["distance_m"], color="k", ls=":", lw=1)
         label = f"{swap['off'] or '+'}→{swap['on'] or '∅'}"
@@ -110,7 +132,8 @@ def _switch_lines(ax: plt.Axes, result: PlanResult) -> None:
 
 
 def _joints(case: int, runs: dict[str, CaseRun], out: Path) -> str:
-    fig, axes = plt.subplots(len(runs), 2, figsize=(11, 2.6 * len(runs)), squeeze=False)
+    fig = new_figure(figsize=(11, 2.6 * len(runs)))
+    axes = fig.subplots(len(runs), 2, squeeze=False)
     for row, (key, run) in enumerate(runs.items()):
         result = run.result
         boom = result.boom
@@ -139,7 +162,7 @@ def _joints(case: int, runs: dict[str, CaseRun], out: Path) -> str:
     return _save(fig, out, f"joints_case{case}.png")
 
 
-def _bars(ax: plt.Axes, values: dict[int, dict[str, float]], methods: list[str]) -> None:
+def _bars(ax: Axes, values: dict[int, dict[str, float]], methods: list[str]) -> None:
     cases = sorted(values)
     width = 0.8 / max(len(methods), 1)
     x = np.arange(len(cases))
@@ -151,13 +174,21 @@ def _bars(ax: plt.Axes, values: dict[int, dict[str, float]], methods: list[str])
     ax.grid(axis="y", alpha=0.3)
 
 
-def _energy(repro: Reproduction, metric: str, unit: str, paper: dict, out: Path, name: str):
+def _energy(
+    repro: Reproduction,
+    metric: str,
+    unit: str,
+    paper: dict[int, dict[str, float]],
+    out: Path,
+    name: str,
+) -> str:
     ours = {
         c: {k: getattr(r.evaluation, metric) for k, r in runs.items()}
         for c, runs in repro.table.items()
     }
     methods = list(next(iter(repro.table.values())).keys()) if repro.table else []
-    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.2))
+    fig = new_figure(figsize=(12, 4.2))
+    a, b = fig.subplots(1, 2)
     _bars(a, ours, methods)
     a.set_title(f"{metric}, ours ({unit})")
     a.legend(fontsize=8)
@@ -169,7 +200,8 @@ def _energy(repro: Reproduction, metric: str, unit: str, paper: dict, out: Path,
 
 
 def _sweep(repro: Reproduction, metric: str, unit: str, out: Path, name: str) -> str:
-    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.2))
+    fig = new_figure(figsize=(12, 4.2))
+    a, b = fig.subplots(1, 2)
     for case, points in repro.sweep.items():
         d = [p.threshold_deg for p in points]
         common = [getattr(p.common, metric) if p.common else np.nan for p in points]
@@ -196,7 +228,8 @@ def _breakdown(repro: Reproduction, out: Path) -> str:
             p = run.parts
             parts1.append((p.E1_start_up, p.E1_switching, p.E1_along_path))
             parts2.append((p.E2_start_up, p.E2_switching, p.E2_along_path))
-    fig, axes = plt.subplots(2, 1, figsize=(max(8, 0.55 * len(labels) + 2), 7.5))
+    fig = new_figure(figsize=(max(8, 0.55 * len(labels) + 2), 7.5))
+    axes = fig.subplots(2, 1)
     names = ("start from rest", "switching", "along the path")
     x = np.arange(len(labels))
     for ax, parts, title in (
@@ -218,7 +251,8 @@ def _breakdown(repro: Reproduction, out: Path) -> str:
 
 def _kinetic(repro: Reproduction, out: Path) -> str:
     rows, cols = _grid(len(repro.table), 2)
-    fig, axes = plt.subplots(rows, cols, figsize=(6 * cols, 3.6 * rows), squeeze=False)
+    fig = new_figure(figsize=(6 * cols, 3.6 * rows))
+    axes = fig.subplots(rows, cols, squeeze=False)
     for ax, (case, runs) in zip(axes.flat, repro.table.items(), strict=False):
         for key, run in runs.items():
             result = run.result
