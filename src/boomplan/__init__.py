@@ -31,6 +31,7 @@ from boomplan.planning.planner import plan
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
 from boomplan.solvers.registry import make_step_solver
 from boomplan.step.problem import StepProblem, StepSolution, StepStatus
+from boomplan.views import animate, plot_plan
 
 __version__ = "0.1.0"
 
@@ -55,6 +56,7 @@ __all__ = [
     "TipPath",
     "UnknownFrameError",
     "UnknownJointError",
+    "animate",
     "bundled_urdf",
     "evaluate",
     "line",
@@ -63,6 +65,7 @@ __all__ = [
     "method_settings",
     "paper_boom",
     "plan",
+    "plot_plan",
     "polyline",
     "second_boom",
 ]

@@ -182,7 +182,7 @@ def evaluate(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> Evalua
 
     moving = np.abs(dq) > MOTION_EPSILON
     boom_moving = moving[:, list(boom.boom_indices)].sum(axis=1)
-    used = tuple(n for n, u in zip(names, moving.any(axis=0), strict=True) if u)
+    used = tuple(n for n, u in zip(names, np.asarray(moving.any(axis=0)), strict=True) if u)
     switches = sum(1 for e in result.events if e.kind is EventKind.SWITCH_ON and e.step > 0)
     return Evaluation(
         E1=E1,

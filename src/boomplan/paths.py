@@ -152,6 +152,6 @@ def line(
     Example: ``line(boom.tip_position(q0), delta=[10.0, 0, 0])`` is the
     paper's case 3, 10 m along +X in 100 sub-trajectories of 0.1 m.
     """
-    start = _as_point(start, "start")
-    delta = _as_point(delta, "move")
-    return polyline([start, start + delta], step=step)
+    origin = _as_point(start, "start")
+    move = _as_point(delta, "move")
+    return polyline(np.array([origin, origin + move]), step=step)

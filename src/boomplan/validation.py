@@ -35,9 +35,10 @@ def integer(name: str, value: Any, minimum: int, maximum: int | None = None) -> 
     """``value`` as an int within [minimum, maximum] (an integral float such as 5.0 is accepted)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InvalidInputError(f"{name} must be an integer, got {value!r}")
-    if not (np.isfinite(value) and float(value).is_integer()):
+    number = float(value)
+    if not (np.isfinite(number) and number.is_integer()):
         raise InvalidInputError(f"{name} must be an integer, got {value!r}")
-    result = int(value)
+    result = value if isinstance(value, int) else int(number)
     if result < minimum or (maximum is not None and result > maximum):
         span = f"at least {minimum}" if maximum is None else f"between {minimum} and {maximum}"
         raise InvalidInputError(f"{name} must be {span}, got {result}")

@@ -446,13 +446,12 @@ def build_pinocchio_model(path: Path) -> pin.Model:
     if len(data) > MAX_URDF_BYTES:
         raise BoomFileError(_too_large(path.stat().st_size), path)
     text = check_urdf_text(data, path)
+    failure: str | None = None
     with _captured_stderr() as detail:
         try:
             model = pin.buildModelFromXML(text)
         except Exception as error:  # whatever the binding raises, the host must not crash
             failure = f"{type(error).__name__}: {error}"
-        else:
-            failure = None
     if failure is not None:
         reason = " ".join(line.strip() for line in detail[0].splitlines() if "Error" in line)
         raise BoomFileError(f"Pinocchio could not build a model: {reason or failure}", path)

@@ -64,8 +64,8 @@ def spearman(x: Sequence[float], y: Sequence[float]) -> float:
     if len(x) < 2:
         return 0.0
 
-    def ranks(v: Sequence[float]) -> np.ndarray:
-        v = np.asarray(v, dtype=float)
+    def ranks(values: Sequence[float]) -> np.ndarray:
+        v = np.asarray(values, dtype=float)
         order = np.argsort(v, kind="stable")
         r = np.empty(len(v))
         r[order] = np.arange(len(v), dtype=float)

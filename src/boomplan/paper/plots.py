@@ -23,21 +23,19 @@ Distances are in metres, angles in degrees, speeds in deg/s.
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from boomplan.io import atomic_write_bytes
 from boomplan.metrics import motion_profile
 from boomplan.paper.published import PAPER_E1_J_PER_M, PAPER_E2_RAD_S3, PAPER_TABLE_METHODS
 from boomplan.postures import joint_points
 from boomplan.switches import replacements
+from boomplan.views.figure import new_figure, save_figure
 
 if TYPE_CHECKING:
     from boomplan.paper.experiments import CaseRun, Reproduction
@@ -48,25 +46,9 @@ __all__ = ["POSTURE_EVERY", "write_figures"]
 #: Sub-trajectories between two drawn postures (10 × 0.1 m = every metre).
 POSTURE_EVERY = 10
 
-_DPI = 110
-
-
-def new_figure(**kwargs: Any) -> Figure:
-    """A figure on its own Agg canvas (no pyplot, no backend switch)."""
-    fig = Figure(**kwargs)
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def save_png(fig: Figure, path: Path, dpi: float = _DPI) -> None:
-    """Render ``fig`` as PNG and write it to ``path`` atomically."""
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi)
-    atomic_write_bytes(path, buffer.getvalue())
-
 
 def _save(fig: Figure, out: Path, name: str) -> str:
-    save_png(fig, out / name)
+    save_figure(fig, out / name)
     return name
 
 
