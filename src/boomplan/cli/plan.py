@@ -83,7 +83,54 @@ def register(commands: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--csv", type=Path, help="write the joint trajectory (deg) as CSV")
     p.add_argument("--json", type=Path, help="write the summary as JSON")
+    _add_view_arguments(p)
     p.set_defaults(run=_run_plan)
+
+
+def _add_view_arguments(p: argparse.ArgumentParser) -> None:
+    """--plot and --gif: pictures of the plan (matplotlib, the boomplan[plots] extra)."""
+    p.add_argument(
+        "--plot",
+        type=Path,
+        metavar="FILE.png",
+        help="draw the postures every metre and the joint speeds (png, svg or pdf)",
+    )
+    p.add_argument(
+        "--gif",
+        type=Path,
+        metavar="FILE.gif",
+        help="write the motion as an animation (.gif; .mp4 needs ffmpeg)",
+    )
+
+
+def _check_views(args: argparse.Namespace) -> None:
+    """Refuse a picture that cannot be written before planning, not after."""
+    if args.plot is None and args.gif is None:
+        return
+    from boomplan.views import require_matplotlib
+
+    require_matplotlib("--plot and --gif")
+    if args.plot is not None:
+        from boomplan.views.figure import figure_format
+
+        figure_format(args.plot)
+    if args.gif is not None:
+        from boomplan.views.animation import movie_writer
+
+        movie_writer(args.gif)
+
+
+def _write_views(args: argparse.Namespace, result) -> None:
+    """The pictures asked for (after the CSV/JSON: a plan is worth keeping without them)."""
+    if args.plot is not None:
+        from boomplan.views import plot_plan
+        from boomplan.views.figure import save_figure
+
+        save_figure(plot_plan(result, tip_speed=args.tip_speed), args.plot)
+    if args.gif is not None:
+        from boomplan.views import animate
+
+        animate(result, args.gif)
 
 
 def _build_path(args: argparse.Namespace, boom, q0):
@@ -112,6 +159,7 @@ def _run_plan(args: argparse.Namespace) -> int:
 
     if args.case is not None and args.urdf is not None:
         raise InvalidInputError("--case plans the bundled boom; do not combine it with --urdf")
+    _check_views(args)
     boom = load_boom_from_args(args)
     if args.start_deg is not None:
         q0 = boom.q_from_degrees_vector(float_list(args.start_deg, "--start-deg"))
@@ -141,6 +189,7 @@ def _run_plan(args: argparse.Namespace) -> int:
         _write_csv(args.csv, result)
     if args.json is not None:
         write_json(args.json, {**result.summary(), "evaluation": evaluation.as_dict()})
+    _write_views(args, result)
     return EXIT_OK if result.ok else EXIT_INCOMPLETE
 
 

@@ -4,7 +4,9 @@ matplotlib is the optional ``boomplan[plots]`` extra and is imported only when
 a picture is drawn, never by ``import boomplan``; without it these calls raise
 :class:`boomplan.BoomplanError` saying what to install. Modules: ``side_view``
 (postures in the boom's vertical plane, numpy only), ``figure`` (figures
-without pyplot, atomic saving), ``plot`` and ``animate``.
+without pyplot, atomic saving), ``plot``
+(:func:`plot_plan`) and ``animation`` (:func:`animate`; a module named
+``animate`` would shadow the function once imported).
 """
 
 from __future__ import annotations
@@ -47,10 +49,12 @@ def plot_plan(
     return draw(plan, ax, every=every, tip_speed=tip_speed)
 
 
-def animate(plan: PlanResult, path: str | Path, *, fps: int = 10, stride: int = 1) -> Path:
+def animate(
+    plan: PlanResult, path: str | Path, *, fps: int = 10, stride: int = 1, dpi: float = 110
+) -> Path:
     """Write a plan as an animation, ``*.gif`` or ``*.mp4`` (ffmpeg); see
-    :func:`boomplan.views.animate.animate`."""
+    :func:`boomplan.views.animation.animate`."""
     require_matplotlib("animate")
-    from boomplan.views.animate import animate as film
+    from boomplan.views.animation import animate as film
 
-    return film(plan, path, fps=fps, stride=stride)
+    return film(plan, path, fps=fps, stride=stride, dpi=dpi)

@@ -17,7 +17,7 @@ from matplotlib.figure import Figure
 from boomplan.errors import InvalidInputError
 from boomplan.io import atomic_write_bytes
 
-__all__ = ["DPI", "new_figure", "save_figure"]
+__all__ = ["DPI", "figure_format", "new_figure", "save_figure"]
 
 #: Resolution of written figures, dots per inch.
 DPI = 110
@@ -30,16 +30,22 @@ def new_figure(**kwargs: Any) -> Figure:
     return fig
 
 
-def save_figure(fig: Figure, path: str | Path, dpi: float = DPI) -> Path:
-    """Write ``fig`` to ``path`` atomically, in the format its suffix names (png, svg, pdf, …)."""
-    target = Path(path)
-    fmt = target.suffix.lstrip(".").lower()
+def figure_format(path: str | Path) -> str:
+    """The image format ``path``'s suffix names; InvalidInputError for one matplotlib lacks."""
+    fmt = Path(path).suffix.lstrip(".").lower()
     supported = FigureCanvasAgg.get_supported_filetypes()
     if fmt not in supported:
         raise InvalidInputError(
-            f"cannot write {target}: the suffix must be one of "
+            f"cannot write {path}: the suffix must be one of "
             + ", ".join(f".{s}" for s in sorted(supported))
         )
+    return fmt
+
+
+def save_figure(fig: Figure, path: str | Path, dpi: float = DPI) -> Path:
+    """Write ``fig`` to ``path`` atomically, in the format its suffix names (png, svg, pdf, …)."""
+    target = Path(path)
+    fmt = figure_format(target)
     buffer = io.BytesIO()
     fig.savefig(buffer, format=fmt, dpi=dpi)
     return atomic_write_bytes(target, buffer.getvalue())

@@ -21,7 +21,7 @@ from boomplan.validation import integer
 from boomplan.views.figure import DPI, new_figure
 from boomplan.views.side_view import SideView, side_view
 
-__all__ = ["animate", "frame_steps"]
+__all__ = ["animate", "frame_steps", "movie_writer"]
 
 _COLOUR = "tab:blue"
 
@@ -31,7 +31,8 @@ def frame_steps(completed_steps: int, stride: int) -> list[int]:
     return sorted(set(range(0, completed_steps + 1, stride)) | {completed_steps})
 
 
-def _writer(path: Path, fps: int) -> AbstractMovieWriter:
+def movie_writer(path: Path, fps: int = 10) -> AbstractMovieWriter:
+    """The writer for ``path``'s suffix: Pillow for .gif, ffmpeg for .mp4 (if installed)."""
     suffix = path.suffix.lower()
     if suffix == ".gif":
         return PillowWriter(fps=fps)
@@ -74,7 +75,7 @@ class _Frame:
         self.trace.set_data(self.view.tip[: k + 1, 0], self.view.tip[: k + 1, 1])
         self.sections.set_data(pts[:, 0], pts[:, 1])
         self.marks.set_offsets(pts[self.joints])
-        self.marks.set_facecolors(
+        self.marks.set_facecolor(
             [_COLOUR if self.view.working[k, i] else "white" for i in self.joints]
         )
 
@@ -101,7 +102,7 @@ def animate(
     target = Path(path)
     fps = integer("fps", fps, 1)
     stride = integer("stride", stride, 1)
-    writer = _writer(target, fps)
+    writer = movie_writer(target, fps)
     view = side_view(plan)
     fig = new_figure(figsize=(8, 5))
     ax = fig.add_subplot()
