@@ -32,7 +32,13 @@ def reduced(tmp_path_factory):
     repro = run_reproduction(
         CASES, TABLE_METHODS, SWEEP_CASES, THRESHOLDS_DEG, progress=lines.append
     )
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    before = (matplotlib.get_backend(), plt.get_fignums())
     data = write_outputs(repro, out, out / "report.json")
+    # The figures are drawn without pyplot: the backend and pyplot's figures are as they were.
+    assert (matplotlib.get_backend(), plt.get_fignums()) == before
     return repro, data, out, lines
 
 

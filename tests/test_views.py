@@ -192,3 +192,37 @@ def test_views_without_matplotlib_raise_one_clear_error(short_plan, monkeypatch,
     assert main(["plan", "--case", "3", "--plot", "x.png"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("boomplan: error:") and "boomplan[plots]" in err and "\n" not in err
+
+
+def test_the_side_view_keeps_the_sections_lengths_on_a_slewed_boom(boom):
+    """All of a posture lies in one vertical plane, so seen in it each section keeps its
+    3-D length and the tip its height, at any slew angle."""
+    from boomplan.postures import joint_points
+    from boomplan.views.side_view import side_view
+
+    q0 = boom.q_from_degrees(slew=35, boom=[75, 140, 150, 150, 130, 90])
+    path = boomplan.line(boom.tip_position(q0), delta=[-0.3, 0.3, 0.2], step=0.1)
+    plan = boomplan.plan(boom, q0, path, method="wni", formulation="closed-form")
+    view = side_view(plan)
+    for k in range(plan.completed_steps + 1):
+        points = joint_points(boom, plan.q[k])
+        np.testing.assert_allclose(
+            np.linalg.norm(np.diff(view.points[k], axis=0), axis=1),
+            np.linalg.norm(np.diff(points, axis=0), axis=1),
+            atol=1e-9,
+        )
+        np.testing.assert_allclose(view.points[k, :, 1], points[:, 2], atol=1e-12)
+        # Reach: the horizontal distance of the tip from the slew axis (through the origin).
+        assert view.tip[k, 0] == pytest.approx(np.hypot(*points[-1, :2]), abs=1e-9)
+
+
+def test_an_atomic_write_that_fails_leaves_the_old_file(tmp_path):
+    from boomplan.io import atomic_path, atomic_write_text
+
+    target = atomic_write_text(tmp_path / "a.txt", "old")
+    with pytest.raises(RuntimeError), atomic_path(target) as temp:
+        temp.write_text("half")
+        raise RuntimeError("the writer failed")
+    assert target.read_text() == "old" and sorted(tmp_path.iterdir()) == [target]
+    with pytest.raises(InvalidInputError, match="cannot write"):
+        atomic_write_text(tmp_path / "missing" / "b.txt", "x")

@@ -53,6 +53,15 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--step-mm", type=float, default=100.0, help="sub-trajectory length, mm (default 100)"
     )
+    _add_method_arguments(p)
+    p.add_argument("--csv", type=Path, help="write the joint trajectory (deg) as CSV")
+    p.add_argument("--json", type=Path, help="write the summary as JSON")
+    _add_view_arguments(p)
+    p.set_defaults(run=_run_plan)
+
+
+def _add_method_arguments(p: argparse.ArgumentParser) -> None:
+    """The method, its formulation and solver, and what they are tuned and timed with."""
     p.add_argument(
         "--method",
         default="awni",
@@ -81,10 +90,6 @@ def register(commands: argparse._SubParsersAction) -> None:
         default=1.0,
         help="tip speed for the E1/E2 timing, m/s (default 1.0)",
     )
-    p.add_argument("--csv", type=Path, help="write the joint trajectory (deg) as CSV")
-    p.add_argument("--json", type=Path, help="write the summary as JSON")
-    _add_view_arguments(p)
-    p.set_defaults(run=_run_plan)
 
 
 def _add_view_arguments(p: argparse.ArgumentParser) -> None:
