@@ -518,8 +518,7 @@ def _write_figures(
             raise  # our own bug, not a missing extra
         if progress is not None:
             progress(
-                f"no figures: matplotlib is not installed ({error.name or error}); "
-                "pip install 'boomplan[plots]'"
+                f"no figures: {error.name or 'matplotlib'} is not installed (pip install 'boomplan[plots]')"
             )
         return {}
     if progress is not None:
