@@ -517,9 +517,8 @@ def _write_figures(
         if (error.name or "").startswith("boomplan"):
             raise  # our own bug, not a missing extra
         if progress is not None:
-            progress(
-                f"no figures: {error.name or 'matplotlib'} is not installed (pip install 'boomplan[plots]')"
-            )
+            missing = error.name or "matplotlib"
+            progress(f"no figures: {missing} is not installed (pip install 'boomplan[plots]')")
         return {}
     if progress is not None:
         progress(f"writing figures to {out}")
