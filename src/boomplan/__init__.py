@@ -12,6 +12,9 @@ AWNI, each step solved in the paper's closed form or as a weighted QP.
     >>> path = boomplan.line(boom.tip_position(q0), delta=[10.0, 0, 0])
     >>> result = boomplan.plan(boom, q0, path, method="awni", formulation="qp")
     >>> report = boomplan.evaluate(result)
+
+``boomplan.plot_plan(result)`` and ``boomplan.animate(result, "move.gif")`` draw
+it (matplotlib, the ``boomplan[plots]`` extra, imported only when drawing).
 """
 
 from boomplan.errors import (
