@@ -18,6 +18,7 @@ from boomplan.cli.common import (
     write_json,
 )
 from boomplan.errors import InvalidInputError
+from boomplan.views import animate, plot_plan, require_matplotlib
 
 __all__ = ["register"]
 
@@ -112,8 +113,6 @@ def _check_views(args: argparse.Namespace) -> None:
     """Refuse a picture that cannot be written before planning, not after."""
     if args.plot is None and args.gif is None:
         return
-    from boomplan.views import require_matplotlib
-
     require_matplotlib("--plot and --gif")
     if args.plot is not None:
         from boomplan.views.figure import figure_format
@@ -128,13 +127,10 @@ def _check_views(args: argparse.Namespace) -> None:
 def _write_views(args: argparse.Namespace, result) -> None:
     """The pictures asked for (after the CSV/JSON: a plan is worth keeping without them)."""
     if args.plot is not None:
-        from boomplan.views import plot_plan
         from boomplan.views.figure import save_figure
 
         save_figure(plot_plan(result, tip_speed=args.tip_speed), args.plot)
     if args.gif is not None:
-        from boomplan.views import animate
-
         animate(result, args.gif)
 
 

@@ -36,7 +36,9 @@ from boomplan.metrics import DEFAULT_TIP_SPEED, MOTION_EPSILON, Evaluation, eval
 from boomplan.model.boom import BoomModel, paper_boom
 from boomplan.paper.breakdown import Breakdown, breakdown
 from boomplan.paper.cases import CASES, PaperCase
+from boomplan.paper.claims import check_claims
 from boomplan.paper.published import PAPER_START_TIP_MM
+from boomplan.paper.report import write_report
 from boomplan.paths import DEFAULT_STEP
 from boomplan.planning.newton import DEFAULT_TOLERANCE
 from boomplan.planning.planner import plan
@@ -303,8 +305,6 @@ class Reproduction:
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON document of ``boomplan reproduce --json`` (claims included)."""
-        from boomplan.paper.claims import check_claims
-
         data: dict[str, Any] = {
             "cases": {
                 str(c): {key: run.as_dict() for key, run in runs.items()}
@@ -489,8 +489,6 @@ def write_outputs(
     """
     data = repro.as_dict()
     if out_dir is not None:
-        from boomplan.paper.report import write_report
-
         out = Path(out_dir)
         try:
             out.mkdir(parents=True, exist_ok=True)
