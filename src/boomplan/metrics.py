@@ -210,7 +210,7 @@ def evaluate(
 
     moving = np.abs(dq) > MOTION_EPSILON
     boom_moving = moving[:, list(boom.boom_indices)].sum(axis=1)
-    used = tuple(n for n, u in zip(names, np.atleast_1d(moving.any(axis=0)), strict=True) if u)
+    used = tuple(n for n, u in zip(names, np.asarray(moving.any(axis=0)), strict=True) if u)
     switches = sum(1 for e in result.events if e.kind is EventKind.SWITCH_ON and e.step > 0)
     return Evaluation(
         E1=E1,

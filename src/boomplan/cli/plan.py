@@ -20,6 +20,7 @@ from boomplan.cli.common import (
 )
 from boomplan.errors import InvalidInputError
 from boomplan.solvers.registry import solver_help
+from boomplan.views import animate, plot_plan, require_matplotlib
 
 __all__ = ["register"]
 
@@ -55,6 +56,15 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--step-mm", type=float, default=100.0, help="sub-trajectory length, mm (default 100)"
     )
+    _add_method_arguments(p)
+    _add_obstacle_arguments(p)
+    _add_output_arguments(p)
+    _add_view_arguments(p)
+    p.set_defaults(run=_run_plan)
+
+
+def _add_method_arguments(p: argparse.ArgumentParser) -> None:
+    """The method, its formulation and solver, and what they are tuned and timed with."""
     p.add_argument(
         "--method",
         default="awni",
@@ -81,12 +91,10 @@ def register(commands: argparse._SubParsersAction) -> None:
         default=1.0,
         help="tip speed for the E1/E2 timing, m/s (default 1.0)",
     )
-    _add_obstacle_arguments(p)
-    _add_output_arguments(p)
-    p.set_defaults(run=_run_plan)
 
 
 def _add_obstacle_arguments(p: argparse.ArgumentParser) -> None:
+    """Obstacles every section keeps clear of (QP only)."""
     p.add_argument(
         "--obstacles",
         type=Path,
@@ -134,6 +142,47 @@ def _add_output_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_view_arguments(p: argparse.ArgumentParser) -> None:
+    """--plot and --gif: pictures of the plan (matplotlib, the boomplan[plots] extra)."""
+    p.add_argument(
+        "--plot",
+        type=Path,
+        metavar="FILE.png",
+        help="draw the postures every metre and the joint speeds (png, svg or pdf)",
+    )
+    p.add_argument(
+        "--gif",
+        type=Path,
+        metavar="FILE.gif",
+        help="write the motion as an animation (.gif; .mp4 needs ffmpeg)",
+    )
+
+
+def _check_views(args: argparse.Namespace) -> None:
+    """Refuse a picture that cannot be written before planning, not after."""
+    if args.plot is None and args.gif is None:
+        return
+    require_matplotlib("--plot and --gif")
+    if args.plot is not None:
+        from boomplan.views.figure import figure_format
+
+        figure_format(args.plot)
+    if args.gif is not None:
+        from boomplan.views.animation import movie_writer
+
+        movie_writer(args.gif)
+
+
+def _write_views(args: argparse.Namespace, result) -> None:
+    """The pictures asked for (after the CSV/JSON: a plan is worth keeping without them)."""
+    if args.plot is not None:
+        from boomplan.views.figure import save_figure
+
+        save_figure(plot_plan(result, tip_speed=args.tip_speed), args.plot)
+    if args.gif is not None:
+        animate(result, args.gif)
+
+
 def _build_path(args: argparse.Namespace, boom, q0):
     from boomplan.paper.cases import paper_case
     from boomplan.paths import line, polyline
@@ -162,6 +211,7 @@ def _run_plan(args: argparse.Namespace) -> int:
         raise InvalidInputError("--trajectory-json needs --timed")
     if args.case is not None and args.urdf is not None:
         raise InvalidInputError("--case plans the bundled boom; do not combine it with --urdf")
+    _check_views(args)
     boom = load_boom_from_args(args)
     if args.start_deg is not None:
         q0 = boom.q_from_degrees_vector(float_list(args.start_deg, "--start-deg"))
@@ -202,6 +252,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     if args.json is not None:
         extra = {} if timed_summary is None else {"timed": timed_summary}
         write_json(args.json, {**result.summary(), "evaluation": evaluation.as_dict(), **extra})
+    _write_views(args, result)
     return EXIT_OK if result.ok else EXIT_INCOMPLETE
 
 

@@ -539,14 +539,12 @@ def build_pinocchio_model_from_text(
         locked: Joints that will be locked (they may be prismatic or continuous).
     """
     checked = check_urdf_text(text, source, locked)
-    failure: str | None
+    failure: str | None = None
     with _captured_stderr() as detail:
         try:
             model = pin.buildModelFromXML(checked)
         except Exception as error:  # whatever the binding raises, the host must not crash
             failure = f"{type(error).__name__}: {error}"
-        else:
-            failure = None
     if failure is not None:
         reason = " ".join(line.strip() for line in detail[0].splitlines() if "Error" in line)
         raise BoomFileError(f"Pinocchio could not build a model: {reason or failure}", source)
