@@ -11,9 +11,11 @@ Units: metres, kilograms, seconds and radians. Degrees appear only in the
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -60,7 +62,7 @@ class BoomModel:
     ) -> None:
         check_model(model, tip=tip, slew=slew, source=source)
         self._model = model
-        self._data = model.createData()
+        self._workspaces = threading.local()
         self.name: str = model.name
         self.source = source
         self.tip_frame = tip
@@ -75,6 +77,40 @@ class BoomModel:
             i for i in range(len(self.joint_names)) if i != self.slew_index
         )
         self._axis_inertia = _inertia_about_own_axes(model)
+
+    # ------------------------------------------------------- thread workspaces
+    @property
+    def _data(self) -> pin.Data:
+        """This thread's Pinocchio ``Data``: the workspace of FK, Jacobians, CRBA, RNEA.
+
+        A BoomModel is shared by many threads at once (one boom, many plans);
+        a ``Data`` written by two threads between ``forwardKinematics`` and
+        ``updateFramePlacement`` gives one thread the other's tip. So each
+        thread gets its own, made on first use; the model itself is read only.
+        """
+        data = getattr(self._workspaces, "data", None)
+        if data is None:
+            data = self._model.createData()
+            self._workspaces.data = data
+        return data
+
+    def __getstate__(self) -> dict[str, Any]:
+        # Workspaces are per thread and per object: never copied or pickled.
+        state = self.__dict__.copy()
+        del state["_workspaces"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # Used by copy.copy, copy.deepcopy and pickle: a fresh set of workspaces, and
+        # limits as read-only as the original's (pickle restores arrays writable).
+        self.__dict__.update(state)
+        self._workspaces = threading.local()
+        for name in ("lower", "upper"):
+            limits = getattr(self, name)
+            if limits.flags.writeable:
+                limits = limits.copy()
+                limits.flags.writeable = False
+                setattr(self, name, limits)
 
     # ------------------------------------------------------------------ basics
     @property
