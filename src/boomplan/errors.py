@@ -18,6 +18,7 @@ __all__ = [
     "BoomModelError",
     "BoomplanError",
     "InvalidInputError",
+    "SolverInUseError",
     "SolverUnavailableError",
     "UnknownFrameError",
     "UnknownJointError",
@@ -66,3 +67,11 @@ class InvalidInputError(BoomplanError, ValueError):
 
 class SolverUnavailableError(BoomplanError):
     """The requested QP solver is unknown or not installed."""
+
+
+class SolverInUseError(BoomplanError):
+    """A persistent step solver was called by a second plan while one was using it.
+
+    A persistent backend keeps one native workspace; two threads in it at once
+    corrupt it. Give each thread (each concurrent plan) its own step solver.
+    """

@@ -26,6 +26,7 @@ warm-starts the next problem.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Mapping
 from ctypes import c_int
 from dataclasses import replace
@@ -34,7 +35,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sparse
 
-from boomplan.errors import InvalidInputError, SolverUnavailableError
+from boomplan.errors import InvalidInputError, SolverInUseError, SolverUnavailableError
 from boomplan.solvers.qp import SOLVER_SETTINGS, solve_checked
 from boomplan.step.problem import (
     BOUND_TOLERANCE,
@@ -93,6 +94,17 @@ class PersistentBackend:
         self._warm = False
         #: Warm-started solves that failed and were repeated cold.
         self.cold_retries = 0
+        # Held by the solve (or the plan start) in progress: the native workspace
+        # must never have two users at once (OSQP segfaulted, DAQP aborted in glibc).
+        self._in_use = threading.RLock()
+
+    def _claim(self) -> None:
+        """Take the workspace, or raise at once if another thread holds it (never wait)."""
+        if not self._in_use.acquire(blocking=False):
+            raise SolverInUseError(
+                f"solver {self.name} is in use by another plan; "
+                "give each thread its own step solver"
+            )
 
     def solve(self, problem: StepProblem) -> StepSolution:
         """Solve ``problem`` and check the answer (see :func:`boomplan.solvers.qp.solve_checked`).
@@ -101,7 +113,34 @@ class PersistentBackend:
         checks) is repeated once from a fresh workspace, so that a warm start
         never makes the backend less reliable than a cold one; ``cold_retries``
         counts those repeats.
+
+        Raises:
+            SolverInUseError: another thread is inside this solver (a solver is
+                not shared between concurrent plans; plan() by name makes its own).
         """
+        self._claim()
+        try:
+            return self._solve(problem)
+        finally:
+            self._in_use.release()
+
+    def begin_plan(self) -> None:
+        """Start a new plan cold: nothing of the previous plan warm-starts this one.
+
+        :func:`boomplan.plan` calls it, so that a solver reused from plan to plan
+        gives each plan what a fresh solver gives (a warm ProxQP workspace carried
+        over from the previous plan changed its steps).
+
+        Raises:
+            SolverInUseError: another thread is inside this solver.
+        """
+        self._claim()
+        try:
+            self.reset()
+        finally:
+            self._in_use.release()
+
+    def _solve(self, problem: StepProblem) -> StepSolution:
         solution = solve_checked(problem, self.name, self._trusted_solve, self.max_condition)
         if solution.ok:
             return solution
