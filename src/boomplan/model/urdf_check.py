@@ -15,11 +15,9 @@ then checked by :func:`check_model` (joint kinds, serial chain, tip, slew).
 from __future__ import annotations
 
 import math
-import os
 import re
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
+import subprocess
+import sys
 from pathlib import Path
 from xml.parsers import expat
 
@@ -414,24 +412,49 @@ def _check_link(link: dict, source: Path | None) -> None:
             )
 
 
-@contextmanager
-def _captured_stderr() -> Iterator[list[str]]:
-    """Capture what C code writes on file descriptor 2 (urdfdom's error lines)."""
-    captured: list[str] = []
-    with tempfile.TemporaryFile(mode="w+b") as sink:
-        saved = os.dup(2)
-        try:
-            os.dup2(sink.fileno(), 2)
-            yield captured
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            sink.seek(0)
-            captured.append(sink.read().decode(errors="replace"))
+#: Seconds allowed to the child process that re-parses a refused URDF for urdfdom's detail.
+PARSER_DETAIL_TIMEOUT = 60.0
+
+#: The child's program: parse the URDF on stdin; urdfdom prints its detail on stderr.
+_DETAIL_PROGRAM = "import sys, pinocchio; pinocchio.buildModelFromXML(sys.stdin.read())"
+
+
+def _parser_detail(text: str) -> str:
+    """What urdfdom prints on stderr for ``text``, read from a child process that parses it.
+
+    urdfdom (inside Pinocchio) prints its diagnostics on the C-level stderr. Capturing
+    them in-process means pointing file descriptor 2, which the whole process shares,
+    at a temporary file: other threads' messages are lost meanwhile, and two loads at
+    once can leave fd 2 on a deleted file. So the library never touches fd 2; only a
+    document Pinocchio refused is parsed again in a child, whose stderr is its own.
+    That costs an interpreter start and a Pinocchio import (about 1 s, against 2 ms
+    for the in-process parse), paid on the error path only. "" if the child fails.
+    """
+    try:
+        child = subprocess.run(
+            [sys.executable, "-c", _DETAIL_PROGRAM],
+            input=text.encode(),
+            capture_output=True,
+            timeout=PARSER_DETAIL_TIMEOUT,
+            check=False,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    return child.stderr.decode(errors="replace")
+
+
+def _error_lines(text: str) -> str:
+    """urdfdom's "Error: ..." lines of ``text``, joined (not the child's Python traceback)."""
+    return " ".join(
+        s for s in (line.strip() for line in text.splitlines()) if s.startswith("Error")
+    )
 
 
 def build_pinocchio_model(path: Path) -> pin.Model:
-    """Read, check and parse the URDF at ``path`` into a Pinocchio model."""
+    """Read, check and parse the URDF at ``path`` into a Pinocchio model.
+
+    Thread-safe: nothing process-wide (file descriptor 2, the cwd) is changed.
+    """
     try:
         if not path.exists():
             raise BoomFileError("no such file", path)
@@ -446,17 +469,12 @@ def build_pinocchio_model(path: Path) -> pin.Model:
     if len(data) > MAX_URDF_BYTES:
         raise BoomFileError(_too_large(path.stat().st_size), path)
     text = check_urdf_text(data, path)
-    with _captured_stderr() as detail:
-        try:
-            model = pin.buildModelFromXML(text)
-        except Exception as error:  # whatever the binding raises, the host must not crash
-            failure = f"{type(error).__name__}: {error}"
-        else:
-            failure = None
-    if failure is not None:
-        reason = " ".join(line.strip() for line in detail[0].splitlines() if "Error" in line)
-        raise BoomFileError(f"Pinocchio could not build a model: {reason or failure}", path)
-    return model
+    try:
+        return pin.buildModelFromXML(text)
+    except Exception as error:  # whatever the binding raises, the host must not crash
+        failure = f"{type(error).__name__}: {error}"
+    reason = _error_lines(_parser_detail(text))
+    raise BoomFileError(f"Pinocchio could not build a model: {reason or failure}", path)
 
 
 def check_model(model: pin.Model, tip: str, slew: str | None, source: Path | None) -> None:
