@@ -15,12 +15,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from boomplan.errors import InvalidInputError
-from boomplan.validation import finite_array
+from boomplan.validation import finite_array, positive_number
 
 __all__ = ["DEFAULT_STEP", "TipPath", "line", "polyline"]
 
 #: Default sub-trajectory length, m (the paper's 100 mm).
 DEFAULT_STEP = 0.1
+
+#: Shortest polyline segment accepted, m. Below it a segment cannot be cut into a
+#: target (the end-on-vertex rule merges pieces shorter than 1e-9 m), and a
+#: nanometre is far below any boom's precision: such a segment is refused.
+MIN_SEGMENT = 1e-9
 
 #: Most sub-trajectories of a path (1 km at 10 mm): bounds memory and planning time.
 MAX_SUB_TRAJECTORIES = 100_000
@@ -90,19 +95,14 @@ class TipPath:
 
 
 def _as_point(value: Sequence[float] | np.ndarray, what: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
+    arr = finite_array(what, value)
     if arr.shape != (3,):
         raise InvalidInputError(f"{what} must be 3 numbers (x, y, z in m), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"{what} must be finite, got {arr.tolist()}")
     return arr
 
 
 def _check_step(step: float) -> float:
-    step = float(step)
-    if not np.isfinite(step) or step <= 0.0:
-        raise InvalidInputError(f"path step must be a positive length in m, got {step}")
-    return step
+    return positive_number("path step", step, "m")
 
 
 def polyline(points: Sequence[Sequence[float]] | np.ndarray, step: float = DEFAULT_STEP) -> TipPath:
@@ -116,7 +116,12 @@ def polyline(points: Sequence[Sequence[float]] | np.ndarray, step: float = DEFAU
             zero-length segment or a non-positive step.
     """
     step = _check_step(step)
-    vertices = [_as_point(p, f"point {i}") for i, p in enumerate(points)]
+    try:
+        vertices = [_as_point(p, f"point {i}") for i, p in enumerate(points)]
+    except TypeError:  # not iterable
+        raise InvalidInputError(
+            f"points must be a sequence of (x, y, z) in m, got {points!r:.80}"
+        ) from None
     if len(vertices) < 2:
         raise InvalidInputError("a path needs at least two points")
     total = sum(float(np.linalg.norm(b - a)) for a, b in itertools.pairwise(vertices))
@@ -129,8 +134,12 @@ def polyline(points: Sequence[Sequence[float]] | np.ndarray, step: float = DEFAU
     corners = [0]
     for i, (a, b) in enumerate(itertools.pairwise(vertices)):
         length = float(np.linalg.norm(b - a))
-        if length < 1e-12:
-            raise InvalidInputError(f"path segment {i} (point {i} to {i + 1}) has zero length")
+        if length < MIN_SEGMENT:
+            size = "zero length" if length == 0.0 else f"a length of {length:.3g} m"
+            raise InvalidInputError(
+                f"path segment {i} (point {i} to {i + 1}) has {size}, below the shortest "
+                f"segment of {MIN_SEGMENT:g} m; drop the repeated point"
+            )
         pieces = int(np.floor(length / step + 1e-9))
         distances = [step * k for k in range(1, pieces + 1)]
         if length - pieces * step > 1e-9 * max(1.0, length):
