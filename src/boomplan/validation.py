@@ -46,6 +46,8 @@ def integer(name: str, value: Any, minimum: int, maximum: int | None = None) -> 
 
 def finite_array(name: str, value: Any, shape: tuple[int, ...] | None = None) -> np.ndarray:
     """``value`` as a float array of ``shape`` with finite entries (a copy)."""
+    if value is None or isinstance(value, str | bytes):
+        raise InvalidInputError(f"{name} must be numbers, got {value!r:.80}")
     if np.iscomplexobj(value):
         raise InvalidInputError(f"{name} must be real numbers, got complex values")
     try:

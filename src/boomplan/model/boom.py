@@ -11,6 +11,7 @@ Units: metres, kilograms, seconds and radians. Degrees appear only in the
 
 from __future__ import annotations
 
+import os
 import threading
 from collections.abc import Mapping, Sequence
 from importlib import resources
@@ -22,6 +23,7 @@ import pinocchio as pin
 
 from boomplan.errors import InvalidInputError, UnknownJointError
 from boomplan.model.urdf_check import build_pinocchio_model, check_model
+from boomplan.validation import finite_array
 
 __all__ = [
     "BoomModel",
@@ -60,6 +62,10 @@ class BoomModel:
         slew: str | None = "slew",
         source: Path | None = None,
     ) -> None:
+        if not isinstance(model, pin.Model):
+            raise InvalidInputError(f"model must be a pinocchio.Model, got {type(model).__name__}")
+        if not isinstance(tip, str) or not (slew is None or isinstance(slew, str)):
+            raise InvalidInputError(f"tip and slew must be names (strings), got {tip!r}, {slew!r}")
         check_model(model, tip=tip, slew=slew, source=source)
         self._model = model
         self._workspaces = threading.local()
@@ -140,6 +146,8 @@ class BoomModel:
 
     def index(self, joint: str) -> int:
         """Index in ``q`` of the actuated joint named ``joint``."""
+        if not isinstance(joint, str):
+            raise InvalidInputError(f"a joint name must be a string, got {joint!r:.80}")
         try:
             return self.joint_names.index(joint)
         except ValueError:
@@ -156,6 +164,9 @@ class BoomModel:
     # ------------------------------------------------------------- validation
     def check_configuration(self, q: Sequence[float] | np.ndarray, what: str = "q") -> np.ndarray:
         """Return ``q`` as a float array after checking its length, finiteness and limits.
+
+        A joint up to :data:`LIMIT_TOLERANCE` outside a limit is accepted and put on
+        the limit, so that the configuration returned is inside the limits exactly.
 
         Raises:
             InvalidInputError: naming the joint, value and limit at fault.
@@ -182,15 +193,34 @@ class BoomModel:
                     f"{what}: joint {name} = {np.degrees(value):.6g} deg is outside its limits "
                     f"[{np.degrees(self.lower[i]):.6g}, {np.degrees(self.upper[i]):.6g}] deg"
                 )
-        return arr.copy()
+        return np.clip(arr, self.lower, self.upper)  # a copy, inside the limits exactly
+
+    def _joint_vector(self, value: Any, what: str = "q") -> np.ndarray:
+        """``value`` as a float vector of nq entries (one per joint); no limit check.
+
+        The kinematics are called at every Newton iteration: a float64 array of the
+        right shape passes as it is; anything else is converted and checked, so that
+        Pinocchio never sees a malformed argument (it raises Boost.Python errors).
+        """
+        if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (self.nq,):
+            return value
+        arr = finite_array(what, value)
+        if arr.shape != (self.nq,):
+            raise InvalidInputError(
+                f"{what} must have {self.nq} values ({', '.join(self.joint_names)}), "
+                f"got shape {arr.shape}"
+            )
+        return arr
 
     def within_limits(self, q: np.ndarray, tolerance: float = LIMIT_TOLERANCE) -> bool:
         """True when every joint of ``q`` is within its limits (± ``tolerance`` rad)."""
+        q = self._joint_vector(q)
         return bool(np.all(q >= self.lower - tolerance) and np.all(q <= self.upper + tolerance))
 
     # -------------------------------------------------------------- kinematics
     def tip_position(self, q: np.ndarray) -> np.ndarray:
         """Tip position in the world frame, m, shape (3,)."""
+        q = self._joint_vector(q)
         pin.forwardKinematics(self._model, self._data, q)
         return pin.updateFramePlacement(self._model, self._data, self._tip_id).translation.copy()
 
@@ -204,6 +234,7 @@ class BoomModel:
         This is the call the Newton iterations make: one forward-kinematics pass
         serves both the error ΔP of eq. (7) and the Jacobian J(Θ) of eq. (3).
         """
+        q = self._joint_vector(q)
         model, data = self._model, self._data
         pin.computeJointJacobians(model, data, q)
         position = pin.updateFramePlacement(model, data, self._tip_id).translation.copy()
@@ -213,7 +244,7 @@ class BoomModel:
     # ---------------------------------------------------------------- dynamics
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space mass matrix M(q) from CRBA, kg·m², symmetric (nq, nq)."""
-        upper = pin.crba(self._model, self._data, q)
+        upper = pin.crba(self._model, self._data, self._joint_vector(q))
         return np.triu(upper) + np.triu(upper, 1).T
 
     def joint_torques(
@@ -223,10 +254,14 @@ class BoomModel:
 
         Gravity is the URDF world's, −9.81 m/s² along z.
         """
+        q = self._joint_vector(q)
+        velocity = self._joint_vector(velocity, "velocity")
+        acceleration = self._joint_vector(acceleration, "acceleration")
         return pin.rnea(self._model, self._data, q, velocity, acceleration).copy()
 
     def gravity_torques(self, q: np.ndarray) -> np.ndarray:
         """Joint torques that hold the boom still at ``q``, N·m, shape (nq,)."""
+        q = self._joint_vector(q)
         return pin.computeGeneralizedGravity(self._model, self._data, q).copy()
 
     # ----------------------------------------------------------- degree edges
@@ -249,7 +284,7 @@ class BoomModel:
         """
         q = np.zeros(self.nq)
         if boom is not None:
-            values = np.asarray(boom, dtype=float)
+            values = finite_array("boom angles", boom)
             if values.shape != (len(self.boom_indices),):
                 raise InvalidInputError(
                     f"boom angles: expected {len(self.boom_indices)} values "
@@ -257,16 +292,16 @@ class BoomModel:
                 )
             q[list(self.boom_indices)] = np.radians(values)
         if self.slew_index is not None and slew is not None:
-            q[self.slew_index] = np.radians(float(slew))
+            q[self.slew_index] = np.radians(finite_array("slew", slew, ()))
         elif self.slew_index is None and slew not in (None, 0, 0.0):
             raise InvalidInputError(f"boom {self.name!r} has no slew joint; got slew={slew}")
         for name, value in by_name.items():
-            q[self.index(name)] = np.radians(float(value))
+            q[self.index(name)] = np.radians(finite_array(name, value, ()))
         return self.check_configuration(q)
 
     def q_from_degrees_vector(self, degrees: Sequence[float]) -> np.ndarray:
         """Configuration (rad) from a full vector of angles in degrees, in ``q`` order."""
-        arr = np.asarray(degrees, dtype=float)
+        arr = finite_array("angles in degrees", degrees)
         if arr.shape != (self.nq,):
             raise InvalidInputError(
                 f"expected {self.nq} angles in degrees ({', '.join(self.joint_names)}), "
@@ -276,6 +311,7 @@ class BoomModel:
 
     def to_degrees(self, q: np.ndarray) -> dict[str, float]:
         """Joint angles of ``q`` in degrees, by joint name."""
+        q = self._joint_vector(q)
         return {name: float(np.degrees(v)) for name, v in zip(self.joint_names, q, strict=True)}
 
     def limits_degrees(self) -> Mapping[str, tuple[float, float]]:
@@ -308,6 +344,8 @@ def bundled_urdf(name: str) -> Path:
     Looks inside the installed package first, then in the source tree's
     top-level ``urdf/`` folder (editable installs and checkouts).
     """
+    if not isinstance(name, str):
+        raise InvalidInputError(f"a bundled boom is named by a string, got {name!r:.80}")
     filename = name if name.endswith(".urdf") else f"{name}.urdf"
     candidates = [
         Path(str(resources.files("boomplan") / "urdf" / filename)),
@@ -334,6 +372,12 @@ def load_boom(path: str | Path, tip: str = "tip", slew: str | None = "slew") -> 
         BoomModelError: the URDF loads but cannot be planned with (joint
             types, limits, masses, unknown tip or slew).
     """
+    if not isinstance(path, str | os.PathLike) or isinstance(path, bytes):
+        raise InvalidInputError(f"path must be a URDF file path (str or Path), got {path!r:.80}")
+    if not isinstance(tip, str):
+        raise InvalidInputError(f"tip must be a frame name (a string), got {tip!r:.80}")
+    if slew is not None and not isinstance(slew, str):
+        raise InvalidInputError(f"slew must be a joint name (a string) or None, got {slew!r:.80}")
     path = Path(path)
     model = build_pinocchio_model(path)
     return BoomModel(model, tip=tip, slew=slew, source=path)
