@@ -53,7 +53,7 @@ def test_segments_shorter_than_a_nanometre_are_refused(length):
     start = np.array([1.0, 2.0, 3.0])
     for build in (
         lambda: boomplan.line(start, [length, 0.0, 0.0]),
-        lambda: boomplan.polyline([start, start + [0.0, 0.0, 1.0], start + [0, length, 1.0]]),
+        lambda: boomplan.polyline([start, [*start, 0.0, 0.0, 1.0], [*start, 0, length, 1.0]]),
     ):
         with pytest.raises(boomplan.InvalidInputError, match="shortest segment of 1e-09 m"):
             build()
@@ -62,6 +62,6 @@ def test_segments_shorter_than_a_nanometre_are_refused(length):
 @pytest.mark.parametrize("length", [1e-9, 2e-9, 1e-6])
 def test_segments_of_a_nanometre_and_more_end_on_their_vertex(length):
     start = np.array([1.0, 2.0, 3.0])
-    path = boomplan.polyline([start, start + [0.0, 0.0, 1.0], start + [0, length, 1.0]])
-    assert np.array_equal(path.points[-1], start + [0, length, 1.0])
+    path = boomplan.polyline([start, [*start, 0.0, 0.0, 1.0], [*start, 0, length, 1.0]])
+    assert np.array_equal(path.points[-1], [*start, 0, length, 1.0])
     assert path.corners[-1] == path.n_steps and path.n_steps == 11

@@ -14,14 +14,14 @@ import sys
 import threading
 from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 
 import numpy as np
 import pytest
+from conftest import random_configurations
 
 import boomplan
 from boomplan.paper.cases import paper_case
-from conftest import random_configurations
 
 THREADS = 8
 
@@ -42,10 +42,8 @@ def _in_threads(jobs: list[Callable[[], object]]) -> list[object]:
     barrier = threading.Barrier(THREADS)
 
     def run(job: Callable[[], object]) -> object:
-        try:
+        with suppress(threading.BrokenBarrierError):
             barrier.wait(timeout=10)
-        except threading.BrokenBarrierError:
-            pass
         return job()
 
     with _fast_switching(), ThreadPoolExecutor(THREADS) as pool:
