@@ -47,13 +47,16 @@ def test_bad_paths_raise(points, step):
         boomplan.polyline(points, step=step)
 
 
+UP = np.array([0.0, 0.0, 1.0])
+
+
 @pytest.mark.parametrize("length", [0.0, 1e-13, 1e-12, 5e-12, 1e-11, 3e-10, 9.99e-10])
 def test_segments_shorter_than_a_nanometre_are_refused(length):
     # issue 13, defect 5: lengths in [1e-12, 1e-9) m raised IndexError.
     start = np.array([1.0, 2.0, 3.0])
     for build in (
         lambda: boomplan.line(start, [length, 0.0, 0.0]),
-        lambda: boomplan.polyline([start, [*start, 0.0, 0.0, 1.0], [*start, 0, length, 1.0]]),
+        lambda: boomplan.polyline([start, start + UP, start + UP + np.array([0, length, 0])]),
     ):
         with pytest.raises(boomplan.InvalidInputError, match="shortest segment of 1e-09 m"):
             build()
@@ -62,6 +65,7 @@ def test_segments_shorter_than_a_nanometre_are_refused(length):
 @pytest.mark.parametrize("length", [1e-9, 2e-9, 1e-6])
 def test_segments_of_a_nanometre_and_more_end_on_their_vertex(length):
     start = np.array([1.0, 2.0, 3.0])
-    path = boomplan.polyline([start, [*start, 0.0, 0.0, 1.0], [*start, 0, length, 1.0]])
-    assert np.array_equal(path.points[-1], [*start, 0, length, 1.0])
+    end = start + UP + np.array([0.0, length, 0.0])
+    path = boomplan.polyline([start, start + UP, end])
+    assert np.array_equal(path.points[-1], end)
     assert path.corners[-1] == path.n_steps and path.n_steps == 11
