@@ -30,6 +30,7 @@ import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.result import EventKind, PlanResult
+from boomplan.validation import tip_speed as checked_tip_speed
 
 __all__ = ["DEFAULT_TIP_SPEED", "MOTION_EPSILON", "Evaluation", "evaluate", "motion_profile"]
 
@@ -135,8 +136,15 @@ def evaluate(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> Evalua
 
     Args:
         result: A plan (complete or stopped; only what was planned counts).
-        tip_speed: Constant tip speed v, m/s.
+        tip_speed: Constant tip speed v, m/s, within
+            [:data:`boomplan.validation.MIN_TIP_SPEED`, :data:`~boomplan.validation.MAX_TIP_SPEED`].
+
+    Raises:
+        InvalidInputError: ``result`` is not a plan, or the tip speed is out of range.
     """
+    if not isinstance(result, PlanResult):
+        raise InvalidInputError(f"result must be a PlanResult, got {type(result).__name__}")
+    tip_speed = checked_tip_speed("tip_speed", tip_speed)
     boom = result.boom
     q = result.q
     m = result.completed_steps

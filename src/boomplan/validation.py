@@ -15,7 +15,21 @@ import numpy as np
 
 from boomplan.errors import InvalidInputError
 
-__all__ = ["finite_array", "integer", "names", "positive_number"]
+__all__ = [
+    "MAX_TIP_SPEED",
+    "MIN_TIP_SPEED",
+    "finite_array",
+    "integer",
+    "names",
+    "positive_number",
+    "tip_speed",
+]
+
+#: Range of the tip speed v of the E1/E2 timing, m/s. A pump boom's tip moves at
+#: well under 1 m/s; outside [1 mm/s, 100 m/s] the timing is not a boom's, and
+#: E2 (∝ v³) or the step time overflow to infinity in the JSON.
+MIN_TIP_SPEED = 1e-3
+MAX_TIP_SPEED = 100.0
 
 
 def positive_number(name: str, value: Any, unit: str = "") -> float:
@@ -73,3 +87,13 @@ def names(name: str, value: str | Sequence[str] | None) -> tuple[str, ...] | Non
     if not all(isinstance(item, str) for item in result):
         raise InvalidInputError(f"{name} must be joint names (strings), got {value!r}")
     return result
+
+
+def tip_speed(name: str, value: Any) -> float:
+    """``value`` as a tip speed in m/s within [:data:`MIN_TIP_SPEED`, :data:`MAX_TIP_SPEED`]."""
+    speed = positive_number(name, value, "m/s")
+    if not MIN_TIP_SPEED <= speed <= MAX_TIP_SPEED:
+        raise InvalidInputError(
+            f"{name} must be between {MIN_TIP_SPEED:g} and {MAX_TIP_SPEED:g} m/s, got {speed:g}"
+        )
+    return speed

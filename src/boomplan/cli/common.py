@@ -3,23 +3,32 @@
 from __future__ import annotations
 
 import argparse
+import io
 import json
+import os
+import re
+import sys
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 
 from boomplan.errors import InvalidInputError
+from boomplan.io import atomic_write_text
 
 __all__ = [
     "EXIT_BAD_INPUT",
     "EXIT_INCOMPLETE",
     "EXIT_OK",
+    "Console",
     "Parser",
     "add_boom_arguments",
+    "console",
     "float_list",
     "int_list",
     "load_boom_from_args",
+    "number",
+    "whole_number",
     "write_json",
 ]
 
@@ -28,23 +37,67 @@ EXIT_INCOMPLETE = 1
 EXIT_BAD_INPUT = 2
 
 
+#: One decimal number, ASCII digits only (Python's float() also takes "1_0",
+#: "nan", "inf" and Arabic-Indic digits: a number list must not).
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?", re.ASCII)
+_INTEGER = re.compile(r"[-+]?\d+", re.ASCII)
+
+#: What argparse must read as a value, not an option: a number or number list
+#: starting with "-" (``--move -1,0,0``). Its own matcher takes only "-1" or "-.5".
+_NEGATIVE_VALUE = re.compile(r"^-\.?\d[\d.,eE+\-]*$", re.ASCII)
+
+
 class Parser(argparse.ArgumentParser):
-    """argparse with a one-line error message and exit code 2."""
+    """argparse with a one-line error message and exit code 2; ``--move -1,0,0`` works."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_VALUE
 
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
+def _fields(text: str, what: str, pattern: re.Pattern[str], kind: str) -> list[str]:
+    """The comma-separated fields of ``text``, each a whole ``pattern`` match (blanks around)."""
+    if not isinstance(text, str) or not text.strip():
+        raise InvalidInputError(f"{what}: expected comma-separated {kind}, got {text!r}")
+    fields = [field.strip(" ") for field in text.split(",")]
+    for position, field in enumerate(fields, start=1):
+        if field == "":
+            raise InvalidInputError(f"{what}: empty field {position} in {text!r}")
+        if pattern.fullmatch(field) is None:
+            raise InvalidInputError(f"{what}: {field!r} (field {position}) is not one of {kind}")
+    return fields
+
+
 def float_list(text: str, what: str, count: int | None = None) -> list[float]:
-    try:
-        values = [float(v) for v in text.replace(" ", "").split(",") if v != ""]
-    except ValueError:
-        raise InvalidInputError(f"{what}: expected comma-separated numbers, got {text!r}") from None
+    """Comma-separated decimal numbers: ``"1.5,-2,3e-1"`` (finite, ASCII, no empty field)."""
+    values = [float(v) for v in _fields(text, what, _NUMBER, "decimal numbers")]
     if count is not None and len(values) != count:
         raise InvalidInputError(f"{what}: expected {count} numbers, got {len(values)} in {text!r}")
     if not all(np.isfinite(values)):
         raise InvalidInputError(f"{what}: numbers must be finite, got {text!r}")
     return values
+
+
+def int_list(text: str, what: str = "list") -> list[int]:
+    """Comma-separated integers: ``"3,4,5"`` (ASCII digits, no empty field)."""
+    return [int(v) for v in _fields(text, what, _INTEGER, "integers")]
+
+
+def number(text: str) -> float:
+    """argparse ``type`` of a single decimal number flag (strict, finite)."""
+    if _NUMBER.fullmatch(text.strip(" ")) is None or not np.isfinite(float(text)):
+        raise argparse.ArgumentTypeError(f"expected a finite decimal number, got {text!r}")
+    return float(text)
+
+
+def whole_number(text: str) -> int:
+    """argparse ``type`` of a single integer flag (strict, ASCII digits)."""
+    if _INTEGER.fullmatch(text.strip(" ")) is None:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+    return int(text)
 
 
 def add_boom_arguments(parser: argparse.ArgumentParser) -> None:
@@ -69,14 +122,48 @@ def load_boom_from_args(args: argparse.Namespace):
 
 
 def write_json(path: Path, payload: dict) -> None:
+    """Write ``payload`` as strict JSON (no NaN or Infinity), atomically."""
     try:
-        path.write_text(json.dumps(payload, indent=2) + "\n")
-    except OSError as error:
-        raise InvalidInputError(f"cannot write {path}: {error.strerror}") from None
-
-
-def int_list(text: str) -> list[int]:
-    try:
-        return [int(v) for v in text.split(",") if v.strip()]
+        text = json.dumps(payload, indent=2, allow_nan=False) + "\n"
     except ValueError:
-        raise InvalidInputError(f"expected comma-separated integers, got {text!r}") from None
+        raise InvalidInputError(
+            f"cannot write {path}: the summary holds a value that is not finite"
+        ) from None
+    atomic_write_text(path, text)
+
+
+class Console:
+    """Standard output that a closed pipe or a full disk never turns into a failure.
+
+    The command's files are its result; the printed summary is a courtesy. So a
+    print that fails (``| head -1``, ``> /dev/full``) stops the printing, points
+    file descriptor 1 at the null device (so that the interpreter's final flush
+    cannot fail either) and lets the work go on; ``error`` keeps what happened.
+    """
+
+    def __init__(self) -> None:
+        self.error: OSError | None = None
+
+    def say(self, text: str) -> None:
+        """Print ``text`` and a newline, flushed."""
+        if self.error is not None:
+            return
+        try:
+            sys.stdout.write(text + "\n")
+            sys.stdout.flush()
+        except OSError as error:
+            self.error = error
+            self._silence()
+
+    @staticmethod
+    def _silence() -> None:
+        try:
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, sys.stdout.fileno())
+            os.close(null)
+        except (OSError, ValueError, io.UnsupportedOperation):
+            pass  # not a real file (tests capture stdout): nothing will flush to a bad fd
+
+
+#: The command's standard output (replaced by :func:`boomplan.cli.main.main` per run).
+console = Console()

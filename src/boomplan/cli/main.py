@@ -11,11 +11,12 @@ or usage. Errors are one line on stderr, never a traceback.
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 from collections.abc import Callable, Sequence
 
 from boomplan.cli import info, plan, reproduce
-from boomplan.cli.common import EXIT_BAD_INPUT, EXIT_INCOMPLETE, EXIT_OK, Parser
+from boomplan.cli.common import EXIT_BAD_INPUT, EXIT_INCOMPLETE, EXIT_OK, Parser, console
 from boomplan.errors import BoomplanError
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_INCOMPLETE", "EXIT_OK", "main"]
@@ -45,14 +46,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``boomplan`` command; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    console.error = None
     try:
-        return args.run(args)
+        code = args.run(args)
     except BoomplanError as error:
         print(f"boomplan: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("boomplan: interrupted", file=sys.stderr)
         return 130
+    # A reader that closed the pipe (| head) wanted no more; a full or broken stdout
+    # is said once. The files were written before anything was printed.
+    if console.error is not None and console.error.errno != errno.EPIPE:
+        reason = console.error.strerror or console.error
+        print(f"boomplan: warning: could not print the summary: {reason}", file=sys.stderr)
+    return code
 
 
 if __name__ == "__main__":

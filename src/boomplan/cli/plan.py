@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 from pathlib import Path
 from typing import Any
 
@@ -13,11 +14,16 @@ from boomplan.cli.common import (
     EXIT_INCOMPLETE,
     EXIT_OK,
     add_boom_arguments,
+    console,
     float_list,
     load_boom_from_args,
+    number,
+    whole_number,
     write_json,
 )
 from boomplan.errors import InvalidInputError
+from boomplan.io import atomic_write_text, check_distinct, check_output_path
+from boomplan.validation import tip_speed
 
 __all__ = ["register"]
 
@@ -31,7 +37,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     add_boom_arguments(p)
     p.add_argument(
         "--case",
-        type=int,
+        type=whole_number,
         choices=range(1, 7),
         metavar="N",
         help="plan the paper's case N (3-6: start pose and 10 m move) on the bundled boom",
@@ -51,7 +57,7 @@ def register(commands: argparse._SubParsersAction) -> None:
         "start -> via... -> start+move, or start -> via... without --move)",
     )
     p.add_argument(
-        "--step-mm", type=float, default=100.0, help="sub-trajectory length, mm (default 100)"
+        "--step-mm", type=number, default=100.0, help="sub-trajectory length, mm (default 100)"
     )
     p.add_argument(
         "--method",
@@ -69,17 +75,17 @@ def register(commands: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--tolerance-mm",
-        type=float,
+        type=number,
         default=0.1,
         help="Newton tolerance on the tip position, mm (default 0.1)",
     )
-    p.add_argument("--threshold-deg", type=float, help="AWNI threshold margin, deg (default 5)")
-    p.add_argument("--max-working", type=int, help="most boom joints moving at once")
+    p.add_argument("--threshold-deg", type=number, help="AWNI threshold margin, deg (default 5)")
+    p.add_argument("--max-working", type=whole_number, help="most boom joints moving at once")
     p.add_argument(
         "--tip-speed",
-        type=float,
+        type=number,
         default=1.0,
-        help="tip speed for the E1/E2 timing, m/s (default 1.0)",
+        help="tip speed for the E1/E2 timing, m/s (default 1.0; 0.001 to 100)",
     )
     p.add_argument("--csv", type=Path, help="write the joint trajectory (deg) as CSV")
     p.add_argument("--json", type=Path, help="write the summary as JSON")
@@ -112,6 +118,8 @@ def _run_plan(args: argparse.Namespace) -> int:
 
     if args.case is not None and args.urdf is not None:
         raise InvalidInputError("--case plans the bundled boom; do not combine it with --urdf")
+    _check_outputs(args)
+    tip_speed("--tip-speed", args.tip_speed)
     boom = load_boom_from_args(args)
     if args.start_deg is not None:
         q0 = boom.q_from_degrees_vector(float_list(args.start_deg, "--start-deg"))
@@ -136,12 +144,22 @@ def _run_plan(args: argparse.Namespace) -> int:
         **options,
     )
     evaluation = evaluate(result, tip_speed=args.tip_speed)
-    print(_summary_text(result, evaluation))
+    # The files first: a closed or full stdout must not cost them (issue 13).
     if args.csv is not None:
         _write_csv(args.csv, result)
     if args.json is not None:
         write_json(args.json, {**result.summary(), "evaluation": evaluation.as_dict()})
+    console.say(_summary_text(result, evaluation))
     return EXIT_OK if result.ok else EXIT_INCOMPLETE
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Refuse, before planning, outputs that cannot be written or that collide."""
+    outputs = {"--csv": args.csv, "--json": args.json}
+    for flag, path in outputs.items():
+        if path is not None:
+            check_output_path(path, flag)
+    check_distinct({"--urdf": args.urdf, **outputs})
 
 
 def _summary_text(result, evaluation) -> str:
@@ -181,23 +199,22 @@ def _summary_text(result, evaluation) -> str:
 
 
 def _write_csv(path: Path, result) -> None:
-    try:
-        with path.open("w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(
-                [
-                    "step",
-                    "distance_m",
-                    "tip_x_m",
-                    "tip_y_m",
-                    "tip_z_m",
-                    *[f"{n}_deg" for n in result.joint_names],
-                ]
-            )
-            distance = result.path.distance
-            for k, (q, tip) in enumerate(zip(result.q_degrees, result.tip, strict=True)):
-                writer.writerow(
-                    [k, f"{distance[k]:.6f}", *(f"{v:.9f}" for v in tip), *(f"{v:.9f}" for v in q)]
-                )
-    except OSError as error:
-        raise InvalidInputError(f"cannot write {path}: {error.strerror}") from None
+    """The joint trajectory in degrees, one row per target, written atomically."""
+    buffer = io.StringIO(newline="")
+    writer = csv.writer(buffer)
+    writer.writerow(
+        [
+            "step",
+            "distance_m",
+            "tip_x_m",
+            "tip_y_m",
+            "tip_z_m",
+            *[f"{n}_deg" for n in result.joint_names],
+        ]
+    )
+    distance = result.path.distance
+    for k, (q, tip) in enumerate(zip(result.q_degrees, result.tip, strict=True)):
+        writer.writerow(
+            [k, f"{distance[k]:.6f}", *(f"{v:.9f}" for v in tip), *(f"{v:.9f}" for v in q)]
+        )
+    atomic_write_text(path, buffer.getvalue())

@@ -6,7 +6,7 @@ import argparse
 import time
 from pathlib import Path
 
-from boomplan.cli.common import float_list, int_list
+from boomplan.cli.common import console, float_list, int_list
 from boomplan.errors import InvalidInputError
 from boomplan.paper.experiments import SWEEP_THRESHOLDS_DEG, reproduce
 
@@ -41,11 +41,11 @@ def _run_reproduce(args: argparse.Namespace) -> int:
     reproduce(
         args.out,
         args.json,
-        cases=int_list(args.cases),
-        sweep_cases=int_list(args.sweep_cases),
+        cases=int_list(args.cases, "--cases"),
+        sweep_cases=int_list(args.sweep_cases, "--sweep-cases"),
         thresholds_deg=float_list(args.thresholds_deg, "--thresholds-deg"),
         figures=not args.no_figures,
-        progress=lambda line: print(line, flush=True),
+        progress=console.say,  # a closed stdout (| head -1) never stops the writing
     )
-    print(f"done in {time.perf_counter() - started:.1f} s", flush=True)
+    console.say(f"done in {time.perf_counter() - started:.1f} s")
     return 0

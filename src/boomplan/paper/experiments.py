@@ -31,6 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 from boomplan.errors import InvalidInputError
+from boomplan.io import atomic_write_text, check_distinct, check_output_path
 from boomplan.methods.paper import METHODS, MethodSettings
 from boomplan.metrics import DEFAULT_TIP_SPEED, MOTION_EPSILON, Evaluation, evaluate
 from boomplan.model.boom import BoomModel, paper_boom
@@ -519,6 +520,7 @@ def reproduce(
         "threshold_sweep": {"1": [{"threshold_deg": 1.0, "E1": ..., "E2": ...}, ...]},
         "claims": [...], ...}``.
     """
+    _check_destinations(out_dir, json_path)  # before the 10 s of planning, not after
     repro = run_reproduction(cases, methods, sweep_cases, thresholds_deg, tip_speed, progress)
     return write_outputs(repro, out_dir, json_path, figures=figures, progress=progress)
 
@@ -537,33 +539,48 @@ def write_outputs(
         The JSON document (:meth:`Reproduction.as_dict`).
     """
     data = repro.as_dict()
+    _check_destinations(out_dir, json_path)
+    # Figures, then the JSON, then REPORT.md last: interrupted anywhere, the folder
+    # never holds a new report beside an old JSON or figures (each file is atomic).
+    report_path: Path | None = None
+    figure_files: dict[str, list[str]] = {}
     if out_dir is not None:
-        from boomplan.paper.report import write_report
-
         out = Path(out_dir)
         try:
             out.mkdir(parents=True, exist_ok=True)
         except OSError as error:
             raise InvalidInputError(f"cannot create {out}: {error.strerror}") from None
-        figure_files: dict[str, list[str]] = {}
         if figures:
             from boomplan.paper.plots import write_figures
 
             if progress is not None:
                 progress(f"writing figures to {out}")
             figure_files = write_figures(repro, out)
-        report = write_report(data, out, figure_files)
-        if progress is not None:
-            progress(f"wrote {report}")
     if json_path is not None:
-        path = Path(json_path)
         try:
-            path.write_text(json.dumps(data, indent=2) + "\n")
-        except OSError as error:
-            raise InvalidInputError(f"cannot write {path}: {error.strerror}") from None
+            text = json.dumps(data, indent=2, allow_nan=False) + "\n"
+        except ValueError:
+            raise InvalidInputError(f"cannot write {json_path}: a figure is not finite") from None
+        written = atomic_write_text(json_path, text)
         if progress is not None:
-            progress(f"wrote {path}")
+            progress(f"wrote {written}")
+    if out_dir is not None:
+        from boomplan.paper.report import write_report
+
+        report_path = write_report(data, out_dir, figure_files)
+        if progress is not None:
+            progress(f"wrote {report_path}")
     return data
+
+
+def _check_destinations(out_dir: str | Path | None, json_path: str | Path | None) -> None:
+    """Refuse a JSON path that is not a regular file or is the report itself."""
+    if out_dir is not None and Path(out_dir).exists() and not Path(out_dir).is_dir():
+        raise InvalidInputError(f"--out {out_dir} is not a folder")
+    if json_path is not None:
+        check_output_path(json_path, "the JSON path")
+        if out_dir is not None:
+            check_distinct({"REPORT.md": Path(out_dir) / "REPORT.md", "the JSON path": json_path})
 
 
 # --------------------------------------------------------------------- command line

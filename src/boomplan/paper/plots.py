@@ -14,6 +14,7 @@ Distances are in metres, angles in degrees, speeds in deg/s.
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -24,6 +25,7 @@ matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt
 import numpy as np
 
+from boomplan.io import atomic_write_bytes
 from boomplan.metrics import motion_profile
 from boomplan.paper.published import PAPER_E1_J_PER_M, PAPER_E2_RAD_S3, PAPER_TABLE_METHODS
 
@@ -40,8 +42,13 @@ _DPI = 110
 
 
 def _save(fig: plt.Figure, out: Path, name: str) -> str:
-    fig.savefig(out / name, dpi=_DPI)
-    plt.close(fig)
+    # Rendered in memory, then written atomically: an interrupt never leaves half a PNG.
+    image = io.BytesIO()
+    try:
+        fig.savefig(image, format="png", dpi=_DPI)
+    finally:
+        plt.close(fig)
+    atomic_write_bytes(out / name, image.getvalue())
     return name
 
 

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from boomplan.errors import InvalidInputError
+from boomplan.io import atomic_write_text
 from boomplan.paper.published import (
     PAPER_E1_J_PER_M,
     PAPER_E2_RAD_S3,
@@ -829,8 +829,4 @@ def write_report(
 ) -> Path:
     """Write ``out_dir/REPORT.md``; returns its path."""
     path = Path(out_dir) / "REPORT.md"
-    try:
-        path.write_text(render_report(data, figures))
-    except OSError as error:
-        raise InvalidInputError(f"cannot write {path}: {error.strerror}") from None
-    return path
+    return atomic_write_text(path, render_report(data, figures))
