@@ -41,6 +41,8 @@ EXIT_BAD_INPUT = 2
 #: "nan", "inf" and Arabic-Indic digits: a number list must not).
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?", re.ASCII)
 _INTEGER = re.compile(r"[-+]?\d+", re.ASCII)
+_DECIMALS = ("a decimal number (ASCII digits)", "decimal numbers")
+_INTEGERS = ("an integer (ASCII digits)", "integers")
 
 #: What argparse must read as a value, not an option: a number or number list
 #: starting with "-" (``--move -1,0,0``). Its own matcher takes only "-1" or "-.5".
@@ -58,22 +60,22 @@ class Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def _fields(text: str, what: str, pattern: re.Pattern[str], kind: str) -> list[str]:
+def _fields(text: str, what: str, pattern: re.Pattern[str], kind: tuple[str, str]) -> list[str]:
     """The comma-separated fields of ``text``, each a whole ``pattern`` match (blanks around)."""
     if not isinstance(text, str) or not text.strip():
-        raise InvalidInputError(f"{what}: expected comma-separated {kind}, got {text!r}")
+        raise InvalidInputError(f"{what}: expected comma-separated {kind[1]}, got {text!r}")
     fields = [field.strip(" ") for field in text.split(",")]
     for position, field in enumerate(fields, start=1):
         if field == "":
             raise InvalidInputError(f"{what}: empty field {position} in {text!r}")
         if pattern.fullmatch(field) is None:
-            raise InvalidInputError(f"{what}: {field!r} (field {position}) is not one of {kind}")
+            raise InvalidInputError(f"{what}: {field!r} (field {position}) is not {kind[0]}")
     return fields
 
 
 def float_list(text: str, what: str, count: int | None = None) -> list[float]:
     """Comma-separated decimal numbers: ``"1.5,-2,3e-1"`` (finite, ASCII, no empty field)."""
-    values = [float(v) for v in _fields(text, what, _NUMBER, "decimal numbers")]
+    values = [float(v) for v in _fields(text, what, _NUMBER, _DECIMALS)]
     if count is not None and len(values) != count:
         raise InvalidInputError(f"{what}: expected {count} numbers, got {len(values)} in {text!r}")
     if not all(np.isfinite(values)):
@@ -83,7 +85,7 @@ def float_list(text: str, what: str, count: int | None = None) -> list[float]:
 
 def int_list(text: str, what: str = "list") -> list[int]:
     """Comma-separated integers: ``"3,4,5"`` (ASCII digits, no empty field)."""
-    return [int(v) for v in _fields(text, what, _INTEGER, "integers")]
+    return [int(v) for v in _fields(text, what, _INTEGER, _INTEGERS)]
 
 
 def number(text: str) -> float:
