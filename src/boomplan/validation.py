@@ -17,13 +17,20 @@ from boomplan.errors import InvalidInputError
 
 __all__ = [
     "MAX_TIP_SPEED",
+    "MIN_THRESHOLD",
     "MIN_TIP_SPEED",
+    "boolean",
     "finite_array",
     "integer",
     "names",
     "positive_number",
+    "threshold",
     "tip_speed",
 ]
+
+#: Smallest Δθ_threshold of eq. (18), rad. Below it the weight's denominator
+#: (θ_boundary − θ) is at rounding level: weights overflow or vanish.
+MIN_THRESHOLD = 1e-6
 
 #: Range of the tip speed v of the E1/E2 timing, m/s. A pump boom's tip moves at
 #: well under 1 m/s; outside [1 mm/s, 100 m/s] the timing is not a boom's, and
@@ -97,3 +104,33 @@ def tip_speed(name: str, value: Any) -> float:
             f"{name} must be between {MIN_TIP_SPEED:g} and {MAX_TIP_SPEED:g} m/s, got {speed:g}"
         )
     return speed
+
+
+def boolean(name: str, value: Any) -> bool:
+    """``value`` if it is a bool (``"False"`` or 0 are refused, not read as truthy)."""
+    if not isinstance(value, bool | np.bool_):
+        raise InvalidInputError(f"{name} must be True or False, got {value!r:.80}")
+    return bool(value)
+
+
+def threshold(name: str, value: Any, ranges: np.ndarray, joints: Sequence[str]) -> float:
+    """Δθ_threshold (rad) above :data:`MIN_THRESHOLD` and below half of every joint range.
+
+    Args:
+        ranges: Joint ranges θ_max − θ_min (rad) of the joints it applies to.
+        joints: Their names, for the message.
+    """
+    margin = positive_number(name, value, "rad")
+    if margin <= MIN_THRESHOLD:
+        raise InvalidInputError(
+            f"{name} must be above {MIN_THRESHOLD:g} rad, got {margin:g} rad "
+            "(eq. 18's weights would overflow)"
+        )
+    narrowest = int(np.argmin(ranges))
+    if 2.0 * margin >= ranges[narrowest]:
+        raise InvalidInputError(
+            f"{name} {np.degrees(margin):.4g} deg leaves joint {joints[narrowest]} (range "
+            f"{np.degrees(ranges[narrowest]):.4g} deg) no working range; it must be below "
+            "half of every boom joint's range"
+        )
+    return margin

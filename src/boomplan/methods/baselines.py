@@ -63,6 +63,7 @@ from boomplan.model.boom import BoomModel
 from boomplan.result import Event
 from boomplan.solvers.closed_form import weighted_least_norm_step
 from boomplan.step.problem import StepProblem
+from boomplan.validation import boolean
 
 __all__ = [
     "MinKEPolicy",
@@ -151,8 +152,11 @@ def baseline_settings(base: BaselineSettings, **overrides: Any) -> BaselineSetti
             f"unknown option(s) for method {base.name}: {', '.join(sorted(unknown))} "
             f"(it takes {', '.join(sorted(known - {'name'})) or 'none'})"
         )
+    flags = {f.name for f in fields(base) if f.type in ("bool", bool)}
     for key, value in overrides.items():
-        if isinstance(value, list | np.ndarray):
+        if key in flags:
+            overrides[key] = boolean(key, value)  # "False" must not switch it on
+        elif isinstance(value, list | np.ndarray):
             overrides[key] = tuple(float(v) for v in value)
     return replace(base, **overrides)
 

@@ -64,7 +64,14 @@ from boomplan.model.boom import BoomModel
 from boomplan.result import Event, EventKind
 from boomplan.solvers.closed_form import weighted_least_norm_step
 from boomplan.step.problem import StepProblem
-from boomplan.validation import finite_array, integer, names, positive_number
+from boomplan.validation import (
+    boolean,
+    finite_array,
+    integer,
+    names,
+    positive_number,
+    threshold,
+)
 from boomplan.weights.adaptive import (
     PAPER_CONSTANT_WEIGHTS,
     adaptive_weights,
@@ -287,16 +294,13 @@ class WorkingSetPolicy:
                 if not self.is_boom[index]:
                     raise InvalidInputError(f"adaptive joint {name!r} is not a boom joint")
                 self.adaptive[index] = True
-        threshold = positive_number("threshold", settings.threshold, "rad")
+        for flag in ("adaptive", "lock_directions", "unit_weights"):
+            boolean(flag, getattr(settings, flag))  # "False" must not lock
         if settings.adaptive or settings.max_working is not None:
             ranges = boom.upper[boom_idx] - boom.lower[boom_idx]
-            narrowest = int(np.argmin(ranges))
-            if 2.0 * threshold >= ranges[narrowest]:
-                raise InvalidInputError(
-                    f"threshold {np.degrees(threshold):.4g} deg leaves joint "
-                    f"{boom.boom_joint_names[narrowest]} (range {np.degrees(ranges[narrowest]):.4g}"
-                    " deg) no working range; it must be below half of every boom joint's range"
-                )
+            threshold("threshold", settings.threshold, ranges, boom.boom_joint_names)
+        else:
+            positive_number("threshold", settings.threshold, "rad")
         if settings.max_working is not None:
             integer("max_working", settings.max_working, 1, n_boom)
         integer("ramp_steps", settings.ramp_steps, 0)

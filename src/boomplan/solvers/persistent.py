@@ -36,6 +36,7 @@ import numpy as np
 import scipy.sparse as sparse
 
 from boomplan.errors import InvalidInputError, SolverInUseError, SolverUnavailableError
+from boomplan.solvers.known_settings import check_solver_settings
 from boomplan.solvers.qp import SOLVER_SETTINGS, solve_checked
 from boomplan.step.problem import (
     BOUND_TOLERANCE,
@@ -44,6 +45,7 @@ from boomplan.step.problem import (
     StepSolution,
     StepStatus,
 )
+from boomplan.validation import boolean
 
 __all__ = [
     "BACKENDS",
@@ -87,8 +89,9 @@ class PersistentBackend:
         warm_start: bool = True,
         max_condition: float = MAX_CONDITION,
     ) -> None:
+        check_solver_settings(self.name, settings)  # a misspelt key, by name
         self.settings = dict(settings or {})
-        self.warm_start = bool(warm_start)
+        self.warm_start = boolean("warm_start", warm_start)
         self.max_condition = max_condition
         self._shape: tuple[int, bool] | None = None
         self._warm = False

@@ -13,6 +13,7 @@ from typing import Any
 
 from boomplan.errors import InvalidInputError
 from boomplan.solvers.closed_form import ClosedFormSolver
+from boomplan.solvers.known_settings import check_solver_settings
 from boomplan.solvers.persistent import BACKENDS, DEFAULT_QP_BACKEND, make_backend
 from boomplan.solvers.qp import QPStepSolver
 from boomplan.solvers.sns import SNSStepSolver
@@ -69,6 +70,7 @@ def make_step_solver(
     name = solver or DEFAULT_QP_BACKEND
     if name in BACKENDS:
         return make_backend(name, settings)
+    check_solver_settings(str(name), settings)
     return QPStepSolver(name, settings)
 
 
