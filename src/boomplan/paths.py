@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from boomplan.errors import InvalidInputError
-from boomplan.validation import finite_array, positive_number
+from boomplan.validation import finite_array, integer, positive_number
 
 __all__ = ["DEFAULT_STEP", "TipPath", "line", "polyline"]
 
@@ -56,7 +56,12 @@ class TipPath:
         if np.any(steps <= 0.0):
             k = int(np.flatnonzero(steps <= 0.0)[0]) + 1
             raise InvalidInputError(f"path sub-trajectory {k} has zero length (a repeated point)")
-        corners = tuple(int(c) for c in self.corners)
+        try:
+            corners = tuple(integer("path corner", c, 0) for c in self.corners)
+        except TypeError:  # not iterable
+            raise InvalidInputError(
+                f"path corners must be point indices, got {self.corners!r:.80}"
+            ) from None
         if any(not 0 <= c < len(points) for c in corners):
             raise InvalidInputError(f"path corners {corners} must index the {len(points)} points")
         points.flags.writeable = False

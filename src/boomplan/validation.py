@@ -23,6 +23,7 @@ __all__ = [
     "finite_array",
     "integer",
     "names",
+    "optional_name",
     "positive_number",
     "threshold",
     "tip_speed",
@@ -134,3 +135,10 @@ def threshold(name: str, value: Any, ranges: np.ndarray, joints: Sequence[str]) 
             "half of every boom joint's range"
         )
     return margin
+
+
+def optional_name(name: str, value: Any) -> str | None:
+    """``value`` if it is a string or None (a formulation, a solver name)."""
+    if value is not None and not isinstance(value, str):
+        raise InvalidInputError(f"{name} must be a name (a string) or None, got {value!r:.80}")
+    return value

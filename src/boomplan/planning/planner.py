@@ -33,7 +33,7 @@ from boomplan.planning.newton import (
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
 from boomplan.solvers.registry import as_step_solver, make_step_solver
 from boomplan.step.problem import StepSolver, StepStatus
-from boomplan.validation import integer, positive_number
+from boomplan.validation import integer, optional_name, positive_number
 
 __all__ = ["plan"]
 
@@ -112,6 +112,8 @@ def plan(
             f"path must be a TipPath (see boomplan.line), got {type(path).__name__}"
         )
     q0 = boom.check_configuration(q0, "start configuration")
+    optional_name("formulation", formulation)
+    optional_name("solver", solver)
     tolerance = positive_number("tolerance", tolerance, "m")
     max_step = positive_number("max_step", max_step, "rad")
     max_iterations = integer("max_iterations", max_iterations, 1, MAX_ITERATIONS_CAP)

@@ -89,6 +89,5 @@ def check_solver_settings(backend: str, settings: Mapping[str, Any] | None) -> N
     if unknown:
         label = _LABELS.get(backend.split("-")[0], backend)
         raise InvalidInputError(
-            f"unknown {label} settings {unknown} for {backend}; "
-            f"it knows {', '.join(sorted(known))}"
+            f"unknown {label} settings {unknown} for {backend}; it knows {', '.join(sorted(known))}"
         )

@@ -18,6 +18,7 @@ from boomplan.solvers.persistent import BACKENDS, DEFAULT_QP_BACKEND, make_backe
 from boomplan.solvers.qp import QPStepSolver
 from boomplan.solvers.sns import SNSStepSolver
 from boomplan.step.problem import StepSolver
+from boomplan.validation import optional_name
 
 __all__ = ["CLOSED_FORM_VARIANTS", "FORMULATIONS", "as_step_solver", "make_step_solver"]
 
@@ -54,6 +55,10 @@ def make_step_solver(
         InvalidInputError: unknown formulation or closed-form variant.
         SolverUnavailableError: unknown or missing QP backend (with the pip command).
     """
+    optional_name("formulation", formulation)
+    optional_name("solver", solver)
+    if settings is not None and not isinstance(settings, Mapping):
+        raise InvalidInputError(f"solver settings must be a mapping, got {settings!r:.80}")
     key = FORMULATIONS.get(str(formulation).lower())
     if key is None:
         raise InvalidInputError(
