@@ -141,8 +141,9 @@ def plan(
             check_step_solver(method, chosen)
             # A reused persistent solver starts cold: the previous plan's warm start
             # must not change this plan (issue 13).
-            if callable(getattr(chosen, "begin_plan", None)):
-                chosen.begin_plan()
+            begin_plan = getattr(chosen, "begin_plan", None)
+            if callable(begin_plan):
+                begin_plan()
     start_gap = float(np.linalg.norm(boom.tip_position(q0) - path.start))
     if start_gap > START_TOLERANCE:
         raise InvalidInputError(
