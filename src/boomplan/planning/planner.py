@@ -113,7 +113,6 @@ def plan(
         )
     q0 = boom.check_configuration(q0, "start configuration")
     optional_name("formulation", formulation)
-    optional_name("solver", solver)
     tolerance = positive_number("tolerance", tolerance, "m")
     max_step = positive_number("max_step", max_step, "rad")
     max_iterations = integer("max_iterations", max_iterations, 1, MAX_ITERATIONS_CAP)

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from boomplan.errors import InvalidInputError
+from boomplan.errors import InvalidInputError, SolverUnavailableError
 from boomplan.solvers.closed_form import ClosedFormSolver
 from boomplan.solvers.known_settings import check_solver_settings
 from boomplan.solvers.persistent import BACKENDS, DEFAULT_QP_BACKEND, make_backend
@@ -56,7 +56,8 @@ def make_step_solver(
         SolverUnavailableError: unknown or missing QP backend (with the pip command).
     """
     optional_name("formulation", formulation)
-    optional_name("solver", solver)
+    if solver is not None and not isinstance(solver, str):
+        raise SolverUnavailableError(f"unknown QP solver {solver!r:.80}; name a backend")
     if settings is not None and not isinstance(settings, Mapping):
         raise InvalidInputError(f"solver settings must be a mapping, got {settings!r:.80}")
     key = FORMULATIONS.get(str(formulation).lower())
