@@ -43,8 +43,10 @@ BAD_VALUES: list[Any] = [
     1 + 2j,
 ]
 
-#: Names of boomplan.__all__ that are records or enums (see the module docstring).
+#: Names of boomplan.__all__ that are records or enums (see the module docstring);
+#: Obstacle is the abstract base of the shapes.
 RECORDS = {
+    "Obstacle",
     "Evaluation",
     "Event",
     "EventKind",
@@ -60,11 +62,15 @@ RECORDS = {
 
 
 @pytest.fixture(scope="module")
-def valid_calls(boom, q_paper) -> dict[str, tuple[Callable[..., Any], list[Any], dict[str, Any]]]:
+def valid_calls(
+    boom, q_paper, tmp_path_factory
+) -> dict[str, tuple[Callable[..., Any], list[Any], dict[str, Any]]]:
     """A valid call of every public callable: (function, positional args, keyword args)."""
     path = boomplan.line(boom.tip_position(q_paper), [0.2, 0.0, 0.0])
     result = boomplan.plan(boom, q_paper, path, method="wni", formulation="closed-form")
     zeros = np.zeros(boom.nq)
+    obstacles = tmp_path_factory.mktemp("obstacles") / "obstacles.json"
+    obstacles.write_text('[{"type": "box", "lower": [40, -15, 0], "upper": [60, 15, 30]}]')
     return {
         "bundled_urdf": (boomplan.bundled_urdf, ["pump_boom_6"], {}),
         "evaluate": (boomplan.evaluate, [result, 1.0], {}),
@@ -114,6 +120,11 @@ def valid_calls(boom, q_paper) -> dict[str, tuple[Callable[..., Any], list[Any],
             {},
         ),
         "BoomModel.to_degrees": (boom.to_degrees, [q_paper], {}),
+        "HalfSpace": (boomplan.HalfSpace, [[0.0, 0.0, 1.0], 0.0], {"name": "floor"}),
+        "Ground": (boomplan.Ground, [0.0], {"name": "ground"}),
+        "Box": (boomplan.Box, [[40, -15, 0], [60, 15, 30]], {"name": "building"}),
+        "Capsule": (boomplan.Capsule, [[0, 0, 0], [1, 0, 0], 0.5], {"name": "line"}),
+        "load_obstacles": (boomplan.load_obstacles, [obstacles], {}),
     }
 
 

@@ -96,7 +96,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--clearance",
-        type=float,
+        type=number,
         default=None,
         help="least distance between a section and an obstacle, m (default 0.5)",
     )

@@ -15,6 +15,7 @@ optionally a ``name`` used in messages::
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -67,6 +68,8 @@ def load_obstacles(path: str | Path) -> list[Obstacle]:
     Raises:
         InvalidInputError: unreadable file, bad syntax or a bad entry, naming the file.
     """
+    if not isinstance(path, str | os.PathLike) or isinstance(path, bytes):
+        raise InvalidInputError(f"the obstacle file must be a path, got {path!r:.80}")
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
