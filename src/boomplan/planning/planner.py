@@ -43,7 +43,7 @@ from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTraject
 from boomplan.solvers.registry import as_step_solver, make_step_solver
 from boomplan.step.problem import StepSolver, StepStatus
 from boomplan.tolerances import START_TOLERANCE
-from boomplan.validation import integer, positive_number
+from boomplan.validation import integer, optional_name, positive_number
 
 __all__ = [
     "MAX_ITERATIONS_CAP",
@@ -286,6 +286,7 @@ def plan(
     started = time.perf_counter()
     _check_arguments(boom, path, callback)
     q0 = boom.check_configuration(q0, "start configuration")
+    optional_name("formulation", formulation)
     newton = _newton_settings(path, tolerance, max_iterations, max_step)
     policy = make_policy(boom, method, **options)
     if step_solver is not None:
@@ -299,6 +300,11 @@ def plan(
     for chosen in (solvers.primary, solvers.fallback):
         if chosen is not None:
             check_step_solver(method, chosen)
+            # A reused persistent solver starts cold: the previous plan's warm start
+            # must not change this plan (issue 13).
+            begin_plan = getattr(chosen, "begin_plan", None)
+            if callable(begin_plan):
+                begin_plan()
     start_gap = float(np.linalg.norm(boom.tip_position(q0) - path.start))
     if start_gap > START_TOLERANCE:
         raise InvalidInputError(
