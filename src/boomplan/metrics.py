@@ -34,6 +34,7 @@ from boomplan.tolerances import MOTION_EPSILON
 
 if TYPE_CHECKING:
     from boomplan.model.boom import BoomModel
+from boomplan.validation import tip_speed as checked_tip_speed
 
 if TYPE_CHECKING:
     from boomplan.timing.evaluate import TimedEvaluation
@@ -171,7 +172,11 @@ def evaluate(
             a timed trajectory (:func:`boomplan.time_parameterize`), which is
             evaluated with its real time steps by
             :func:`boomplan.timing.evaluate.evaluate_timed` (``tip_speed`` unused).
-        tip_speed: Constant tip speed v, m/s.
+        tip_speed: Constant tip speed v, m/s, within
+            [:data:`boomplan.validation.MIN_TIP_SPEED`, :data:`~boomplan.validation.MAX_TIP_SPEED`].
+
+    Raises:
+        InvalidInputError: ``result`` is not a plan, or the tip speed is out of range.
     """
     if not isinstance(result, PlanResult):
         from boomplan.timing.evaluate import evaluate_timed
@@ -182,6 +187,7 @@ def evaluate(
         raise InvalidInputError(
             f"evaluate needs a PlanResult or a TimedTrajectory, got {type(result).__name__}"
         )
+    tip_speed = checked_tip_speed("tip_speed", tip_speed)
     boom = result.boom
     q = result.q
     m = result.completed_steps

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 from pathlib import Path
 from typing import Any
@@ -14,12 +15,17 @@ from boomplan.cli.common import (
     EXIT_INCOMPLETE,
     EXIT_OK,
     add_boom_arguments,
+    console,
     float_list,
     load_boom_from_args,
+    number,
+    whole_number,
     write_json,
 )
 from boomplan.errors import InvalidInputError
+from boomplan.io import atomic_write_text, check_distinct, check_output_path
 from boomplan.solvers.registry import solver_help
+from boomplan.validation import tip_speed
 from boomplan.views import animate, plot_plan, require_matplotlib
 
 __all__ = ["register"]
@@ -34,7 +40,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     add_boom_arguments(p)
     p.add_argument(
         "--case",
-        type=int,
+        type=whole_number,
         choices=range(1, 7),
         metavar="N",
         help="plan the paper's case N (3-6: start pose and 10 m move) on the bundled boom",
@@ -54,7 +60,7 @@ def register(commands: argparse._SubParsersAction) -> None:
         "start -> via... -> start+move, or start -> via... without --move)",
     )
     p.add_argument(
-        "--step-mm", type=float, default=100.0, help="sub-trajectory length, mm (default 100)"
+        "--step-mm", type=number, default=100.0, help="sub-trajectory length, mm (default 100)"
     )
     _add_method_arguments(p)
     _add_obstacle_arguments(p)
@@ -79,17 +85,17 @@ def _add_method_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--tolerance-mm",
-        type=float,
+        type=number,
         default=0.1,
         help="Newton tolerance on the tip position, mm (default 0.1)",
     )
-    p.add_argument("--threshold-deg", type=float, help="AWNI threshold margin, deg (default 5)")
-    p.add_argument("--max-working", type=int, help="most boom joints moving at once")
+    p.add_argument("--threshold-deg", type=number, help="AWNI threshold margin, deg (default 5)")
+    p.add_argument("--max-working", type=whole_number, help="most boom joints moving at once")
     p.add_argument(
         "--tip-speed",
-        type=float,
+        type=number,
         default=1.0,
-        help="tip speed for the E1/E2 timing, m/s (default 1.0)",
+        help="tip speed for the E1/E2 timing, m/s (default 1.0; 0.001 to 100)",
     )
 
 
@@ -104,7 +110,7 @@ def _add_obstacle_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--clearance",
-        type=float,
+        type=number,
         default=None,
         help="least distance between a section and an obstacle, m (default 0.5)",
     )
@@ -212,6 +218,8 @@ def _run_plan(args: argparse.Namespace) -> int:
     if args.case is not None and args.urdf is not None:
         raise InvalidInputError("--case plans the bundled boom; do not combine it with --urdf")
     _check_views(args)
+    _check_outputs(args)
+    tip_speed("--tip-speed", args.tip_speed)
     boom = load_boom_from_args(args)
     if args.start_deg is not None:
         q0 = boom.q_from_degrees_vector(float_list(args.start_deg, "--start-deg"))
@@ -245,15 +253,35 @@ def _run_plan(args: argparse.Namespace) -> int:
         **options,
     )
     evaluation = evaluate(result, tip_speed=args.tip_speed)
-    print(_summary_text(result, evaluation))
-    timed_summary = None if limits is None else _timed_outputs(args, result, limits)
+    # The files first: a closed or full stdout must not cost them (issue 13).
+    timed_summary, timed_lines = (
+        (None, []) if limits is None else _timed_outputs(args, result, limits)
+    )
     if args.csv is not None and not args.timed:
         _write_csv(args.csv, result)
     if args.json is not None:
         extra = {} if timed_summary is None else {"timed": timed_summary}
         write_json(args.json, {**result.summary(), "evaluation": evaluation.as_dict(), **extra})
     _write_views(args, result)
+    console.say(_summary_text(result, evaluation))
+    for line in timed_lines:
+        console.say(line)
     return EXIT_OK if result.ok else EXIT_INCOMPLETE
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Refuse, before planning, outputs that cannot be written or that collide."""
+    outputs = {
+        "--csv": args.csv,
+        "--json": args.json,
+        "--trajectory-json": getattr(args, "trajectory_json", None),
+        "--plot": getattr(args, "plot", None),
+        "--gif": getattr(args, "gif", None),
+    }
+    for flag, path in outputs.items():
+        if path is not None:
+            check_output_path(path, flag)
+    check_distinct({"--urdf": args.urdf, **outputs})
 
 
 def _degree_limits(text: str | None, what: str) -> list[float] | float | None:
@@ -280,8 +308,8 @@ def _timing_limits(args: argparse.Namespace, boom):
     )
 
 
-def _timed_outputs(args: argparse.Namespace, result, limits) -> dict[str, Any]:
-    """Time the plan, print its figures, write --csv/--trajectory-json; the JSON summary."""
+def _timed_outputs(args: argparse.Namespace, result, limits) -> tuple[dict[str, Any], list[str]]:
+    """Time the plan, write --csv/--trajectory-json; the JSON summary and the lines to print."""
     from boomplan.timing import time_parameterize
     from boomplan.timing.evaluate import evaluate_timed
 
@@ -295,17 +323,20 @@ def _timed_outputs(args: argparse.Namespace, result, limits) -> dict[str, Any]:
         tip_speed_max=args.tip_speed_max,
     )
     ev = evaluate_timed(timed)
-    print()
-    print(
-        f"timed       {timed.duration:.3f} s ({timed.message}); E1 {ev.E1:.4g} J/m, "
-        f"E2 {ev.E2:.4g} rad/s^3 with the real time steps"
-    )
-    print(
-        f"            actuator work {ev.actuator_work:.4g} J/m, peak hydraulic power "
-        f"{ev.peak_power / 1000:.4g} kW; most of a limit used: speed "
-        f"{100 * ev.speed_use.max():.1f} %, acceleration {100 * ev.acceleration_use.max():.1f} %"
-        + ("" if ev.jerk_use is None else f", jerk {100 * ev.jerk_use.max():.1f} %")
-    )
+    lines = [
+        "",
+        (
+            f"timed       {timed.duration:.3f} s ({timed.message}); E1 {ev.E1:.4g} J/m, "
+            f"E2 {ev.E2:.4g} rad/s^3 with the real time steps"
+        ),
+        (
+            f"            actuator work {ev.actuator_work:.4g} J/m, peak hydraulic power "
+            f"{ev.peak_power / 1000:.4g} kW; most of a limit used: speed "
+            f"{100 * ev.speed_use.max():.1f} %, "
+            f"acceleration {100 * ev.acceleration_use.max():.1f} %"
+            + ("" if ev.jerk_use is None else f", jerk {100 * ev.jerk_use.max():.1f} %")
+        ),
+    ]
     if args.csv is not None:
         timed.to_csv(args.csv, rate_hz=args.rate_hz)
     if args.trajectory_json is not None:
@@ -313,7 +344,7 @@ def _timed_outputs(args: argparse.Namespace, result, limits) -> dict[str, Any]:
 
         message = timed.to_joint_trajectory(rate_hz=args.rate_hz)
         write_text_atomic(args.trajectory_json, json.dumps(message, indent=1) + "\n")
-    return {**timed.summary(), "evaluation": ev.as_dict()}
+    return {**timed.summary(), "evaluation": ev.as_dict()}, lines
 
 
 def _summary_text(result, evaluation) -> str:
@@ -353,23 +384,22 @@ def _summary_text(result, evaluation) -> str:
 
 
 def _write_csv(path: Path, result) -> None:
-    try:
-        with path.open("w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(
-                [
-                    "step",
-                    "distance_m",
-                    "tip_x_m",
-                    "tip_y_m",
-                    "tip_z_m",
-                    *[f"{n}_deg" for n in result.joint_names],
-                ]
-            )
-            distance = result.path.distance
-            for k, (q, tip) in enumerate(zip(result.q_degrees, result.tip, strict=True)):
-                writer.writerow(
-                    [k, f"{distance[k]:.6f}", *(f"{v:.9f}" for v in tip), *(f"{v:.9f}" for v in q)]
-                )
-    except OSError as error:
-        raise InvalidInputError(f"cannot write {path}: {error.strerror}") from None
+    """The joint trajectory in degrees, one row per target, written atomically."""
+    buffer = io.StringIO(newline="")
+    writer = csv.writer(buffer)
+    writer.writerow(
+        [
+            "step",
+            "distance_m",
+            "tip_x_m",
+            "tip_y_m",
+            "tip_z_m",
+            *[f"{n}_deg" for n in result.joint_names],
+        ]
+    )
+    distance = result.path.distance
+    for k, (q, tip) in enumerate(zip(result.q_degrees, result.tip, strict=True)):
+        writer.writerow(
+            [k, f"{distance[k]:.6f}", *(f"{v:.9f}" for v in tip), *(f"{v:.9f}" for v in q)]
+        )
+    atomic_write_text(path, buffer.getvalue())

@@ -74,7 +74,7 @@ from boomplan.result import Event, EventKind
 from boomplan.solvers.closed_form import weighted_least_norm_step
 from boomplan.step.problem import StepProblem
 from boomplan.tolerances import DIRECTION_EPSILON, LOCK_EPSILON, STALLED_MOTION
-from boomplan.validation import finite_array, integer, names, positive_number
+from boomplan.validation import boolean, finite_array, integer, names, positive_number, threshold
 from boomplan.weights.adaptive import adaptive_weight, threshold_towards
 from boomplan.weights.constant import constant_weights, default_weights
 
@@ -227,16 +227,13 @@ class _TargetSetup:
 def _check_switching_settings(boom: BoomModel, settings: MethodSettings) -> None:
     """Refuse a threshold, working-set size or switching option that cannot work on ``boom``."""
     boom_idx = list(boom.boom_indices)
-    threshold = positive_number("threshold", settings.threshold, "rad")
+    for flag in ("adaptive", "lock_directions", "unit_weights"):
+        boolean(flag, getattr(settings, flag))  # "False" must not lock
     if settings.adaptive or settings.max_working is not None:
         ranges = boom.upper[boom_idx] - boom.lower[boom_idx]
-        narrowest = int(np.argmin(ranges))
-        if 2.0 * threshold >= ranges[narrowest]:
-            raise InvalidInputError(
-                f"threshold {np.degrees(threshold):.4g} deg leaves joint "
-                f"{boom.boom_joint_names[narrowest]} (range {np.degrees(ranges[narrowest]):.4g}"
-                " deg) no working range; it must be below half of every boom joint's range"
-            )
+        threshold("threshold", settings.threshold, ranges, boom.boom_joint_names)
+    else:
+        positive_number("threshold", settings.threshold, "rad")
     if settings.max_working is not None:
         integer("max_working", settings.max_working, 1, len(boom_idx))
     integer("ramp_steps", settings.ramp_steps, 0)

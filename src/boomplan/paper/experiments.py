@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from boomplan.errors import InvalidInputError
-from boomplan.io import atomic_write_text
+from boomplan.io import atomic_write_text, check_distinct, check_output_path
 from boomplan.methods.paper import METHODS, MethodSettings
 from boomplan.metrics import DEFAULT_TIP_SPEED, MOTION_EPSILON, Evaluation, evaluate
 from boomplan.model.boom import BoomModel, paper_boom
@@ -38,7 +38,6 @@ from boomplan.paper.breakdown import Breakdown, breakdown
 from boomplan.paper.cases import CASES, PaperCase
 from boomplan.paper.claims import check_claims
 from boomplan.paper.published import PAPER_START_TIP_MM
-from boomplan.paper.report import write_report
 from boomplan.paths import DEFAULT_STEP
 from boomplan.planning.newton import DEFAULT_TOLERANCE
 from boomplan.planning.planner import plan
@@ -469,6 +468,7 @@ def reproduce(
         "threshold_sweep": {"1": [{"threshold_deg": 1.0, "E1": ..., "E2": ...}, ...]},
         "claims": [...], ...}``.
     """
+    _check_destinations(out_dir, json_path)  # before the 10 s of planning, not after
     repro = run_reproduction(cases, methods, sweep_cases, thresholds_deg, tip_speed, progress)
     return write_outputs(repro, out_dir, json_path, figures=figures, progress=progress)
 
@@ -491,6 +491,11 @@ def write_outputs(
         The JSON document (:meth:`Reproduction.as_dict`).
     """
     data = repro.as_dict()
+    _check_destinations(out_dir, json_path)
+    # Figures, then the JSON, then REPORT.md last: interrupted anywhere, the folder
+    # never holds a new report beside an old JSON or figures (each file is atomic).
+    report_path: Path | None = None
+    figure_files: dict[str, list[str]] = {}
     if out_dir is not None:
         out = Path(out_dir)
         try:
@@ -498,13 +503,20 @@ def write_outputs(
         except OSError as error:
             raise InvalidInputError(f"cannot create {out}: {error.strerror}") from None
         figure_files = _write_figures(repro, out, progress) if figures else {}
-        report = write_report(data, out, figure_files)
-        if progress is not None:
-            progress(f"wrote {report}")
     if json_path is not None:
-        path = atomic_write_text(json_path, json.dumps(data, indent=2) + "\n")
+        try:
+            text = json.dumps(data, indent=2, allow_nan=False) + "\n"
+        except ValueError:
+            raise InvalidInputError(f"cannot write {json_path}: a figure is not finite") from None
+        written = atomic_write_text(json_path, text)
         if progress is not None:
-            progress(f"wrote {path}")
+            progress(f"wrote {written}")
+    if out_dir is not None:
+        from boomplan.paper.report import write_report
+
+        report_path = write_report(data, out_dir, figure_files)
+        if progress is not None:
+            progress(f"wrote {report_path}")
     return data
 
 
@@ -524,3 +536,13 @@ def _write_figures(
     if progress is not None:
         progress(f"writing figures to {out}")
     return write_figures(repro, out)
+
+
+def _check_destinations(out_dir: str | Path | None, json_path: str | Path | None) -> None:
+    """Refuse a JSON path that is not a regular file or is the report itself."""
+    if out_dir is not None and Path(out_dir).exists() and not Path(out_dir).is_dir():
+        raise InvalidInputError(f"--out {out_dir} is not a folder")
+    if json_path is not None:
+        check_output_path(json_path, "the JSON path")
+        if out_dir is not None:
+            check_distinct({"REPORT.md": Path(out_dir) / "REPORT.md", "the JSON path": json_path})
