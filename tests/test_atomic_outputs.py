@@ -21,7 +21,8 @@ import pytest
 from boomplan import io as boom_io
 from boomplan.cli.main import main
 from boomplan.errors import InvalidInputError
-from boomplan.paper import experiments, report
+from boomplan.paper import experiments
+from boomplan.paper.report import render as report
 
 PLAN = ["plan", "--case", "3", "--move", "0.3,0,0"]
 

@@ -50,7 +50,8 @@ NOT_YET_COVERED = {
     # Merged from the planning core, the views and the model intake at the end of
     # the same round: the views draw with matplotlib or meshcat (slow to run 17 bad
     # inputs per argument through), plan_target takes a policy and solvers built
-    # by plan(); the registries take factories; each checks its arguments, but is not in this table yet.
+    # by plan(); the registries take factories. Each checks its arguments, but is
+    # not in this table yet.
     "animate",
     "export_html",
     "plan_target",

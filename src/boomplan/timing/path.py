@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import numpy as np
 
-
 __all__ = ["BLEND_FRACTION", "WAYPOINT_TOLERANCE", "BlendedPath", "fit_blends"]
 
 #: Largest tip distance from a planned tip point at its waypoint, m (the plan's ξ is 0.1 mm).
