@@ -43,19 +43,10 @@ PACKAGE = SRC / "boomplan"
 #: The standard's bound on a function, in code lines (:func:`_code_lines`).
 MAX_FUNCTION_LINES = 60
 
-#: PENDING (issue 9): the planning-core packages, being made type-clean and cut into
-#: short functions on another branch. A fault found only in these is reported as an
-#: expected failure (xfail, with the faults listed) instead of failing the suite; a
-#: fault anywhere else fails. Empty this tuple once the whole tree is clean.
-CORE_PENDING = ("methods/", "solvers/", "planning/", "limits/", "weights/", "step/")
-
 
 def _judge(faults: list[str]) -> None:
-    """Fail on faults outside :data:`CORE_PENDING`; xfail on faults only inside it."""
-    rest = [f for f in faults if not any(f"boomplan/{p}" in f for p in CORE_PENDING)]
-    assert not rest, "\n".join(rest)
-    if faults:
-        pytest.xfail("PENDING in the planning core (issue 9):\n" + "\n".join(faults))
+    """Fail, listing every fault."""
+    assert not faults, "\n".join(faults)
 
 
 def _modules() -> dict[str, Path]:
@@ -72,11 +63,7 @@ def _modules() -> dict[str, Path]:
 
 
 def test_mypy():
-    """mypy on the whole package, from the suite (CI runs only the README's commands).
-
-    PENDING (issue 9): errors in the planning core alone make this an xfail, listing
-    them (:data:`CORE_PENDING`); anywhere else they fail it.
-    """
+    """mypy on the whole package, from the suite (CI runs only the README's commands)."""
     pytest.importorskip("mypy", reason="mypy is not installed (pip install '.[test]')")
     mypy = _tool("mypy")
     run = subprocess.run(
