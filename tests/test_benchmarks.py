@@ -103,7 +103,7 @@ def test_timing_benchmark_runs(capsys):
     sys.path.insert(0, str(BENCHMARKS))
     try:
         timing = importlib.import_module("timing")
-        assert timing.main(["--repeats", "1", "--cases", "6"]) == 0
+        assert timing.main(["--repeats", "1", "--cases", "6", "--output", ""]) == 0
     finally:
         sys.path.remove(str(BENCHMARKS))
     out = capsys.readouterr().out
