@@ -8,11 +8,13 @@ needs and :func:`~boomplan.limits.limit.compose_bounds` intersects them.
 * :class:`DirectionLimit`: each joint moves one way only (net over the sub-trajectory).
 * :class:`WorkingMaskLimit`: non-working (or held) joints stay still.
 * :class:`StepLimit`: the net motion of each joint over a sub-trajectory (SNS).
+* :class:`RateLimit`: the change of net motion between sub-trajectories (awni-smooth).
 """
 
 from boomplan.limits.direction import DirectionLimit
 from boomplan.limits.joint_room import JointRoomLimit
 from boomplan.limits.limit import BoxBounds, Limit, compose_bounds
+from boomplan.limits.rate import RateLimit
 from boomplan.limits.step_limit import StepLimit
 from boomplan.limits.working_mask import WorkingMaskLimit
 
@@ -21,6 +23,7 @@ __all__ = [
     "DirectionLimit",
     "JointRoomLimit",
     "Limit",
+    "RateLimit",
     "StepLimit",
     "WorkingMaskLimit",
     "compose_bounds",

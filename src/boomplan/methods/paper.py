@@ -119,6 +119,10 @@ class MethodSettings:
         stop_fraction: With ``"decelerate"``, a joint counts as stopped when its
             motion over a sub-trajectory falls below this fraction of its motion
             when it crossed the threshold.
+        stall_steps: A working boom joint that its direction bound has held still
+            (motion ≤ ``STALLED_MOTION``) for this many consecutive sub-trajectories,
+            outside its ramp window, is switched off and replaced like a joint at
+            its threshold (None, the default: never; awni-smooth turns it on).
     """
 
     name: str
@@ -135,6 +139,7 @@ class MethodSettings:
     unit_weights: bool = False
     threshold_rule: str = "decelerate"
     stop_fraction: float = 0.1
+    stall_steps: int | None = None
 
     def as_dict(self) -> dict:
         out = {k: v for k, v in self.__dict__.items()}
@@ -190,6 +195,7 @@ class WorkingState:
         retired: Joints switched off for the rest of the move (past threshold).
         crossing_motion: For a joint decelerating past its threshold, its
             motion (rad) over the sub-trajectory in which it crossed; 0 otherwise.
+        still_for: Consecutive sub-trajectories a working joint has not moved.
     """
 
     working: np.ndarray
@@ -197,6 +203,7 @@ class WorkingState:
     activated_at: np.ndarray
     retired: np.ndarray
     crossing_motion: np.ndarray
+    still_for: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
 
     @property
     def decelerating(self) -> np.ndarray:
@@ -210,6 +217,7 @@ class WorkingState:
             self.activated_at.copy(),
             self.retired.copy(),
             self.crossing_motion.copy(),
+            self.still_for.copy(),
         )
 
 
@@ -239,6 +247,8 @@ def _check_switching_settings(boom: BoomModel, settings: MethodSettings) -> None
     if settings.max_working is not None:
         integer("max_working", settings.max_working, 1, len(boom_idx))
     integer("ramp_steps", settings.ramp_steps, 0)
+    if settings.stall_steps is not None:
+        integer("stall_steps", settings.stall_steps, 1)
     if settings.threshold_rule not in ("decelerate", "switch"):
         raise InvalidInputError(
             f"threshold_rule must be 'decelerate' or 'switch', got {settings.threshold_rule!r}"
@@ -295,6 +305,7 @@ class WorkingSetPolicy:
             activated_at=np.full(nq, -1),
             retired=np.zeros(nq, dtype=bool),
             crossing_motion=np.zeros(nq),
+            still_for=np.zeros(nq, dtype=int),
         )
         self._setup: _TargetSetup | None = None
         self._last_motion = np.zeros(nq)
@@ -450,9 +461,11 @@ class WorkingSetPolicy:
         if not self.switching:
             return events
         for i in np.flatnonzero(state.working & self.is_boom):
-            direction = int(state.direction[i])
+            # Unlocked directions (lock_directions=False): the threshold is the one the
+            # joint is moving towards, so that switching still works.
+            direction = int(state.direction[i]) or int(np.sign(motion[i]))
             if state.crossing_motion[i] > 0.0:
-                stopped = abs(motion[i]) <= self.settings.stop_fraction * state.crossing_motion[i]
+                stopped = self._stopped(i, motion[i], state.crossing_motion[i])
                 on_limit = q_after[i] in (self.boom.lower[i], self.boom.upper[i])
                 if not (stopped or on_limit):
                     continue
@@ -461,7 +474,9 @@ class WorkingSetPolicy:
                     "its threshold"
                 )
             elif not self._past_threshold(q_after, i, direction):
-                continue
+                if not self._stalled(k, i, motion[i]):
+                    continue
+                reason = f"stalled for {self.settings.stall_steps} sub-trajectories"
             elif self.settings.threshold_rule == "decelerate" and abs(motion[i]) > LOCK_EPSILON:
                 state.crossing_motion[i] = abs(motion[i])
                 events.append(
@@ -491,6 +506,22 @@ class WorkingSetPolicy:
                         events.append(self._lock_event(k, j))
                     break
         return events
+
+    def _stopped(self, i: int | np.integer, motion: float, crossing_motion: float) -> bool:
+        """A decelerating joint has all but stopped (``stop_fraction`` of its crossing motion)."""
+        return abs(motion) <= self.settings.stop_fraction * crossing_motion
+
+    def _stalled(self, k: int, i: int | np.integer, motion: float) -> bool:
+        """The stall rule (``stall_steps``): joint i held still k sub-trajectories in a row."""
+        state, steps = self.state, self.settings.stall_steps
+        if steps is None:
+            return False
+        ramping = k - state.activated_at[i] <= self.settings.ramp_steps
+        if abs(motion) > STALLED_MOTION or ramping:
+            state.still_for[i] = 0
+            return False
+        state.still_for[i] += 1
+        return bool(state.still_for[i] >= steps)
 
     def _alternates(self, state: WorkingState) -> list[int]:
         """Non-working boom joints that may still work, most distal first."""

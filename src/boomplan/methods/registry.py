@@ -29,6 +29,7 @@ from boomplan.methods.baselines import (
     baseline_settings,
 )
 from boomplan.methods.paper import MethodSettings, WorkingSetPolicy, method_settings
+from boomplan.methods.smooth import SmoothPolicy, SmoothSettings, smooth_settings
 from boomplan.model.boom import BoomModel
 from boomplan.result import Event
 from boomplan.step.problem import StepProblem, StepSolver
@@ -211,3 +212,10 @@ register_method(
 
 #: The methods that are not the paper's (registered here).
 BASELINE_METHODS = tuple(name for name, spec in METHOD_SPECS.items() if not spec.paper)
+
+# Beyond the paper but not a baseline: AWNI with ramped switches (QP only).
+register_method(
+    MethodEntry("AWNI-smooth", smooth_settings, SmoothPolicy, SmoothSettings, formulations=("qp",),
+                closed_form_variants=(), paper=False, formulation_hint=" (its rate bounds and "
+                "their widening need the QP formulation; the closed form has no equivalent)")
+)  # fmt: skip

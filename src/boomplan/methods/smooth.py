@@ -1,0 +1,294 @@
+"""awni-smooth: AWNI with ramped switches, a stall rule and task scaling (not the paper's).
+
+**Beyond Liu et al. (2023).** The policy is AWNI's (:mod:`boomplan.methods.paper`:
+eq. (18) weights, at most four working boom joints, directions locked, Algorithm 2's
+switching with §4.1's deceleration), plus what only a QP can express:
+
+* **Ramps.** From the second sub-trajectory on, the net motion d_k of every joint
+  may change by at most r_i = ā_i Δt² from d_k−1 (:class:`~boomplan.limits.RateLimit`;
+  ā_i the boom's acceleration limits, Δt the first sub-trajectory's length over
+  ``tip_speed``). A joint switched on starts from rest, so it ramps up; a joint
+  past its threshold is switched off only once its motion is within one rate step
+  of zero (it has ramped down), so the mask does not stop it dead.
+* **Task scaling.** Where the rate box leaves no step that reaches the target
+  (J Δθ = e within the box), a linear programme finds the least widening β > 1 of
+  the rate box that does (lexicographic: the largest feasible task within the rate
+  bound is s < 1; rather than leave the tip behind its path point, which the
+  planner's Newton loop does not accept, the bound is widened just enough). The
+  QP is then an ordinary step problem, solved by the plan's backend (the
+  persistent DAQP by default). Each widening is recorded as a ``task_scaling``
+  event naming β and s.
+* **No stalls** (``stall_steps``): a working joint held still by its direction for
+  that many sub-trajectories outside its ramp window is replaced like a joint at
+  its threshold.
+* **Physical weights** (``physical_weights="inertia"`` or ``"gravity"``, optional):
+  T_i ∝ M_ii(θ) (CRBA) or |g_i(θ)| (RNEA gravity torque) at the start of each
+  sub-trajectory, scaled so the largest boom weight equals the largest of
+  [6, 5, 4, 3, 2, 1], instead of those constants.
+
+The closed form cannot express a rate box that excludes zero or the widening LP:
+the method takes the QP formulation only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+from scipy.optimize import linprog
+
+from boomplan.errors import InvalidInputError
+from boomplan.limits import RateLimit, compose_bounds
+from boomplan.methods.paper import MethodSettings, WorkingSetPolicy, method_settings
+from boomplan.model.boom import BoomModel
+from boomplan.result import Event, EventKind
+from boomplan.solvers.closed_form import weighted_least_norm_step
+from boomplan.step.problem import StepProblem
+from boomplan.validation import positive_number
+
+__all__ = ["SmoothPolicy", "SmoothSettings", "smooth_settings"]
+
+#: Relative margin on the least widening β, so that the QP's box is not degenerate.
+_WIDEN_MARGIN = 1e-6
+
+#: Slack (rad) within which the quick feasibility test accepts a step.
+_FIT_SLACK = 1e-12
+
+
+@dataclass(frozen=True)
+class SmoothSettings(MethodSettings):
+    """AWNI's settings (:class:`MethodSettings`) plus the ramps'.
+
+    Attributes:
+        acceleration: ā_i, rad/s²: one value, one per joint, or None (the boom's
+            ``acceleration_limits``).
+        tip_speed: Tip speed that sets Δt = sub-trajectory length / tip_speed, m/s.
+        physical_weights: None (T_i as given), ``"inertia"`` (M_ii) or
+            ``"gravity"`` (|g_i|).
+    """
+
+    name: str = "AWNI-smooth"
+    adaptive: bool = True
+    max_working: int | None = 4
+    lock_directions: bool = True
+    stall_steps: int | None = 3
+    acceleration: float | tuple[float, ...] | None = None
+    tip_speed: float = 1.0
+    physical_weights: str | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        out = super().as_dict()
+        acceleration = out.pop("acceleration")
+        out["acceleration_deg"] = (
+            None if acceleration is None else np.degrees(acceleration).tolist()
+        )
+        out["beyond_paper"] = True
+        out["source"] = "boomplan: AWNI with rate-limited switches (issue 11), not Liu et al."
+        return out
+
+
+_OWN_OPTIONS = ("acceleration", "tip_speed", "physical_weights")
+
+
+def smooth_settings(method: Any = "awni-smooth", **options: Any) -> SmoothSettings:
+    """awni-smooth's settings with ``options`` (AWNI's options and the ramps')."""
+    base = method if isinstance(method, SmoothSettings) else SmoothSettings()
+    own = {k: options.pop(k) for k in _OWN_OPTIONS if k in options}
+    if "tip_speed" in own:
+        own["tip_speed"] = positive_number("tip_speed", own["tip_speed"], "m/s")
+    if own.get("physical_weights") not in (None, "inertia", "gravity"):
+        raise InvalidInputError(
+            "physical_weights must be None, 'inertia' or 'gravity', "
+            f"got {own['physical_weights']!r}"
+        )
+    if own.get("acceleration") is not None:
+        values = np.atleast_1d(np.asarray(own["acceleration"], dtype=float))
+        if not np.all(np.isfinite(values)) or np.any(values <= 0):
+            raise InvalidInputError(
+                f"acceleration must be positive rad/s², got {own['acceleration']}"
+            )
+        own["acceleration"] = tuple(float(v) for v in values)
+    settings = method_settings(base, **options)
+    return replace(settings, **own)  # type: ignore[arg-type]
+
+
+class SmoothPolicy(WorkingSetPolicy):
+    """The awni-smooth policy (see the module docstring)."""
+
+    settings: SmoothSettings
+
+    def __init__(self, boom: BoomModel, settings: SmoothSettings) -> None:
+        super().__init__(boom, settings)
+        acceleration = (
+            boom.acceleration_limits
+            if settings.acceleration is None
+            else np.asarray(settings.acceleration, dtype=float)
+        )
+        if acceleration.size == 1:
+            acceleration = np.full(boom.nq, float(acceleration.reshape(-1)[0]))
+        if acceleration.shape != (boom.nq,):
+            raise InvalidInputError(
+                f"acceleration must be one value or {boom.nq} (one per joint "
+                f"{', '.join(boom.joint_names)}), got {settings.acceleration}"
+            )
+        self.acceleration = acceleration
+        self.rate = np.full(boom.nq, np.inf)
+        self._previous = np.zeros(boom.nq)
+        self._k = 0
+        self._widened: list[tuple[float, float]] = []  # (β, s) of this sub-trajectory
+
+    def start(self, q0: np.ndarray, first_target: np.ndarray) -> list[Event]:
+        """AWNI's start; the rate step r = ā Δt² from the first sub-trajectory's length."""
+        step_time = float(np.linalg.norm(first_target - self.boom.tip_position(q0)))
+        step_time /= self.settings.tip_speed
+        self.rate = self.acceleration * step_time**2
+        return super().start(q0, first_target)
+
+    def begin_target(self, k: int, q: np.ndarray) -> None:
+        if self.settings.physical_weights is not None:
+            self._physical_weights(q)
+        super().begin_target(k, q)
+        self._k = k
+        self._widened = []
+
+    def _physical_weights(self, q: np.ndarray) -> None:
+        """T_i ∝ M_ii(θ) or |g_i(θ)| on the boom joints (S_i = T_i unless given)."""
+        idx = list(self.boom.boom_indices)
+        if self.settings.physical_weights == "inertia":
+            raw = np.diag(self.boom.mass_matrix(q))[idx]
+        else:
+            zero = np.zeros(self.boom.nq)
+            raw = np.abs(self.boom.joint_torques(q, zero, zero))[idx]
+        raw = np.maximum(raw, 1e-9 * float(raw.max()) + 1e-300)
+        self.T[idx] = raw / float(raw.max()) * float(max(_default_max(len(idx)), 1.0))
+        if self.settings.state_weights is None:
+            self.S[idx] = self.T[idx]
+
+    def build_problem(self, q: np.ndarray, jacobian: np.ndarray, error: np.ndarray) -> StepProblem:
+        """AWNI's bounds intersected with the rate box (widened where it must be)."""
+        setup = self._setup
+        assert setup is not None, "begin_target() must be called first"
+        hard = compose_bounds(setup.limits, q, setup.q_start)
+        if self._k < 2:  # the start transient: the first sub-trajectory has no predecessor
+            return StepProblem(jacobian, error, setup.weights, hard.lower, hard.upper)
+        rate = RateLimit(self._previous, self.rate)
+        box = rate.bounds(q, setup.q_start)
+        lower, upper = np.maximum(hard.lower, box.lower), np.minimum(hard.upper, box.upper)
+        if _fits(jacobian, error, setup.weights, lower, upper):
+            return StepProblem(jacobian, error, setup.weights, lower, upper)
+        centre = rate.centre(q, setup.q_start)
+        beta = least_widening(jacobian, error, hard.lower, hard.upper, centre, self.rate)
+        if beta is None:  # out of reach within the hard bounds: AWNI's alternatives decide
+            return StepProblem(jacobian, error, setup.weights, hard.lower, hard.upper)
+        if beta > 1.0:
+            self._widened.append((beta, largest_task_scale(jacobian, error, lower, upper)))
+            beta *= 1.0 + _WIDEN_MARGIN
+            wide = RateLimit(self._previous, self.rate, beta).bounds(q, setup.q_start)
+            lower = np.maximum(hard.lower, wide.lower)
+            upper = np.maximum(np.minimum(hard.upper, wide.upper), lower)
+        return StepProblem(jacobian, error, setup.weights, lower, upper)
+
+    def end_target(
+        self, k: int, q_before: np.ndarray, q_after: np.ndarray, next_target: np.ndarray | None
+    ) -> list[Event]:
+        events = super().end_target(k, q_before, q_after, next_target)
+        if self._widened:
+            beta = max(b for b, _ in self._widened)
+            s = min(s for _, s in self._widened)
+            events.append(
+                Event(
+                    k,
+                    EventKind.TASK_SCALING,
+                    None,
+                    f"rate bound widened x{beta:.3g} in {len(self._widened)} Newton steps "
+                    f"(within it the task reaches only s = {s:.3g} of e)",
+                )
+            )
+        self._previous = q_after - q_before
+        return events
+
+    def _stopped(self, i: int | np.integer, motion: float, crossing_motion: float) -> bool:
+        """Ramped down: its motion is within one rate step of zero (the mask then holds it)."""
+        return abs(motion) <= self.rate[i]
+
+
+def _default_max(n_boom: int) -> float:
+    from boomplan.weights.constant import default_weights
+
+    return float(np.max(default_weights(n_boom)))
+
+
+def _fits(J: np.ndarray, e: np.ndarray, w: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> bool:
+    """A quick sufficient test that some step in the box reaches e: the box's midpoint on
+    pinned joints and the weighted least-norm step of the rest fall inside it."""
+    if np.any(lower > upper):
+        return False
+    free = upper - lower > 0.0
+    step = np.where(free, 0.0, 0.5 * (lower + upper))
+    if np.count_nonzero(free) < J.shape[0]:
+        return False
+    try:
+        rest = e - J[:, ~free] @ step[~free]
+        step[free] = weighted_least_norm_step(J[:, free], rest, w[free])
+    except np.linalg.LinAlgError:
+        return False
+    return bool(np.all(step >= lower - _FIT_SLACK) and np.all(step <= upper + _FIT_SLACK))
+
+
+def _bounds_list(lower: np.ndarray, upper: np.ndarray) -> list[tuple[float | None, float | None]]:
+    return [
+        (None if not np.isfinite(lo) else float(lo), None if not np.isfinite(hi) else float(hi))
+        for lo, hi in zip(lower, upper, strict=True)
+    ]
+
+
+def least_widening(
+    J: np.ndarray,
+    e: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    centre: np.ndarray,
+    rate: np.ndarray,
+) -> float | None:
+    """Least β ≥ 0 such that some Δθ in [lower, upper] with |Δθ − c| ≤ β r solves J Δθ = e.
+
+    A linear programme in (Δθ, β) (HiGHS through scipy); None when no Δθ in
+    [lower, upper] solves J Δθ = e at all.
+    """
+    n = J.shape[1]
+    rated = np.flatnonzero(np.isfinite(rate))
+    rows = np.zeros((2 * rated.size, n + 1))
+    rows[np.arange(rated.size), rated] = 1.0
+    rows[rated.size + np.arange(rated.size), rated] = -1.0
+    rows[:, n] = -np.concatenate([rate[rated], rate[rated]])
+    rhs = np.concatenate([centre[rated], -centre[rated]])
+    cost = np.zeros(n + 1)
+    cost[n] = 1.0
+    result = linprog(
+        cost,
+        A_ub=rows,
+        b_ub=rhs,
+        A_eq=np.hstack([J, np.zeros((J.shape[0], 1))]),
+        b_eq=e,
+        bounds=[*_bounds_list(lower, upper), (0.0, None)],
+        method="highs",
+    )
+    return float(result.x[n]) if result.status == 0 else None
+
+
+def largest_task_scale(J: np.ndarray, e: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> float:
+    """Largest s ∈ [0, 1] with J Δθ = s e for some Δθ in the box (0 for an empty box)."""
+    if np.any(lower > upper):
+        return 0.0
+    n = J.shape[1]
+    cost = np.zeros(n + 1)
+    cost[n] = -1.0
+    result = linprog(
+        cost,
+        A_eq=np.hstack([J, -e[:, None]]),
+        b_eq=np.zeros(J.shape[0]),
+        bounds=[*_bounds_list(lower, upper), (0.0, 1.0)],
+        method="highs",
+    )
+    return float(result.x[n]) if result.status == 0 else 0.0
