@@ -4,10 +4,10 @@
 eq. (18) weights, at most four working boom joints, directions locked, Algorithm 2's
 switching with §4.1's deceleration), plus what only a QP can express:
 
-* **Ramps.** From the second sub-trajectory on, the net motion d_k of every joint
-  may change by at most r_i = ā_i Δt² from d_k−1 (:class:`~boomplan.limits.RateLimit`;
-  ā_i the boom's acceleration limits, Δt the first sub-trajectory's length over
-  ``tip_speed``). A joint switched on starts from rest, so it ramps up; a joint
+* **Ramps.** From the second sub-trajectory on, the mean speed ω_k = d_k / Δt_k of
+  every joint (d_k its net motion, Δt_k the sub-trajectory's length over
+  ``tip_speed``) may change by at most ā_i Δt_k from ω_k−1, i.e. |d_k − ω_k−1 Δt_k| ≤
+  ā_i Δt_k² (:class:`~boomplan.limits.RateLimit`; ā_i the boom's acceleration limits). A joint switched on starts from rest, so it ramps up; a joint
   past its threshold is switched off only once its motion is within one rate step
   of zero (it has ramped down), so the mask does not stop it dead.
 * **Task scaling.** Where the rate box leaves no step that reaches the target
@@ -135,15 +135,21 @@ class SmoothPolicy(WorkingSetPolicy):
         self.acceleration = acceleration
         self.rate = np.full(boom.nq, np.inf)
         self._previous = np.zeros(boom.nq)
+        self._target = np.zeros(3)
+        self._step_time = 0.0
         self._k = 0
         self._widened: list[tuple[float, float]] = []  # (β, s) of this sub-trajectory
 
     def start(self, q0: np.ndarray, first_target: np.ndarray) -> list[Event]:
-        """AWNI's start; the rate step r = ā Δt² from the first sub-trajectory's length."""
-        step_time = float(np.linalg.norm(first_target - self.boom.tip_position(q0)))
-        step_time /= self.settings.tip_speed
-        self.rate = self.acceleration * step_time**2
+        """AWNI's start; Δt of the first sub-trajectory from its length."""
+        self._target = np.array(first_target, dtype=float)
+        self._step_time = self._time_to(self.boom.tip_position(q0), first_target)
+        self.rate = self.acceleration * self._step_time**2
         return super().start(q0, first_target)
+
+    def _time_to(self, start: np.ndarray, target: np.ndarray) -> float:
+        """Δt of a sub-trajectory: its length over the tip speed, s."""
+        return float(np.linalg.norm(np.asarray(target) - start)) / self.settings.tip_speed
 
     def begin_target(self, k: int, q: np.ndarray) -> None:
         if self.settings.physical_weights is not None:
@@ -205,7 +211,14 @@ class SmoothPolicy(WorkingSetPolicy):
                     f"(within it the task reaches only s = {s:.3g} of e)",
                 )
             )
-        self._previous = q_after - q_before
+        if next_target is not None:
+            # The next motion d_k+1 must keep |d_k+1/Δt_k+1 − d_k/Δt_k| ≤ ā Δt_k+1 (the mean
+            # acceleration between the two sub-trajectories, as metrics.motion_profile has it).
+            next_time = self._time_to(self._target, next_target)
+            self._previous = (q_after - q_before) * (next_time / self._step_time)
+            self.rate = self.acceleration * next_time**2
+            self._target = np.array(next_target, dtype=float)
+            self._step_time = next_time
         return events
 
     def _stopped(self, i: int | np.integer, motion: float, crossing_motion: float) -> bool:

@@ -1,0 +1,147 @@
+"""awni-smooth (issue 11, beyond the paper): invariants, the rate bound, task scaling,
+the refusal of the closed form, and AWNI's switching without locked directions.
+
+Every check recomputes what it judges from ``plan.q`` and the path (tip positions by
+forward kinematics, motions, mean speeds), not from the policy's own bookkeeping.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import boomplan
+from boomplan.errors import InvalidInputError
+from boomplan.paper.cases import paper_case
+from boomplan.result import EventKind
+from invariants import assert_plan_invariants
+
+#: Unseen moves: (case whose start pose is used, tip displacement in m).
+UNSEEN = {"up-back": (3, (-6.0, 0.0, 3.0)), "forward-down": (5, (4.0, 0.0, -4.0))}
+
+
+def _plan(boom, case: int, move=None, **options):
+    q0 = paper_case(case).start(boom)
+    path = (
+        paper_case(case).path(boom)
+        if move is None
+        else boomplan.line(boom.tip_position(q0), delta=move, step=0.1)
+    )
+    return boomplan.plan(boom, q0, path, method="awni-smooth", **options)
+
+
+@pytest.fixture(scope="module")
+def plans(boom):
+    out = {f"case {c}": _plan(boom, c) for c in (3, 4, 5, 6)}
+    out.update({name: _plan(boom, c, move) for name, (c, move) in UNSEEN.items()})
+    return out
+
+
+def _scaled_steps(plan) -> set[int]:
+    return {e.step for e in plan.events if e.kind is EventKind.TASK_SCALING}
+
+
+def _speed_changes(plan, acceleration: np.ndarray, tip_speed: float = 1.0):
+    """(|ω_k − ω_k−1| / (ā Δt_k), k) for k ≥ 2, from plan.q and the path's step lengths."""
+    dt = plan.path.step_lengths[: len(plan.q) - 1] / tip_speed
+    omega = np.diff(plan.q, axis=0) / dt[:, None]
+    ratio = np.abs(np.diff(omega, axis=0)) / (acceleration[None, :] * dt[1:, None])
+    return ratio, np.arange(2, len(dt) + 1)
+
+
+@pytest.mark.parametrize("name", [f"case {c}" for c in (3, 4, 5, 6)] + list(UNSEEN))
+def test_invariants(plans, name):
+    plan = plans[name]
+    assert plan.ok, plan.message
+    assert plan.settings["beyond_paper"] is True and plan.method == "AWNI-smooth"
+    # ≤ 4 boom joints moving, no reversal, no limit crossed, every target within 0.1 mm.
+    assert_plan_invariants(plan, tolerance=1e-4, max_boom_moving=4, no_reversal=True)
+
+
+@pytest.mark.parametrize("name", [f"case {c}" for c in (3, 4, 5, 6)] + list(UNSEEN))
+def test_rate_bound_between_sub_trajectories(plans, boom, name):
+    """|ω_k − ω_k−1| ≤ ā Δt_k for every joint, except where a widening was recorded."""
+    plan = plans[name]
+    ratio, steps = _speed_changes(plan, boom.acceleration_limits)
+    scaled = _scaled_steps(plan)
+    for row, k in zip(ratio, steps, strict=True):
+        if k not in scaled:
+            assert row.max() <= 1.0 + 1e-6, f"sub-trajectory {k}: {row.max():.4g} x the bound"
+
+
+def test_no_working_joint_stalls_beyond_the_rule(plans, boom):
+    """A working boom joint never stands still longer than ramp_steps + stall_steps in a row."""
+    for name, plan in plans.items():
+        allowed = plan.settings["ramp_steps"] + 1 + plan.settings["stall_steps"]
+        motion = np.abs(np.diff(plan.q, axis=0))
+        run = dict.fromkeys(boom.joint_names, 0)
+        for k, step in enumerate(plan.steps):
+            for joint in boom.boom_joint_names:
+                i = boom.index(joint)
+                still = joint in step.working and motion[k, i] <= 1e-9
+                run[joint] = run[joint] + 1 if still else 0
+                assert run[joint] <= allowed, f"{name}: {joint} still at sub-trajectory {k + 1}"
+
+
+def test_task_scaling_is_recorded_when_the_bound_is_widened(boom):
+    """With a tiny ā the rate box cannot hold: the plan completes, and the sub-trajectories
+    whose speed change exceeds ā Δt are exactly those with a task-scaling event."""
+    acceleration = 1e-3  # rad/s², a hundredth of the default
+    plan = _plan(boom, 3, acceleration=acceleration)
+    assert plan.ok, plan.message
+    ratio, steps = _speed_changes(plan, np.full(boom.nq, acceleration))
+    over = {int(k) for row, k in zip(ratio, steps, strict=True) if row.max() > 1.0 + 1e-6}
+    scaled = _scaled_steps(plan)
+    assert over, "the test needs a plan in which the bound must be widened"
+    assert over <= scaled
+    assert_plan_invariants(plan, tolerance=1e-4, max_boom_moving=4, no_reversal=True)
+
+
+def test_closed_form_refused(boom):
+    with pytest.raises(InvalidInputError, match="closed form has no equivalent"):
+        _plan(boom, 3, formulation="closed-form")
+
+
+def test_bad_options_refused(boom):
+    with pytest.raises(InvalidInputError, match="physical_weights"):
+        _plan(boom, 3, physical_weights="mass")
+    with pytest.raises(InvalidInputError, match="acceleration"):
+        _plan(boom, 3, acceleration=-1.0)
+
+
+def test_physical_weights_plan(boom):
+    plan = _plan(boom, 4, physical_weights="inertia")
+    assert plan.ok, plan.message
+    assert_plan_invariants(plan, tolerance=1e-4, max_boom_moving=4, no_reversal=True)
+
+
+def test_unlocked_directions_still_switch(boom):
+    """AWNI with lock_directions=False switches a joint off once past its threshold in the
+    direction it moves (it used to never switch: the threshold needed a locked direction)."""
+    case = paper_case(1)  # boom6 reaches its threshold within 15 sub-trajectories
+    q0 = case.start(boom)
+    threshold = np.radians(5.0)
+    plan = boomplan.plan(
+        boom, q0, case.path(boom), method="awni", lock_directions=False, threshold_rule="switch"
+    )
+    offs = [
+        e
+        for e in plan.events
+        if e.kind is EventKind.SWITCH_OFF and e.detail.startswith("past its threshold")
+    ]
+    assert offs, "no joint switched off"
+    for e in offs:
+        i = boom.index(e.joint)
+        moved = plan.q[e.step, i] - plan.q[e.step - 1, i]
+        limit = boom.upper[i] if moved > 0 else boom.lower[i]
+        assert abs(limit - plan.q[e.step, i]) <= threshold + 1e-9, e
+
+
+def test_stall_rule_is_off_for_awni(boom):
+    """AWNI's defaults are the reproduction's: no stall switching unless asked for."""
+    plan = boomplan.plan(boom, paper_case(6).start(boom), paper_case(6).path(boom), method="awni")
+    assert not [e for e in plan.events if "stalled" in e.detail]
+    asked = boomplan.plan(
+        boom, paper_case(6).start(boom), paper_case(6).path(boom), method="awni", stall_steps=3
+    )
+    assert [e for e in asked.events if "stalled" in e.detail]
