@@ -232,7 +232,9 @@ def _default_max(n_boom: int) -> float:
     return float(np.max(default_weights(n_boom)))
 
 
-def _fits(J: np.ndarray, e: np.ndarray, w: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> bool:
+def _fits(
+    J: np.ndarray, e: np.ndarray, w: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> bool:
     """A quick sufficient test that some step in the box reaches e: the box's midpoint on
     pinned joints and the weighted least-norm step of the rest fall inside it."""
     if np.any(lower > upper):

@@ -107,6 +107,8 @@ TABLE_METHODS: tuple[MethodSpec, ...] = (
     MethodSpec("WLN", "wln", "closed-form"),
     MethodSpec("SNS", "sns", "sns"),
     MethodSpec("MinKE", "minke", "closed-form"),
+    # Beyond the paper, not a baseline: AWNI with ramped switches (boomplan.methods.smooth).
+    MethodSpec("AWNI-smooth", "awni-smooth", "qp"),
 )
 
 #: The cases of Tables 2 and 3.
@@ -176,6 +178,7 @@ class CaseRun:
             "message": r.message,
             "method": r.method,
             "baseline": bool(r.settings.get("baseline", False)),
+            "beyond_paper": bool(r.settings.get("beyond_paper", False)),
             "formulation": r.formulation,
             "solver": r.solver,
             "completed_steps": r.completed_steps,

@@ -57,7 +57,9 @@ def _count(flags: Sequence[bool]) -> str:
 
 
 def _label(key: str, run: dict) -> str:
-    """A method's name in the tables; baselines (not in the paper) carry a mark."""
+    """A method's name in the tables; baselines (†) and extensions (‡) carry a mark."""
+    if run.get("beyond_paper"):
+        return f"{key} ‡"
     return f"{key} †" if run.get("baseline") else key
 
 
@@ -103,6 +105,8 @@ def _header(data: dict) -> list[str]:
         "Flacco, De Luca & Khatib 2015; MinKE: the minimum-kinetic-energy inverse), run on the "
         "same boom, path, timing and metrics; the paper's claims are judged on NI, WNI and AWNI "
         "only.",
+        "* ‡ marks boomplan's own extension of AWNI, not part of the paper either "
+        "(AWNI-smooth: rate-limited switches, a stall rule, QP only; issue 11).",
         "",
     ]
 
