@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from invariants import assert_plan_invariants
 
 import boomplan
 from boomplan.errors import InvalidInputError
 from boomplan.paper.cases import paper_case
 from boomplan.result import EventKind
-from invariants import assert_plan_invariants
 
 #: Unseen moves: (case whose start pose is used, tip displacement in m).
 UNSEEN = {"up-back": (3, (-6.0, 0.0, 3.0)), "forward-down": (5, (4.0, 0.0, -4.0))}
