@@ -6,10 +6,11 @@ switching with §4.1's deceleration), plus what only a QP can express:
 
 * **Ramps.** From the second sub-trajectory on, the mean speed ω_k = d_k / Δt_k of
   every joint (d_k its net motion, Δt_k the sub-trajectory's length over
-  ``tip_speed``) may change by at most ā_i Δt_k from ω_k−1, i.e. |d_k − ω_k−1 Δt_k| ≤
-  ā_i Δt_k² (:class:`~boomplan.limits.RateLimit`; ā_i the boom's acceleration
-  limits). A joint switched on starts from rest, so it ramps up; a joint past its threshold is switched off only once its motion is within one rate step
-  of zero (it has ramped down), so the mask does not stop it dead.
+  ``tip_speed``) may change by at most ā_i Δt_k from ω_k−1, i.e.
+  |d_k − ω_k−1 Δt_k| ≤ ā_i Δt_k² (:class:`~boomplan.limits.RateLimit`; ā_i the
+  boom's acceleration limits). A joint switched on starts from rest, so it ramps
+  up; a joint past its threshold is switched off only once its motion is within
+  one rate step of zero (it has ramped down), so the mask does not stop it dead.
 * **Task scaling.** Where the rate box leaves no step that reaches the target
   (J Δθ = e within the box), a linear programme finds the least widening β > 1 of
   the rate box that does (lexicographic: the largest feasible task within the rate
