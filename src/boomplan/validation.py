@@ -15,7 +15,29 @@ import numpy as np
 
 from boomplan.errors import InvalidInputError
 
-__all__ = ["finite_array", "integer", "names", "positive_number"]
+__all__ = [
+    "MAX_TIP_SPEED",
+    "MIN_THRESHOLD",
+    "MIN_TIP_SPEED",
+    "boolean",
+    "finite_array",
+    "integer",
+    "names",
+    "optional_name",
+    "positive_number",
+    "threshold",
+    "tip_speed",
+]
+
+#: Smallest Δθ_threshold of eq. (18), rad. Below it the weight's denominator
+#: (θ_boundary − θ) is at rounding level: weights overflow or vanish.
+MIN_THRESHOLD = 1e-6
+
+#: Range of the tip speed v of the E1/E2 timing, m/s. A pump boom's tip moves at
+#: well under 1 m/s; outside [1 mm/s, 100 m/s] the timing is not a boom's, and
+#: E2 (∝ v³) or the step time overflow to infinity in the JSON.
+MIN_TIP_SPEED = 1e-3
+MAX_TIP_SPEED = 100.0
 
 
 def positive_number(name: str, value: Any, unit: str = "") -> float:
@@ -35,9 +57,10 @@ def integer(name: str, value: Any, minimum: int, maximum: int | None = None) -> 
     """``value`` as an int within [minimum, maximum] (an integral float such as 5.0 is accepted)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InvalidInputError(f"{name} must be an integer, got {value!r}")
-    if not (np.isfinite(value) and float(value).is_integer()):
+    number = float(value)
+    if not (np.isfinite(number) and number.is_integer()):
         raise InvalidInputError(f"{name} must be an integer, got {value!r}")
-    result = int(value)
+    result = value if isinstance(value, int) else int(number)
     if result < minimum or (maximum is not None and result > maximum):
         span = f"at least {minimum}" if maximum is None else f"between {minimum} and {maximum}"
         raise InvalidInputError(f"{name} must be {span}, got {result}")
@@ -46,6 +69,8 @@ def integer(name: str, value: Any, minimum: int, maximum: int | None = None) -> 
 
 def finite_array(name: str, value: Any, shape: tuple[int, ...] | None = None) -> np.ndarray:
     """``value`` as a float array of ``shape`` with finite entries (a copy)."""
+    if value is None or isinstance(value, str | bytes):
+        raise InvalidInputError(f"{name} must be numbers, got {value!r:.80}")
     if np.iscomplexobj(value):
         raise InvalidInputError(f"{name} must be real numbers, got complex values")
     try:
@@ -71,3 +96,50 @@ def names(name: str, value: str | Sequence[str] | None) -> tuple[str, ...] | Non
     if not all(isinstance(item, str) for item in result):
         raise InvalidInputError(f"{name} must be joint names (strings), got {value!r}")
     return result
+
+
+def tip_speed(name: str, value: Any) -> float:
+    """``value`` as a tip speed in m/s within [:data:`MIN_TIP_SPEED`, :data:`MAX_TIP_SPEED`]."""
+    speed = positive_number(name, value, "m/s")
+    if not MIN_TIP_SPEED <= speed <= MAX_TIP_SPEED:
+        raise InvalidInputError(
+            f"{name} must be between {MIN_TIP_SPEED:g} and {MAX_TIP_SPEED:g} m/s, got {speed:g}"
+        )
+    return speed
+
+
+def boolean(name: str, value: Any) -> bool:
+    """``value`` if it is a bool (``"False"`` or 0 are refused, not read as truthy)."""
+    if not isinstance(value, bool | np.bool_):
+        raise InvalidInputError(f"{name} must be True or False, got {value!r:.80}")
+    return bool(value)
+
+
+def threshold(name: str, value: Any, ranges: np.ndarray, joints: Sequence[str]) -> float:
+    """Δθ_threshold (rad) above :data:`MIN_THRESHOLD` and below half of every joint range.
+
+    Args:
+        ranges: Joint ranges θ_max − θ_min (rad) of the joints it applies to.
+        joints: Their names, for the message.
+    """
+    margin = positive_number(name, value, "rad")
+    if margin <= MIN_THRESHOLD:
+        raise InvalidInputError(
+            f"{name} must be above {MIN_THRESHOLD:g} rad, got {margin:g} rad "
+            "(eq. 18's weights would overflow)"
+        )
+    narrowest = int(np.argmin(ranges))
+    if 2.0 * margin >= ranges[narrowest]:
+        raise InvalidInputError(
+            f"{name} {np.degrees(margin):.4g} deg leaves joint {joints[narrowest]} (range "
+            f"{np.degrees(ranges[narrowest]):.4g} deg) no working range; it must be below "
+            "half of every boom joint's range"
+        )
+    return margin
+
+
+def optional_name(name: str, value: Any) -> str | None:
+    """``value`` if it is a string or None (a formulation, a solver name)."""
+    if value is not None and not isinstance(value, str):
+        raise InvalidInputError(f"{name} must be a name (a string) or None, got {value!r:.80}")
+    return value

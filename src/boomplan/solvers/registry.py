@@ -21,10 +21,12 @@ from typing import Any
 
 from boomplan.errors import InvalidInputError, SolverUnavailableError
 from boomplan.solvers.closed_form import ClosedFormSolver
+from boomplan.solvers.known_settings import check_solver_settings
 from boomplan.solvers.persistent import DAQPBackend, OSQPBackend, ProxQPDenseBackend
 from boomplan.solvers.qp import QPStepSolver
 from boomplan.solvers.sns import SNSStepSolver
 from boomplan.step.problem import StepSolver
+from boomplan.validation import optional_name
 
 __all__ = [
     "CLOSED_FORM_VARIANTS",
@@ -137,6 +139,11 @@ def make_step_solver(
         InvalidInputError: unknown formulation or closed-form variant.
         SolverUnavailableError: unknown or missing QP backend (with the pip command).
     """
+    optional_name("formulation", formulation)
+    if solver is not None and not isinstance(solver, str):
+        raise SolverUnavailableError(f"unknown QP solver {solver!r:.80}; name a backend")
+    if settings is not None and not isinstance(settings, Mapping):
+        raise InvalidInputError(f"solver settings must be a mapping, got {settings!r:.80}")
     key = FORMULATIONS.get(str(formulation).lower())
     if key is None:
         raise InvalidInputError(
@@ -151,6 +158,7 @@ def make_step_solver(
     if entry is not None and entry.formulation == key:
         return _build(entry, settings)
     if key == "qp":
+        check_solver_settings(str(name), settings)
         return QPStepSolver(name, settings)  # any qpsolvers backend, one problem at a time
     raise InvalidInputError(
         f"unknown {key} variant {name!r}; choose " + " or ".join(repr(n) for n in _names(key))

@@ -31,10 +31,6 @@ from __future__ import annotations
 
 import numpy as np
 
-try:  # toppra is a core dependency; the path works without it for evaluation.
-    from toppra.interpolator import AbstractGeometricPath
-except ImportError:  # pragma: no cover
-    AbstractGeometricPath = object  # type: ignore[misc,assignment]
 
 __all__ = ["BLEND_FRACTION", "WAYPOINT_TOLERANCE", "BlendedPath", "fit_blends"]
 
@@ -78,7 +74,10 @@ def fit_blends(
     return path
 
 
-class BlendedPath(AbstractGeometricPath):  # type: ignore[misc]
+# toppra takes any object with its geometric-path interface (``__call__(s, order)``,
+# ``dof``, ``path_interval``); not subclassing its AbstractGeometricPath keeps
+# ``import boomplan`` from importing toppra, which imports matplotlib.
+class BlendedPath:
     """Joint waypoints q_k at path positions s_k, joined linearly and blended (C²).
 
     Args:
