@@ -145,3 +145,49 @@ def test_stall_rule_is_off_for_awni(boom):
         boom, paper_case(6).start(boom), paper_case(6).path(boom), method="awni", stall_steps=3
     )
     assert [e for e in asked.events if "stalled" in e.detail]
+
+
+def test_pre_plan_directions_are_the_unlocked_runs_net_motion(boom):
+    """direction_rule="pre-plan" locks each joint to the sign of its net motion in an
+    unlocked plan of the same path (planned here separately), and AWNI then keeps them."""
+    case = paper_case(4)
+    q0, path = case.start(boom), case.path(boom)
+    unlocked = boomplan.plan(boom, q0, path, method="awni", lock_directions=False)
+    expected = np.sign(np.round(unlocked.q[-1] - unlocked.q[0], 9)).astype(int)
+    plan = boomplan.plan(boom, q0, path, method="awni", direction_rule="pre-plan")
+    assert plan.ok, plan.message
+    assert tuple(plan.settings["directions"]) == tuple(expected)
+    moved = np.diff(plan.q, axis=0)
+    for i, d in enumerate(expected):
+        if d != 0:  # never against its pre-planned direction
+            assert np.all(d * moved[:, i] >= -1e-12), boom.joint_names[i]
+    assert_plan_invariants(plan, tolerance=1e-4, max_boom_moving=4, no_reversal=True)
+
+
+def test_nearest_boundary_rule_weights(boom):
+    """boundary_rule="nearest": eq. (18) with the nearer limit, recomputed here by hand."""
+    case = paper_case(3)
+    plan = boomplan.plan(
+        boom, case.start(boom), case.path(boom), method="awni", boundary_rule="nearest"
+    )
+    assert plan.ok
+    threshold = np.radians(5.0)
+    k = 10  # a sub-trajectory well inside the first ramp-free stretch (S_i = 0)
+    step = plan.steps[k]
+    q = plan.q[k]
+    for joint in step.working:
+        i = boom.index(joint)
+        if i not in boom.boom_indices:
+            continue
+        lower, upper = boom.lower[i], boom.upper[i]
+        bound = upper if upper - q[i] <= q[i] - lower else lower
+        inwards = -1.0 if bound == upper else 1.0
+        T = 6 - list(boom.boom_indices).index(i)
+        expected = T * (bound - (bound + inwards * threshold)) / (bound - q[i])
+        assert step.weights[i] == pytest.approx(expected, rel=1e-9), joint
+
+
+def test_direction_options_refused(boom):
+    for options in ({"direction_rule": "guess"}, {"boundary_rule": "far"}, {"directions": [2]}):
+        with pytest.raises(InvalidInputError):
+            _plan(boom, 3, **options)

@@ -123,6 +123,14 @@ class MethodSettings:
             (motion ≤ ``STALLED_MOTION``) for this many consecutive sub-trajectories,
             outside its ramp window, is switched off and replaced like a joint at
             its threshold (None, the default: never; awni-smooth turns it on).
+        direction_rule: How directions are chosen: ``"first-step"`` (default, the
+            module docstring) or ``"pre-plan"`` (the net motion of each joint in an
+            unlocked run of the whole path, :mod:`boomplan.methods.directions`;
+            resolved by :func:`boomplan.plan` into ``directions``).
+        boundary_rule: θ_boundary of eq. (18): ``"direction"`` (default: the limit
+            the joint's locked direction moves it towards) or ``"nearest"`` (the
+            nearer limit).
+        directions: Given directions, +1/−1/0 per joint (q order), locked at the start.
     """
 
     name: str
@@ -140,6 +148,9 @@ class MethodSettings:
     threshold_rule: str = "decelerate"
     stop_fraction: float = 0.1
     stall_steps: int | None = None
+    direction_rule: str = "first-step"
+    boundary_rule: str = "direction"
+    directions: tuple[int, ...] | None = None
 
     def as_dict(self) -> dict:
         out = {k: v for k, v in self.__dict__.items()}
@@ -177,6 +188,9 @@ def method_settings(method: str | MethodSettings, **overrides: object) -> Method
             if values.ndim != 1:
                 raise InvalidInputError(f"{key} must be a sequence of numbers, one per boom joint")
             overrides[key] = tuple(float(v) for v in values)
+    if overrides.get("directions") is not None:
+        values = finite_array("directions", overrides["directions"])
+        overrides["directions"] = tuple(int(v) if v in (-1, 0, 1) else 2 for v in values)
     for key in ("adaptive_joints", "initial_working"):
         if key in overrides:
             overrides[key] = names(key, overrides[key])  # type: ignore[arg-type]
@@ -246,6 +260,20 @@ def _check_switching_settings(boom: BoomModel, settings: MethodSettings) -> None
     integer("ramp_steps", settings.ramp_steps, 0)
     if settings.stall_steps is not None:
         integer("stall_steps", settings.stall_steps, 1)
+    for key, allowed in (
+        ("direction_rule", ("first-step", "pre-plan")),
+        ("boundary_rule", ("direction", "nearest")),
+    ):
+        if getattr(settings, key) not in allowed:
+            raise InvalidInputError(
+                f"{key} must be {' or '.join(map(repr, allowed))}, got {getattr(settings, key)!r}"
+            )
+    given = settings.directions
+    if given is not None and (len(given) != boom.nq or any(d not in (-1, 0, 1) for d in given)):
+        raise InvalidInputError(
+            f"directions must be {boom.nq} values of -1, 0 or +1 (one per joint "
+            f"{', '.join(boom.joint_names)}), got {given}"
+        )
     if settings.threshold_rule not in ("decelerate", "switch"):
         raise InvalidInputError(
             f"threshold_rule must be 'decelerate' or 'switch', got {settings.threshold_rule!r}"
@@ -391,7 +419,10 @@ class WorkingSetPolicy:
         if self.switching:
             for i in np.flatnonzero(state.working & self.is_boom):
                 events.append(Event(0, EventKind.SWITCH_ON, self._name(i), "initial working set"))
-        if self.settings.lock_directions:
+        if self.settings.lock_directions and self.settings.directions is not None:
+            state.direction[:] = np.asarray(self.settings.directions, dtype=np.int8)
+            events.extend(self._lock_event(0, i) for i in np.flatnonzero(state.direction))
+        elif self.settings.lock_directions:
             steps = self._preferred_steps(q0, first_target, state.working)
             for i in np.flatnonzero(state.working):
                 if abs(steps[i]) > DIRECTION_EPSILON:
@@ -414,6 +445,8 @@ class WorkingSetPolicy:
             ramping = (k - state.activated_at[idx]) <= s.ramp_steps
             S = np.where(ramping | state.decelerating[idx], self.S[idx], 0.0)
             lower, upper, direction = boom.lower[idx], boom.upper[idx], state.direction[idx]
+            if s.boundary_rule == "nearest":  # eq. (18) read with the nearer limit
+                direction = np.zeros_like(direction)
             boundary = boundary_towards(q[idx], lower, upper, direction)
             threshold = threshold_towards(q[idx], lower, upper, direction, s.threshold)
             w = adaptive_weights(self.T[idx], S, q[idx], boundary, threshold)

@@ -24,6 +24,7 @@ import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.logs import log_plan
+from boomplan.methods.directions import resolve_direction_rule
 from boomplan.methods.paper import MethodSettings
 from boomplan.methods.registry import Policy, check_step_solver, make_policy, method_spec
 from boomplan.model.boom import BoomModel
@@ -288,6 +289,10 @@ def plan(
     q0 = boom.check_configuration(q0, "start configuration")
     optional_name("formulation", formulation)
     newton = _newton_settings(path, tolerance, max_iterations, max_step)
+    options = resolve_direction_rule(  # direction_rule="pre-plan": one unlocked run first
+        boom, q0, path, method, options, formulation=formulation, solver=solver,
+        tolerance=tolerance, max_iterations=max_iterations, max_step=max_step,
+    )  # fmt: skip
     policy = make_policy(boom, method, **options)
     if step_solver is not None:
         primary = as_step_solver(step_solver, "step_solver")
