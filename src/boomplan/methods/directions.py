@@ -11,6 +11,7 @@ formulation and solver; if it stops early, the motion up to there counts.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -21,11 +22,16 @@ __all__ = ["preplan_directions", "resolve_direction_rule"]
 
 
 def preplan_directions(
-    boom: Any, q0: np.ndarray, path: Any, method: Any, **plan_arguments: Any
+    plan: Callable[..., Any],
+    boom: Any,
+    q0: np.ndarray,
+    path: Any,
+    method: Any,
+    **plan_arguments: Any,
 ) -> tuple[int, ...]:
-    """+1/−1/0 per joint: the sign of its net motion in an unlocked plan of ``path``."""
-    from boomplan.planning.planner import plan  # the planner imports this module
-
+    """+1/−1/0 per joint: the sign of its net motion in an unlocked ``plan`` of ``path``
+    (``plan`` is :func:`boomplan.plan`, handed in so that this module does not import
+    the planner that imports it)."""
     arguments = {**plan_arguments, "lock_directions": False, "direction_rule": "first-step"}
     arguments.pop("directions", None)
     arguments.pop("callback", None)
@@ -35,12 +41,18 @@ def preplan_directions(
 
 
 def resolve_direction_rule(
-    boom: Any, q0: np.ndarray, path: Any, method: Any, options: dict[str, Any], **planning: Any
+    plan: Callable[..., Any],
+    boom: Any,
+    q0: np.ndarray,
+    path: Any,
+    method: Any,
+    options: dict[str, Any],
+    **planning: Any,
 ) -> dict[str, Any]:
     """Method ``options`` of :func:`boomplan.plan` with ``direction_rule="pre-plan"`` resolved
     into ``directions`` (unchanged for any other rule, or with directions given);
     ``planning`` are the plan's other arguments (formulation, solver, tolerance, …)."""
     if options.get("direction_rule") != "pre-plan" or options.get("directions") is not None:
         return options
-    directions = preplan_directions(boom, q0, path, method, **planning, **options)
+    directions = preplan_directions(plan, boom, q0, path, method, **planning, **options)
     return {**options, "directions": directions}

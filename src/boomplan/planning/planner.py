@@ -290,7 +290,7 @@ def plan(
     optional_name("formulation", formulation)
     newton = _newton_settings(path, tolerance, max_iterations, max_step)
     options = resolve_direction_rule(  # direction_rule="pre-plan": one unlocked run first
-        boom, q0, path, method, options, formulation=formulation, solver=solver,
+        plan, boom, q0, path, method, options, formulation=formulation, solver=solver,
         tolerance=tolerance, max_iterations=max_iterations, max_step=max_step,
     )  # fmt: skip
     policy = make_policy(boom, method, **options)
