@@ -20,7 +20,8 @@ SWEEP_CASES = (1, 2)
 THRESHOLDS_DEG = (2.0, 8.0)
 PAPER_KEYS = {"NI", "WNI", "AWNI", "WNI-QP", "AWNI-QP", "AWNI-switch"}
 BASELINE_KEYS = {"WLN", "SNS", "MinKE"}
-METHOD_KEYS = PAPER_KEYS | BASELINE_KEYS
+EXTENSION_KEYS = {"AWNI-smooth"}  # boomplan's own, beyond the paper (issue 11)
+METHOD_KEYS = PAPER_KEYS | BASELINE_KEYS | EXTENSION_KEYS
 BOOM = ("boom1", "boom2", "boom3", "boom4", "boom5", "boom6")
 STATUSES = {str(s) for s in PlanStatus}
 
@@ -54,6 +55,7 @@ def test_json_structure(reduced):
         assert set(runs) == METHOD_KEYS
         for key, run in runs.items():
             assert run["baseline"] is (key in BASELINE_KEYS)
+            assert run["beyond_paper"] is (key in EXTENSION_KEYS)
         for run in runs.values():
             for key in ("E1", "E2", "actuator_work", "E1_composite", "peak_joint_speed_deg_s"):
                 assert _finite(run[key]) and run[key] >= 0, key
