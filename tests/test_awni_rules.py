@@ -247,3 +247,27 @@ def test_at_most_four_boom_joints_work_and_only_working_joints_move(boom, runs, 
         assert len([j for j in step.working if j != "slew"]) <= 4
         still = [i for i, n in enumerate(boom.joint_names) if n not in step.working]
         assert np.all(plan.q[k, still] == plan.q[k - 1, still]), (name, k)
+
+
+@pytest.mark.parametrize("name", ["case 3", "case 4", "case 5", "case 6"])
+def test_a_joint_switched_on_takes_its_direction_from_the_next_target(boom, runs, name):
+    """Algorithm 1's direction rule for a joint that starts working after sub-trajectory k:
+    its direction is that of its weighted least-norm step towards target k + 1, fixed at
+    once (a lock event at k), not left free until it happens to move."""
+    plan = runs[name].plan
+    switched = [e for e in plan.events if e.kind is EventKind.SWITCH_ON and e.step > 0]
+    checked = 0
+    for on in switched:
+        earlier = [e for e in events(plan, "direction_lock", on.joint) if e.step < on.step]
+        if earlier or on.step >= plan.completed_steps:
+            continue  # kept from before (directions last the whole move), or the last step
+        locks = [e.step for e in events(plan, "direction_lock", on.joint)]
+        assert locks and locks[0] == on.step, (name, on.joint, on.step, locks)
+        # ... and it is the direction of its first motion after the switch.
+        i = boom.index(on.joint)
+        motion = np.diff(plan.q[on.step :, i])
+        first = motion[np.flatnonzero(np.abs(motion) > 1e-9)[0]]
+        assert np.sign(first) == lock_of(plan, on.joint)[1], (name, on.joint)
+        checked += 1
+    if name == "case 3":
+        assert checked >= 1  # boom2 replaces boom6 near the end of case 3
