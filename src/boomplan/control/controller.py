@@ -1,0 +1,567 @@
+"""One-lever tip control: a tip-velocity command in, the next joint motion out, every cycle.
+
+:class:`TipController` is the streaming form of the planner step: at each
+control cycle (``rate_hz``, 100 Hz by default) it turns the operator's tip
+velocity command into joint velocities by one small QP (:mod:`boomplan.control.qp`,
+DAQP called directly, warm-started) under
+
+* the joint position limits (as a viable speed bound, :func:`~boomplan.control.limits.viable_speed`),
+  speed limits and acceleration limits |q̇ − q̇_prev| ≤ a_max dt, as bounds on q̇;
+* AWNI's rules (Liu et al. 2023, §4; :mod:`boomplan.control.working`): at most
+  four boom sections working, eq. (18) weights, switching, no reversal within a move;
+* the hydraulic budget Σ c_i |q̇_i| ≤ Q_pump (:mod:`boomplan.control.budget`);
+* obstacle rows in velocity-damper form (Faverjon & Tournassoud 1987):
+  n·J_p q̇ ≥ −ξ (d − d_safe)/dt for every section–obstacle pair near the
+  clearance, with coal's distances (:class:`boomplan.obstacles.ClearanceField`);
+* a slow-down near singularities and an optional tip-speed cap (:mod:`boomplan.control.caps`).
+
+The tip velocity is a task with a scale: J q̇ = s·v with s ∈ [0, 1] as large as
+the constraints allow, so a command that cannot be met is met as far as the
+limits allow, in its direction, never by leaving them. A stop, or a command
+turned by more than ``direction_tolerance``, brakes the boom to rest along the
+line it was moving on (J q̇ = s·v_last with s as small as the limits allow) and
+then starts a new move. Where the acceleration limits allow no velocity on that
+line, a fallback QP takes the tip velocity closest to it within every limit
+(status ``accel_limited``).
+
+Units: SI and radians; the command in m/s, world frame (z up).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from boomplan.control.budget import DEFAULT_PUMP_FLOW, default_cylinder_flows
+from boomplan.control.caps import ASME_B30_27, SingularitySlowdown, TipSpeedCap, condition_number
+from boomplan.control.limits import joint_rate_limits, viable_speed
+from boomplan.control.qp import CycleQP
+from boomplan.control.working import MoveRules
+from boomplan.errors import InvalidInputError
+from boomplan.model.boom import BoomModel
+from boomplan.obstacles import DEFAULT_CLEARANCE, ClearanceField, Obstacle
+
+__all__ = ["ControlStatus", "ControlStep", "TipController"]
+
+#: Default Δθ_threshold of eq. (18), rad (the paper recommends 4°–6°).
+DEFAULT_THRESHOLD = math.radians(5.0)
+
+#: A command turned by more than this from the move's direction starts a new move, rad.
+DEFAULT_DIRECTION_TOLERANCE = math.radians(5.0)
+
+#: Commands slower than this count as "stop", m/s.
+DEFAULT_DEADBAND = 1e-3
+
+#: ξ of the velocity damper is dt / this (s): the approach to d_safe slows with this time constant.
+DEFAULT_DAMPER_TIME = 1.0
+
+#: Distance beyond d_safe within which a section–obstacle pair gets a row, m.
+OBSTACLE_BAND = 2.0
+
+#: How fast a cap (tip speed, singularity) may take the commanded speed down, m/s².
+DEFAULT_CAP_DECELERATION = 0.5
+
+#: Relative tolerance for "a bound is active" in the slow-down reasons.
+_ACTIVE = 1e-7
+
+
+class ControlStatus(str, Enum):
+    """What a control cycle did."""
+
+    IDLE = "idle"  #: no command, the boom at rest
+    TRACKING = "tracking"  #: the command met in full (s = 1)
+    LIMITED = "limited"  #: met in its direction at s < 1; ``reason`` says why
+    BRAKING = "braking"  #: stopping along the last line, before a new move or at rest
+    ACCEL_LIMITED = "accel_limited"  #: no velocity on the line within the acceleration limits
+    LIMIT_CONFLICT = "limit_conflict"  #: obstacle rows needed more than a_max (relaxed)
+    HELD = "held"  #: no velocity satisfies the obstacle rows: held still
+
+
+@dataclass(frozen=True, slots=True)
+class ControlStep:
+    """One control cycle's result.
+
+    Attributes:
+        time: Time at the end of the cycle, s.
+        q: Joint angles at the end of the cycle, rad.
+        velocity: Joint velocities over the cycle, rad/s.
+        acceleration: (velocity − previous velocity) / dt, rad/s².
+        tip_velocity: The tip velocity achieved, J(q) q̇ at the cycle's start, m/s.
+        command: The command of this cycle, m/s.
+        scale: s of J q̇ = s·v (moving), or of the braking line.
+        working: Joints free to move in this move, in ``q`` order.
+        status: :class:`ControlStatus`.
+        reason: Why the command was not met in full ('' if it was).
+        move: Number of the current move (0 before the first).
+        flow: Σ c_i |q̇_i|, m³/s.
+        events: Move starts, threshold crossings, switches of this cycle.
+    """
+
+    time: float
+    q: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    tip_velocity: np.ndarray
+    command: np.ndarray
+    scale: float
+    working: tuple[str, ...]
+    status: ControlStatus
+    reason: str
+    move: int
+    flow: float
+    events: tuple[str, ...]
+
+
+class _Phase(Enum):
+    IDLE = 0
+    MOVING = 1
+    BRAKING = 2
+
+
+def _number(what: str, value: Any, low: float = 0.0, strict: bool = True) -> float:
+    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    if not ok or (value <= low if strict else value < low):
+        sign = ">" if strict else "≥"
+        raise InvalidInputError(f"{what} must be a finite number {sign} {low:g}, got {value!r}")
+    return float(value)
+
+
+class TipController:
+    """Streaming tip-velocity control of a boom (see the module docstring).
+
+    Args:
+        boom: The boom (only read; one controller per control loop).
+        q0: Start configuration, rad; the boom is at rest there.
+        method: ``"awni"`` (eq. (18) weights, switching, ``max_working``), ``"wni"``
+            (constant weights [6, 5, 4, 3, 2, 1]) or ``"ni"`` (unit weights); all
+            lock each joint's direction for a move.
+        rate_hz: Control rate, Hz.
+        v_max, a_max: Joint speed (rad/s) and acceleration (rad/s²) limits, one value
+            or one per joint (see :func:`~boomplan.control.limits.joint_rate_limits`).
+        obstacles: :class:`~boomplan.obstacles.Obstacle` instances, world frame.
+        clearance: Smallest section–obstacle distance, m.
+        pump_flow: Q_pump, m³/s (None: :data:`~boomplan.control.budget.DEFAULT_PUMP_FLOW`,
+            200 L/min; ``math.inf``: no budget).
+        cylinder_flows: c_i, m³/rad per joint (None: the stated default sizing).
+        max_working: Most boom sections working at once (AWNI; None: all).
+        tip_speed_cap: None (no cap), ``"asme"`` or a :class:`TipSpeedCap`.
+        threshold: Δθ_threshold of eq. (18), rad.
+        direction_tolerance: Largest turn of the command within one move, rad.
+        deadband: Commands below this speed are a stop, m/s.
+        damper_gain: ξ of the obstacle rows (None: dt / 1 s).
+        singularity: Condition-number slow-down (None: off).
+        cap_deceleration: How fast caps may lower the commanded speed, m/s².
+        ramp_time: S_i of eq. (18) applies this long after a switch-on, s.
+        max_obstacle_rows: Damper rows per cycle (the closest pairs).
+    """
+
+    def __init__(
+        self,
+        boom: BoomModel,
+        q0: np.ndarray,
+        *,
+        method: str = "awni",
+        rate_hz: float = 100.0,
+        v_max: Any = None,
+        a_max: Any = None,
+        obstacles: tuple[Obstacle, ...] | list[Obstacle] = (),
+        clearance: float = DEFAULT_CLEARANCE,
+        pump_flow: float | None = None,
+        cylinder_flows: Any = None,
+        max_working: int | None = 4,
+        tip_speed_cap: TipSpeedCap | str | None = None,
+        threshold: float = DEFAULT_THRESHOLD,
+        direction_tolerance: float = DEFAULT_DIRECTION_TOLERANCE,
+        deadband: float = DEFAULT_DEADBAND,
+        damper_gain: float | None = None,
+        singularity: SingularitySlowdown | None = SingularitySlowdown(),
+        cap_deceleration: float = DEFAULT_CAP_DECELERATION,
+        ramp_time: float = 0.3,
+        max_obstacle_rows: int = 8,
+    ) -> None:
+        self.boom = boom
+        self._q = boom.check_configuration(q0, "q0")
+        self.dt = 1.0 / _number("rate_hz", rate_hz)
+        self.v_max, self.a_max = joint_rate_limits(boom, v_max, a_max)
+        self._a_dt = self.a_max * self.dt
+        self._setup_rules(method, max_working, threshold, ramp_time)
+        self._setup_budget(pump_flow, cylinder_flows)
+        self._setup_caps(tip_speed_cap, singularity, cap_deceleration)
+        self.direction_tolerance = _number("direction_tolerance", direction_tolerance)
+        if self.direction_tolerance >= math.pi / 2:
+            raise InvalidInputError("direction_tolerance must be below π/2 rad")
+        self._cos_tolerance = math.cos(self.direction_tolerance)
+        self.deadband = _number("deadband", deadband, strict=False)
+        self._setup_obstacles(obstacles, clearance, damper_gain, max_obstacle_rows)
+        self._qp = CycleQP(boom.nq, self._m_rows)
+        self._setup_state()
+
+    # ------------------------------------------------------------------ set-up
+    def _setup_rules(
+        self, method: str, max_working: int | None, threshold: float, ramp: float
+    ) -> None:
+        key = str(method).lower()
+        if key not in ("awni", "wni", "ni"):
+            raise InvalidInputError(f"unknown method {method!r}; choose awni, wni or ni")
+        n_boom = len(self.boom.boom_indices)
+        if key != "awni":
+            max_working = None
+        if max_working is not None and (
+            isinstance(max_working, bool)
+            or not isinstance(max_working, int)
+            or not 1 <= max_working <= n_boom
+        ):
+            raise InvalidInputError(
+                f"max_working must be an integer 1…{n_boom} or None, got {max_working!r}"
+            )
+        threshold = _number("threshold (rad)", threshold)
+        ranges = (self.boom.upper - self.boom.lower)[list(self.boom.boom_indices)]
+        if 2.0 * threshold >= ranges.min():
+            raise InvalidInputError(
+                f"threshold {math.degrees(threshold):.4g} deg must be below half of every boom joint's range"
+            )
+        self.method = key
+        self.rules = MoveRules(
+            self.boom,
+            key == "awni",
+            max_working,
+            threshold,
+            _number("ramp_time", ramp, strict=False),
+            unit_weights=key == "ni",
+        )
+
+    def _setup_budget(self, pump_flow: float | None, cylinder_flows: Any) -> None:
+        if pump_flow is None:
+            pump_flow = DEFAULT_PUMP_FLOW
+        if pump_flow != math.inf:
+            pump_flow = _number("pump_flow (m³/s)", pump_flow)
+        self.pump_flow = float(pump_flow)
+        if cylinder_flows is None:
+            self.cylinder_flows = default_cylinder_flows(self.boom, self.a_max)
+        else:
+            values = np.broadcast_to(
+                np.asarray(cylinder_flows, dtype=float), (self.boom.nq,)
+            ).copy()
+            for name, c in zip(self.boom.joint_names, values, strict=True):
+                _number(f"cylinder flow of joint {name} (m³/rad)", float(c), strict=False)
+            self.cylinder_flows = values
+
+    def _setup_caps(
+        self, cap: TipSpeedCap | str | None, singularity: Any, deceleration: float
+    ) -> None:
+        if isinstance(cap, str):
+            if cap.lower() not in ("asme", "asme-b30.27"):
+                raise InvalidInputError(
+                    f"tip_speed_cap must be None, 'asme' or a TipSpeedCap, got {cap!r}"
+                )
+            cap = ASME_B30_27
+        if cap is not None and not isinstance(cap, TipSpeedCap):
+            raise InvalidInputError(
+                f"tip_speed_cap must be None, 'asme' or a TipSpeedCap, got {cap!r}"
+            )
+        if singularity is not None and not isinstance(singularity, SingularitySlowdown):
+            raise InvalidInputError("singularity must be a SingularitySlowdown or None")
+        self.tip_speed_cap = cap
+        self.singularity = singularity
+        self.cap_deceleration = _number("cap_deceleration (m/s²)", deceleration)
+
+    def _setup_obstacles(
+        self, obstacles: Any, clearance: float, gain: float | None, rows: int
+    ) -> None:
+        obstacles = tuple(obstacles) if isinstance(obstacles, list) else obstacles
+        self.field = (
+            ClearanceField(self.boom, obstacles, clearance, band=OBSTACLE_BAND)
+            if obstacles
+            else None
+        )
+        if self.field is not None:
+            self.field.check_start(self._q)
+        self.damper_gain = (
+            self.dt / DEFAULT_DAMPER_TIME if gain is None else _number("damper_gain", gain)
+        )
+        if self.damper_gain > 1.0:
+            raise InvalidInputError(f"damper_gain must be in (0, 1], got {gain!r}")
+        if isinstance(rows, bool) or not isinstance(rows, int) or rows < 1:
+            raise InvalidInputError(f"max_obstacle_rows must be a positive integer, got {rows!r}")
+        self._m_rows = rows if self.field is not None else 0
+
+    def _setup_state(self) -> None:
+        n, boom = self.boom.nq, self.boom
+        self._model = boom.pinocchio_model
+        self._data = self._model.createData()  # this controller's own
+        self._tip_id = self._model.getFrameId(boom.tip_frame)
+        self._J = np.zeros((3, n))
+        self._qd = np.zeros(n)
+        self._lo, self._hi = np.empty(n), np.empty(n)
+        self._room, self._viable = np.empty(2 * n), np.empty(2 * n)
+        self._a_dt2 = np.concatenate((self._a_dt, self._a_dt))
+        self._minus_v_max = -self.v_max
+        self._rules_version = -1
+        self._held_mask = np.ones(n, dtype=bool)
+        self._any_held = True
+        self._loaded: tuple[int, float] | None = None
+        self._budget_row = np.zeros(n)
+        self._v_achieved = np.zeros(3)
+        self._brake = np.zeros(3)
+        self._move_dir = np.zeros(3)
+        self._phase = _Phase.IDLE
+        self._move = 0
+        self._t = 0.0
+        self._s = 0.0
+        self._kappa = 0.0
+        self._rows: tuple[np.ndarray, np.ndarray, list] = (np.empty((0, n)), np.empty(0), [])
+
+    # ------------------------------------------------------------------ state
+    @property
+    def q(self) -> np.ndarray:
+        """Current joint angles, rad (a copy)."""
+        return self._q.copy()
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """Joint velocities of the last cycle, rad/s (a copy)."""
+        return self._qd.copy()
+
+    @property
+    def time(self) -> float:
+        """Time since the start, s."""
+        return self._t
+
+    # ------------------------------------------------------------------ cycle
+    def step(self, tip_velocity: Any) -> ControlStep:
+        """One control cycle: the joint motion for the command ``tip_velocity`` (m/s, world).
+
+        The QP data live in buffers set up once (only numpy's small temporaries
+        and the result are allocated).
+
+        Raises:
+            InvalidInputError: the command is not three finite numbers.
+        """
+        v = np.array(tip_velocity, dtype=float)
+        if v.shape != (3,) or not math.isfinite(v[0] + v[1] + v[2]):
+            raise InvalidInputError(
+                f"tip_velocity must be 3 finite numbers in m/s, got {tip_velocity!r}"
+            )
+        model, data = self._model, self._data
+        pin.computeJointJacobians(model, data, self._q)
+        pin.updateFramePlacement(model, data, self._tip_id)
+        self._J[:] = pin.getFrameJacobian(model, data, self._tip_id, pin.LOCAL_WORLD_ALIGNED)[:3]
+        events = self._advance_phase(v)
+        qd_prev = self._qd.copy()
+        if self._phase is _Phase.IDLE:
+            qd, s, status, reason = np.zeros(self.boom.nq), 0.0, ControlStatus.IDLE, ""
+        else:
+            qd, s, status, reason = self._solve_cycle(v)
+        return self._finish(v, qd, qd_prev, s, status, reason, events)
+
+    def _at_rest(self) -> bool:
+        return bool(np.all(np.abs(self._qd) <= self._a_dt * (1.0 + 1e-9)))
+
+    def _advance_phase(self, v: np.ndarray) -> list[str]:
+        """Move bookkeeping: a stop or a turned command brakes; at rest a new move starts."""
+        events: list[str] = []
+        speed = float(np.sqrt(v @ v))
+        if self._phase is _Phase.MOVING:
+            turned = v @ self._move_dir < speed * self._cos_tolerance
+            if speed <= self.deadband or turned:
+                self._phase = _Phase.BRAKING
+                self._brake[:] = self._v_achieved
+                events.append(
+                    "stop: braking" if speed <= self.deadband else "new direction: braking"
+                )
+        if self._phase is _Phase.BRAKING and self._at_rest():
+            self._phase = _Phase.IDLE
+            self.rules.end_move()
+            events.append("at rest")
+        if self._phase is _Phase.IDLE and speed > self.deadband and self._at_rest():
+            self._phase = _Phase.MOVING
+            self._move += 1
+            self._move_dir[:] = v / speed
+            self._s = 0.0
+            events.extend(self.rules.start_move(self._t, self._q, self._J, v))
+        return events
+
+    def _bounds(self, accelerate: bool = True) -> None:
+        """lo ≤ q̇ ≤ hi: speed, viable position bound, acceleration, direction locks, held joints."""
+        boom, lo, hi, qd, a_dt = self.boom, self._lo, self._hi, self._qd, self._a_dt
+        n, room, viable = boom.nq, self._room, self._viable
+        np.subtract(boom.upper, self._q, out=room[:n])
+        np.subtract(self._q, boom.lower, out=room[n:])
+        viable_speed(room, self._a_dt2, self.dt, viable)
+        np.minimum(self.v_max, viable[:n], out=hi)
+        np.maximum(self._minus_v_max, np.negative(viable[n:], out=viable[n:]), out=lo)
+        if accelerate:
+            np.minimum(hi, qd + a_dt, out=hi)
+            np.maximum(lo, qd - a_dt, out=lo)
+        rules = self.rules
+        if rules.version != self._rules_version:
+            direction = rules.direction
+            self._dir_lo = np.where(direction > 0, 0.0, -np.inf)
+            self._dir_hi = np.where(direction < 0, 0.0, np.inf)
+            self._held_mask = ~rules.working | (direction == 0)
+            self._any_held = bool(self._held_mask.any())
+            self._rules_version = rules.version
+        np.maximum(lo, self._dir_lo, out=lo)
+        np.minimum(hi, self._dir_hi, out=hi)
+        held = self._held_mask
+        if self._any_held:
+            # A held joint stops as fast as its acceleration limit allows (0 once at rest).
+            value = np.minimum(np.maximum(0.0, qd - a_dt), qd + a_dt) if accelerate else 0.0 * qd
+            lo[held] = value[held]
+            hi[held] = value[held]
+        cap, slew = self.tip_speed_cap, boom.slew_index
+        if cap is not None and slew is not None and not held[slew]:
+            reach = float(np.sqrt(self._J[:, slew] @ self._J[:, slew]))
+            limit = cap.slew / max(reach, 1e-9)
+            hi[slew] = min(hi[slew], max(limit, qd[slew] - a_dt[slew]))
+            lo[slew] = max(lo[slew], min(-limit, qd[slew] + a_dt[slew]))
+        np.minimum(lo, hi, out=lo)  # rounding only: the bounds are consistent by construction
+        self._held = held
+
+    def _rows_and_budget(self) -> None:
+        """The budget row (directions locked) and the obstacle damper rows, into the QP."""
+        held = self._held
+        c = self.cylinder_flows
+        held_flow = float(c[held] @ np.abs(self._lo[held])) if self._any_held else 0.0
+        budget = min(self.pump_flow - held_flow, 1e30)
+        if self.field is None:
+            if self._loaded == (self.rules.version, budget):
+                return  # nothing changed since the last cycle
+            self._loaded = (self.rules.version, budget)
+            G, h = self._rows[0], self._rows[1]
+        else:
+            G, h, pairs = self.field.rows(self._q)
+            if len(h) > self._m_rows:
+                keep = np.argsort(h)[: self._m_rows]
+                G, h, pairs = G[keep], h[keep], [pairs[i] for i in keep]
+            h = h * (self.damper_gain / self.dt)
+            self._rows = (G, h, pairs)
+        np.multiply(c, self.rules.direction, out=self._budget_row)
+        self._budget_row[held] = 0.0
+        self._qp.load_rows(self._budget_row, budget, G, h)
+
+    def _scale_limit(self, v: np.ndarray) -> float:
+        """s_hi of a move: the tip-speed cap and the singularity slow-down, rate-limited."""
+        speed = float(np.sqrt(v @ v))
+        target = 1.0
+        if self.tip_speed_cap is not None:
+            moving = int(np.count_nonzero(~self._held))
+            limit = self.tip_speed_cap.single if moving <= 1 else self.tip_speed_cap.combined
+            target = min(target, limit / speed)
+        if self.singularity is not None:
+            Jw = self._J[:, self.rules.working]
+            kappa = condition_number(Jw @ Jw.T)
+            target = min(target, self.singularity.scale(kappa, kappa > self._kappa))
+            self._kappa = kappa
+        self._cap_target = target
+        floor = self._s - self.cap_deceleration * self.dt / speed
+        return min(1.0, max(target, floor, 0.0))
+
+    def _solve_cycle(self, v: np.ndarray) -> tuple[np.ndarray, float, ControlStatus, str]:
+        """The task QP; its fallback; then the acceleration relaxed; then held still."""
+        moving = self._phase is _Phase.MOVING
+        self._bounds()
+        self._rows_and_budget()
+        u = v if moving else self._brake
+        s_hi = self._scale_limit(v) if moving else 1.0
+        weights = self.rules.update_weights(self._t, self._q)
+        ok, x = self._qp.solve_task(self._J, u, weights, self._lo, self._hi, s_hi, moving)
+        n = self.boom.nq
+        if ok:
+            qd, s = x[:n], float(x[n])
+            if not moving:
+                return qd, s, ControlStatus.BRAKING, "braking to rest"
+            if s >= 1.0 - 1e-9:
+                return qd, s, ControlStatus.TRACKING, ""
+            return qd, s, ControlStatus.LIMITED, self._reason(qd, s, s_hi)
+        target = s_hi * u if moving else 0.0 * u
+        ok, x = self._qp.solve_fallback(self._J, target, weights, self._lo, self._hi)
+        status = ControlStatus.ACCEL_LIMITED
+        reason = "the acceleration limits allow no tip velocity on the commanded line"
+        if not ok:
+            self._bounds(accelerate=False)
+            self._rows_and_budget()
+            ok, x = self._qp.solve_fallback(self._J, 0.0 * u, weights, self._lo, self._hi)
+            status = ControlStatus.LIMIT_CONFLICT
+            reason = "the obstacle rows needed more than the acceleration limits: relaxed"
+        if not ok:
+            return np.zeros(n), 0.0, ControlStatus.HELD, "no velocity keeps the clearance: held"
+        qd = x[:n]
+        tip = self._J @ qd
+        s = float(tip @ u / (u @ u)) if u @ u > 0 else 0.0
+        return qd, s, status, reason
+
+    def _reason(self, qd: np.ndarray, s: float, s_hi: float) -> str:
+        """Which constraints hold the scale below 1, in words."""
+        names, found = self.boom.joint_names, []
+        if s >= s_hi - _ACTIVE and s_hi < 1.0:
+            found.append(f"speed cap (s ≤ {self._cap_target:.3g})")
+        tol = _ACTIVE * (1.0 + self.v_max)
+        for i in np.flatnonzero(~self._held):
+            at_hi, at_lo = qd[i] >= self._hi[i] - tol[i], qd[i] <= self._lo[i] + tol[i]
+            if not (at_hi or at_lo):
+                continue
+            bound = self._hi[i] if at_hi else self._lo[i]
+            step = self._qd[i] + (self._a_dt[i] if at_hi else -self._a_dt[i])
+            if abs(bound) >= self.v_max[i] - tol[i]:
+                found.append(f"{names[i]} at its speed limit")
+            elif abs(bound - step) <= tol[i]:
+                found.append(f"{names[i]} at its acceleration limit")
+            elif abs(bound) <= tol[i]:
+                found.append(f"{names[i]} held by its direction")
+            else:
+                found.append(f"{names[i]} braking for its position limit")
+        if self._budget_row @ qd >= self._qp.fallback.upper[self.boom.nq] * (1 - 1e-7):
+            found.append("pump flow")
+        G, h, pairs = self._rows
+        if len(h):
+            active = G @ qd >= h - 1e-7 * (1.0 + np.abs(h))
+            for k in np.flatnonzero(active):
+                p = pairs[k]
+                label = self.field.obstacles[p.obstacle].label if self.field else ""
+                found.append(f"section {p.section + 1} {p.distance:.2f} m from {label}")
+        return "; ".join(dict.fromkeys(found)) or "limits"
+
+    def _finish(
+        self,
+        v: np.ndarray,
+        qd: np.ndarray,
+        qd_prev: np.ndarray,
+        s: float,
+        status: ControlStatus,
+        reason: str,
+        events: list[str],
+    ) -> ControlStep:
+        """Integrate q, apply Algorithm 2's switching, and build the result."""
+        boom, dt = self.boom, self.dt
+        tip = self._J @ qd
+        q = self._q + qd * dt
+        np.minimum(q, boom.upper, out=q)
+        np.maximum(q, boom.lower, out=q)  # rounding only: the viable bound keeps q inside
+        self._q = q
+        self._qd = np.array(qd)
+        self._v_achieved[:] = tip
+        self._s = s
+        self._t += dt
+        if self._phase is _Phase.MOVING:
+            events.extend(self.rules.switch(self._t, self._q, self._qd, self._a_dt, self._J, v))
+        return ControlStep(
+            time=self._t,
+            q=self._q.copy(),
+            velocity=self._qd.copy(),
+            acceleration=(self._qd - qd_prev) / dt,
+            tip_velocity=tip,
+            command=v,
+            scale=s,
+            working=self.rules.working_names,
+            status=status,
+            reason=reason,
+            move=self._move,
+            flow=float(self.cylinder_flows @ np.abs(self._qd)),
+            events=tuple(events),
+        )

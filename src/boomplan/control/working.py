@@ -1,0 +1,240 @@
+"""AWNI's rules in velocity form: working sections, locked directions, eq. (18) weights, switching.
+
+Liu et al. (2023), §4 and Algorithm 2, carried from sub-trajectories to control
+cycles:
+
+* **A move** lasts while the command keeps its direction (within the
+  controller's angle tolerance). It starts from rest; a stop or a new direction
+  brakes the boom to rest first and then starts a new move.
+* **Working set.** At most ``max_working`` boom joints work (the slew always
+  may, as in the planner); at the start of a move the most distal ones, each
+  locked to the sign of its weighted least-norm velocity W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹v
+  towards the command (T_i weights); a joint whose share is below 1e-9 of the
+  largest is held still for the move. A joint never reverses within a move.
+* **Weights**: eq. (18), W_i = (T_i + S_i)(θ_boundary − θ_threshold)/(θ_boundary − θ)
+  (:func:`boomplan.weights.adaptive_weights`), every cycle, towards the limit
+  in the joint's direction; S_i = T_i for ``ramp_time`` after switch-on and
+  while decelerating, else 0.
+* **Switching.** A working joint past its threshold (Δθ_threshold before its
+  limit) decelerates (S_i > 0 and its eq. (18) weight climbing); once it is
+  slow enough to stop within one cycle (|q̇_i| ≤ a_i dt) it is switched off for
+  the rest of the move and the most distal idle joint that has room in its own
+  direction takes over. A joint already past its threshold is never switched on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from boomplan.model.boom import BoomModel
+from boomplan.weights import (
+    PAPER_CONSTANT_WEIGHTS,
+    adaptive_weights,
+    boundary_towards,
+    threshold_towards,
+)
+
+__all__ = ["MoveRules", "constant_weights"]
+
+#: A joint whose share of the least-norm velocity is below this fraction of the
+#: largest share gets no direction: it is held still for the move.
+SHARE_EPSILON = 1e-9
+
+#: Largest weight given to the QP (a joint this close to its limit is held by its
+#: viable speed bound anyway); keeps the QP's Hessian well conditioned.
+MAX_WEIGHT = 1e4
+
+
+def constant_weights(boom: BoomModel) -> np.ndarray:
+    """T_i per joint: the paper's [6, 5, 4, 3, 2, 1] for six sections (n…1 for n), slew = boom1's."""
+    n_boom = len(boom.boom_indices)
+    if n_boom == len(PAPER_CONSTANT_WEIGHTS):
+        boom_weights = np.array(PAPER_CONSTANT_WEIGHTS)
+    else:
+        boom_weights = np.arange(n_boom, 0, -1, dtype=float)
+    T = np.empty(boom.nq)
+    T[list(boom.boom_indices)] = boom_weights
+    if boom.slew_index is not None:
+        T[boom.slew_index] = boom_weights[0]
+    return T
+
+
+class MoveRules:
+    """The working set, directions and weights of the current move (see the module doc).
+
+    Args:
+        boom: The boom.
+        adaptive: eq. (18) weights (AWNI) or constant T_i (WNI).
+        max_working: Most boom joints working at once (None: all).
+        threshold: Δθ_threshold, rad.
+        ramp_time: How long S_i applies after a joint is switched on, s.
+        unit_weights: NI: every T_i = 1.
+    """
+
+    def __init__(
+        self,
+        boom: BoomModel,
+        adaptive: bool,
+        max_working: int | None,
+        threshold: float,
+        ramp_time: float,
+        unit_weights: bool = False,
+    ) -> None:
+        self.boom = boom
+        nq = boom.nq
+        self.T = np.ones(nq) if unit_weights else constant_weights(boom)
+        self.adaptive = adaptive
+        self.max_working = max_working
+        self.threshold = threshold
+        self.ramp_time = ramp_time
+        self.is_boom = np.zeros(nq, dtype=bool)
+        self.is_boom[list(boom.boom_indices)] = True
+        self.working = np.zeros(nq, dtype=bool)
+        self.direction = np.zeros(nq)
+        self.retired = np.zeros(nq, dtype=bool)
+        self.decelerating = np.zeros(nq, dtype=bool)
+        self.switched_on = np.zeros(nq)
+        self.weights = self.T.copy()
+        self._q_ref = 0.5 * (boom.lower + boom.upper)
+        self._S = np.zeros(nq)
+        self._names: tuple[str, ...] = ()
+        self.boundary = np.array(boom.upper)
+        self.threshold_at = np.array(boom.upper)
+        #: Counts changes of the working set or directions (for caches built on them).
+        self.version = 0
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def working_names(self) -> tuple[str, ...]:
+        """Joints free to move this move (working with a direction), in ``q`` order."""
+        return self._names
+
+    def _refresh_names(self) -> None:
+        # Directions are fixed within a move: eq. (18)'s boundary and threshold too.
+        sign = self.direction.astype(np.int8)
+        boom = self.boom
+        self.boundary = boundary_towards(self._q_ref, boom.lower, boom.upper, sign)
+        self.threshold_at = threshold_towards(
+            self._q_ref, boom.lower, boom.upper, sign, self.threshold
+        )
+        self.version += 1
+        free = self.working & (self.direction != 0)
+        self._names = tuple(n for n, f in zip(self.boom.joint_names, free, strict=True) if f)
+
+    def past_threshold(self, q: np.ndarray, i: int, direction: float) -> bool:
+        """Whether joint i is within Δθ_threshold of the limit in ``direction``."""
+        if direction == 0:
+            return False
+        lo, hi = self.boom.lower[i], self.boom.upper[i]
+        th = threshold_towards(q[i], lo, hi, 1 if direction > 0 else -1, self.threshold)
+        return bool(q[i] >= th) if direction > 0 else bool(q[i] <= th)
+
+    def _shares(self, J: np.ndarray, v: np.ndarray, working: np.ndarray) -> np.ndarray:
+        """W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹v over the ``working`` joints (T weights), 0 elsewhere."""
+        shares = np.zeros(self.boom.nq)
+        cols = np.flatnonzero(working)
+        Jw = J[:, cols] / self.T[cols]
+        try:
+            shares[cols] = Jw.T @ np.linalg.solve(J[:, cols] @ Jw.T, v)
+        except np.linalg.LinAlgError:  # singular over this set: no direction from it
+            pass
+        return shares if np.all(np.isfinite(shares)) else np.zeros(self.boom.nq)
+
+    # ------------------------------------------------------------------ moves
+    def start_move(self, t: float, q: np.ndarray, J: np.ndarray, v: np.ndarray) -> list[str]:
+        """New move towards command ``v``: initial working set and directions. Returns events."""
+        self._q_ref = q
+        self.working[:] = ~self.is_boom
+        self.retired[:] = False
+        self.decelerating[:] = False
+        self.direction[:] = 0.0
+        candidates = [int(i) for i in np.flatnonzero(self.is_boom)[::-1]]  # most distal first
+        limit = len(candidates) if self.max_working is None else self.max_working
+        chosen: list[int] = []
+        for i in candidates:
+            if len(chosen) == limit:
+                break
+            trial = self.working.copy()
+            trial[chosen + [i]] = True
+            share = self._shares(J, v, trial)[i]
+            if share != 0.0 and not self.past_threshold(q, i, share):
+                chosen.append(i)
+        self.working[chosen] = True
+        self.switched_on[self.working] = t
+        self._lock(self._shares(J, v, self.working), self.working)
+        self._refresh_names()
+        return [f"move starts: {', '.join(self._names) or 'no joint can move'}"]
+
+    def _lock(self, shares: np.ndarray, which: np.ndarray) -> None:
+        largest = float(np.abs(shares).max(initial=0.0))
+        for i in np.flatnonzero(which):
+            if abs(shares[i]) > SHARE_EPSILON * largest and largest > 0.0:
+                self.direction[i] = 1.0 if shares[i] > 0 else -1.0
+            else:
+                self.direction[i] = 0.0
+
+    def end_move(self) -> None:
+        """The boom is at rest: no joint works until the next move."""
+        self.working[:] = False
+        self.direction[:] = 0.0
+        self.decelerating[:] = False
+        self._refresh_names()
+
+    # ---------------------------------------------------------------- weights
+    def update_weights(self, t: float, q: np.ndarray) -> np.ndarray:
+        """This cycle's W_i (eq. (18) for AWNI, T_i for WNI/NI), clipped to MAX_WEIGHT."""
+        if not self.adaptive:
+            return self.weights
+        ramping = (t - self.switched_on) < self.ramp_time
+        np.multiply(self.T, ramping | self.decelerating, out=self._S)
+        w = adaptive_weights(self.T, self._S, q, self.boundary, self.threshold_at)
+        np.minimum(w, MAX_WEIGHT, out=self.weights)
+        return self.weights
+
+    # -------------------------------------------------------------- switching
+    def switch(
+        self,
+        t: float,
+        q: np.ndarray,
+        qd: np.ndarray,
+        a_dt: np.ndarray,
+        J: np.ndarray,
+        v: np.ndarray,
+    ) -> list[str]:
+        """Algorithm 2 after a cycle: deceleration past the threshold, switch-off, take-over."""
+        active = self.working & self.is_boom & (self.direction != 0)
+        past = np.where(self.direction > 0, q >= self.threshold_at, q <= self.threshold_at)
+        crossing = active & ~self.decelerating & past
+        stopping = active & self.decelerating & (np.abs(qd) <= a_dt)
+        if not (crossing.any() or stopping.any()):
+            return []
+        events: list[str] = []
+        names = self.boom.joint_names
+        for i in np.flatnonzero(crossing):
+            self.decelerating[i] = True
+            events.append(f"{names[i]} past its threshold: decelerating")
+        for i in np.flatnonzero(stopping):
+            self.working[i] = False
+            self.retired[i] = True
+            self.decelerating[i] = False
+            events.append(f"{names[i]} stopped near its limit: switched off")
+            events.extend(self._take_over(t, q, J, v, names[i]))
+        self._q_ref = q
+        self._refresh_names()
+        return events
+
+    def _take_over(
+        self, t: float, q: np.ndarray, J: np.ndarray, v: np.ndarray, off: str
+    ) -> list[str]:
+        for j in np.flatnonzero(self.is_boom & ~self.working & ~self.retired)[::-1]:
+            trial = self.working.copy()
+            trial[j] = True
+            share = self._shares(J, v, trial)[j]
+            if share == 0.0 or self.past_threshold(q, int(j), share):
+                self.retired[j] = True  # no room its way for this move
+                continue
+            self.working[j] = True
+            self.direction[j] = 1.0 if share > 0 else -1.0
+            self.switched_on[j] = t
+            return [f"{self.boom.joint_names[j]} switched on, replaces {off}"]
+        return []
