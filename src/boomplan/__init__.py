@@ -14,6 +14,7 @@ AWNI, each step solved in the paper's closed form or as a weighted QP.
     >>> report = boomplan.evaluate(result)
 """
 
+from boomplan.control import ControlStatus, ControlStep, TipController, TipSpeedCap
 from boomplan.errors import (
     BoomFileError,
     BoomModelError,
@@ -42,6 +43,8 @@ __all__ = [
     "BoomModelError",
     "BoomplanError",
     "Box",
+    "ControlStatus",
+    "ControlStep",
     "Capsule",
     "Evaluation",
     "Event",
@@ -58,6 +61,8 @@ __all__ = [
     "StepSolution",
     "StepStatus",
     "SubTrajectory",
+    "TipController",
+    "TipSpeedCap",
     "TipPath",
     "UnknownFrameError",
     "UnknownJointError",

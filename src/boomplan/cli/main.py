@@ -14,7 +14,7 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 
-from boomplan.cli import info, plan, reproduce
+from boomplan.cli import info, plan, reproduce, teleop
 from boomplan.cli.common import EXIT_BAD_INPUT, EXIT_INCOMPLETE, EXIT_OK, Parser
 from boomplan.errors import BoomplanError
 
@@ -26,6 +26,7 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     plan.register,
     info.register,
     reproduce.register,
+    teleop.register,
 ]
 
 

@@ -131,6 +131,30 @@ def _number(what: str, value: Any, low: float = 0.0, strict: bool = True) -> flo
     return float(value)
 
 
+def _distinct_rows(
+    G: np.ndarray, h: np.ndarray, pairs: list
+) -> tuple[np.ndarray, np.ndarray, list]:
+    """Drop a row whose witness point and normal repeat an earlier one's (within 1 mm).
+
+    Two sections meet at a joint: near an obstacle both report that joint as their
+    witness point, and the two rows coincide. DAQP cannot tell such a pair of
+    identical active rows from an infeasible problem.
+    """
+    keep: list[int] = []
+    for k, p in enumerate(pairs):
+        if not any(
+            pairs[j].obstacle == p.obstacle
+            and float(np.abs(pairs[j].point - p.point).max()) < 1e-3
+            and float(pairs[j].normal @ p.normal) > 1.0 - 1e-6
+            for j in keep
+        ):
+            keep.append(k)
+    if len(keep) == len(pairs):
+        return G, h, pairs
+    # The lower section's row moves fewer joints: keep the tightest bound of the duplicates.
+    return G[keep], h[keep], [pairs[k] for k in keep]
+
+
 class TipController:
     """Streaming tip-velocity control of a boom (see the module docstring).
 
@@ -436,6 +460,8 @@ class TipController:
             G, h = self._rows[0], self._rows[1]
         else:
             G, h, pairs = self.field.rows(self._q)
+            if len(h) > 1:
+                G, h, pairs = _distinct_rows(G, h, pairs)
             if len(h) > self._m_rows:
                 keep = np.argsort(h)[: self._m_rows]
                 G, h, pairs = G[keep], h[keep], [pairs[i] for i in keep]
@@ -479,14 +505,15 @@ class TipController:
             if s >= 1.0 - 1e-9:
                 return qd, s, ControlStatus.TRACKING, ""
             return qd, s, ControlStatus.LIMITED, self._reason(qd, s, s_hi)
-        target = s_hi * u if moving else 0.0 * u
-        ok, x = self._qp.solve_fallback(self._J, target, weights, self._lo, self._hi)
+        norm = float(np.sqrt(u @ u))
+        along = min(self._s, s_hi) * norm if moving else 0.0
+        ok, x = self._qp.solve_fallback(self._J, u, along, weights, self._lo, self._hi)
         status = ControlStatus.ACCEL_LIMITED
         reason = "the acceleration limits allow no tip velocity on the commanded line"
         if not ok:
             self._bounds(accelerate=False)
             self._rows_and_budget()
-            ok, x = self._qp.solve_fallback(self._J, 0.0 * u, weights, self._lo, self._hi)
+            ok, x = self._qp.solve_fallback(self._J, u, 0.0, weights, self._lo, self._hi)
             status = ControlStatus.LIMIT_CONFLICT
             reason = "the obstacle rows needed more than the acceleration limits: relaxed"
         if not ok:

@@ -17,12 +17,15 @@ Hessian positive definite.
 **Fallback QP** (variables q̇, n) when the acceleration limits allow no tip
 velocity parallel to u (e.g. the boom's own curvature during a hard stop):
 
-    minimise    ½ ρ_f ‖J q̇ − s_hi u‖² + ½ Σ W_i q̇_i²   subject to the same bounds and rows.
+    minimise    ½ ρ_f (w⊥ ‖P⊥ J q̇‖² + (û·J q̇ − s_prev ‖u‖)²) + ½ Σ W_i q̇_i²
+
+subject to the same bounds and rows (P⊥ = I − ûûᵀ: across the line; w⊥ = 100):
+the tip stays as near the line as the limits allow, at about its last speed.
 
 Both are set up once, with a fixed number of obstacle rows (unused rows have
 an upper bound of DAQP's infinity), and afterwards only updated, so DAQP keeps
-its working set between cycles (the warm start). After a failed solve the next
-update passes the constraint senses again (cold).
+its working set between cycles (the warm start). After a failed solve the
+workspace is set up afresh (cold), and every answer is checked against its bounds.
 """
 
 from __future__ import annotations
@@ -49,6 +52,12 @@ SCALE_CURVATURE = 1e-2
 #: ρ_f: the fallback's weight on the task error.
 FALLBACK_TASK_WEIGHT = 1e4
 
+#: The fallback's weight on the tip velocity across the line, over that along it.
+ACROSS_WEIGHT = 100.0
+
+#: How far (rad/s) an answer may lie outside its bounds (DAQP's tolerance is 1e-10).
+BOUND_SLACK = 1e-9
+
 #: DAQP settings: a primal tolerance well below the bounds' scale (rad/s).
 SETTINGS = {"primal_tol": 1e-10}
 
@@ -65,24 +74,41 @@ class _Workspace:
         self.sense = np.zeros(nvar + nrows, dtype=c_int)
         self.sense[nvar : nvar + n_equal] = _EQUALITY
         self.model: daqp.Model | None = None
-        self.cold = True
 
     def solve(self) -> tuple[bool, np.ndarray]:
+        """Solve from the buffers; warm unless the last solve failed (then set up afresh).
+
+        An answer outside its bounds is never returned: a warm-started DAQP that
+        follows an infeasible problem can report "optimal" for a point outside them,
+        so the answer is checked and, if needed, the problem solved again cold.
+        """
+        for _ in range(2):
+            found, x = self._solve_once()
+            if not found:
+                self.model = None  # drop the working set: the next solve starts cold
+                return False, x
+            n = len(self.f)
+            if np.all(x >= self.lower[:n] - BOUND_SLACK) and np.all(
+                x <= self.upper[:n] + BOUND_SLACK
+            ):
+                return True, x
+            self.model = None
+        return False, x
+
+    def _solve_once(self) -> tuple[bool, np.ndarray]:
         if self.model is None:
             self.model = daqp.Model()
             flag = self.model.setup(self.H, self.f, self.A, self.upper, self.lower, self.sense)[0]
             self.model.settings = SETTINGS
         else:
-            sense = self.sense if self.cold else None
             flag = self.model.update(
-                H=self.H, f=self.f, A=self.A, bupper=self.upper, blower=self.lower, sense=sense
+                H=self.H, f=self.f, A=self.A, bupper=self.upper, blower=self.lower
             )
         if flag < 0:
-            self.model, self.cold = None, True
             return False, self.f
         x, _, exitflag, _ = self.model.solve()
-        self.cold = exitflag <= 0
-        return exitflag > 0, x
+        # 1: optimal. DAQP's 2 ("soft optimal") relaxes constraints: not an answer here.
+        return exitflag == 1, x
 
 
 class CycleQP:
@@ -97,6 +123,7 @@ class CycleQP:
         self._diagonal = np.arange(n) * (n + 2)  # flat indices of H's q̇ diagonal
         # Fallback: row 0 budget, then obstacle rows.
         self.fallback = _Workspace(n, 1 + m_obstacle, 0)
+        self._P = np.zeros((3, 3))
 
     def load_rows(
         self, budget_row: np.ndarray, budget: float, G: np.ndarray, h: np.ndarray
@@ -145,18 +172,29 @@ class CycleQP:
     def solve_fallback(
         self,
         J: np.ndarray,
-        target: np.ndarray,
+        u: np.ndarray,
+        speed: float,
         weights: np.ndarray,
         lo: np.ndarray,
         hi: np.ndarray,
     ) -> tuple[bool, np.ndarray]:
-        """Solve the fallback QP (the tip velocity closest to ``target``); x = q̇."""
+        """Solve the fallback QP; x = q̇.
+
+        The tip velocity J q̇ is kept as close to the line of ``u`` as the bounds
+        allow (its part across the line weighs :data:`ACROSS_WEIGHT` times more)
+        and, along it, close to ``speed`` (m/s).
+        """
         f = self.fallback
-        np.matmul(J.T, J, out=f.H)
+        norm = float(np.sqrt(u @ u))
+        along = u / norm if norm > 0 else u
+        np.multiply(along[:, None], along[None, :], out=self._P)
+        self._P *= 1.0 - ACROSS_WEIGHT
+        self._P.flat[::4] += ACROSS_WEIGHT  # w⊥ (I − ûûᵀ) + ûûᵀ
+        np.matmul(J.T, self._P @ J, out=f.H)
         f.H *= FALLBACK_TASK_WEIGHT
         f.H.flat[:: self.n + 1] += weights
-        np.matmul(J.T, target, out=f.f)
-        f.f *= -FALLBACK_TASK_WEIGHT
+        np.matmul(J.T, along, out=f.f)
+        f.f *= -FALLBACK_TASK_WEIGHT * speed
         f.lower[: self.n] = lo
         f.upper[: self.n] = hi
         return f.solve()

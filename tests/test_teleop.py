@@ -1,0 +1,228 @@
+"""The tip controller on a synthetic joystick session (benchmarks/teleop.py, shortened), checked
+cycle by cycle against the limits with quantities recomputed outside the controller."""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import boomplan
+from boomplan.cli.main import main as cli_main
+from boomplan.control.budget import holding_torques
+from boomplan.control.caps import condition_number
+from boomplan.control.limits import viable_speed
+from boomplan.control.trace import read_command_trace, replay
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+#: The session's first 40 s: the wall, up, down, a direct reversal, sideways and back.
+DURATION = 40.0
+
+
+@pytest.fixture(scope="module")
+def bench():
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        yield importlib.import_module("teleop")
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+
+
+@pytest.fixture(scope="module")
+def run(bench, boom):
+    controller = bench.controller(boom)
+    times, commands = bench.session(DURATION)
+    q_start = controller.q
+    steps = [controller.step(v) for v in commands]
+    return controller, q_start, steps
+
+
+def _previous(run):
+    controller, q_start, steps = run
+    q_prev = np.vstack([q_start, [s.q for s in steps[:-1]]])
+    qd_prev = np.vstack([np.zeros(len(q_start)), [s.velocity for s in steps[:-1]]])
+    return q_prev, qd_prev
+
+
+def test_every_cycle_within_position_speed_and_acceleration_limits(run, boom):
+    controller, _, steps = run
+    q = np.array([s.q for s in steps])
+    qd = np.array([s.velocity for s in steps])
+    _, qd_prev = _previous(run)
+    assert np.all(q >= boom.lower - 1e-12) and np.all(q <= boom.upper + 1e-12)
+    assert np.all(np.abs(qd) <= controller.v_max * (1 + 1e-9))
+    relaxed = np.array([s.status is boomplan.ControlStatus.LIMIT_CONFLICT for s in steps])
+    jump = np.abs(qd - qd_prev) - controller.a_max * controller.dt
+    assert np.all(jump[~relaxed] <= 1e-9), np.flatnonzero((jump > 1e-9).any(axis=1))
+    assert relaxed.sum() <= len(steps) // 1000  # flagged, and rare
+
+
+def test_pump_budget_and_at_most_four_sections(run, boom):
+    controller, _, steps = run
+    qd = np.array([s.velocity for s in steps])
+    flow = np.abs(qd) @ controller.cylinder_flows
+    assert np.all(flow <= controller.pump_flow * (1 + 1e-7))
+    assert flow.max() > 0.3 * controller.pump_flow  # the session does load the pump
+    moving = (np.abs(qd[:, list(boom.boom_indices)]) > 1e-12).sum(axis=1)
+    assert moving.max() <= 4
+
+
+def test_no_reversal_within_a_move(run):
+    _, _, steps = run
+    moves = np.array([s.move for s in steps])
+    qd = np.array([s.velocity for s in steps])
+    assert moves.max() >= 6
+    for m in np.unique(moves[moves > 0]):
+        signs = np.sign(np.where(np.abs(qd[moves == m]) > 1e-12, qd[moves == m], 0.0))
+        assert not np.any((signs.max(axis=0) > 0) & (signs.min(axis=0) < 0)), f"move {m}"
+
+
+def _box_distance(points: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    gap = np.maximum(np.maximum(lower - points, 0.0), points - upper)
+    return np.linalg.norm(gap, axis=-1)
+
+
+def test_clearance_kept_by_sampling_the_sections(run, boom, bench):
+    _, q_start, steps = run
+    (wall,) = bench.wall()
+    lower, upper = np.array(wall.lower), np.array(wall.upper)
+    radii = boom.section_radii
+    s = np.linspace(0.0, 1.0, 60)[:, None]
+    least = math.inf
+    qs = [q_start, *[st.q for st in steps]]
+    for a, b in zip(qs[:-1], qs[1:], strict=True):
+        for q in (0.5 * (a + b), b):  # the interpolated motion and the pose
+            for i, (p0, p1) in enumerate(boom.section_segments(q)):
+                d = _box_distance(p0 + s * (p1 - p0), lower, upper).min() - radii[i]
+                least = min(least, d)
+    assert least >= 0.5 - 1e-6
+    assert least < 0.6  # the +X command did drive the boom up to the wall
+
+
+def test_tip_velocity_meets_the_command_or_stays_parallel(run, boom):
+    _, _, steps = run
+    q_prev, _ = _previous(run)
+    worst_angle, worst_error, tracked = 0.0, 0.0, 0
+    for q, st in zip(q_prev, steps, strict=True):
+        tip = boom.position_jacobian(q) @ st.velocity  # recomputed
+        v = st.command
+        if st.status is boomplan.ControlStatus.TRACKING:
+            worst_error = max(worst_error, np.linalg.norm(tip - v) / np.linalg.norm(v))
+            tracked += 1
+        if st.status in (boomplan.ControlStatus.TRACKING, boomplan.ControlStatus.LIMITED):
+            if np.linalg.norm(tip) > 1e-6:
+                cos = tip @ v / (np.linalg.norm(tip) * np.linalg.norm(v))
+                worst_angle = max(worst_angle, math.acos(min(1.0, cos)))
+                assert cos > 0
+            if st.status is boomplan.ControlStatus.LIMITED:
+                assert st.reason and st.scale < 1.0
+    # Tremor across an axis no working joint can serve (the held slew in an in-plane
+    # move) sends many cycles to the fallback (accel_limited): see the README.
+    assert tracked > len(steps) / 10
+    assert worst_error <= 0.01
+    assert worst_angle <= 1e-6
+
+
+def test_braking_stays_on_the_last_line(run, boom):
+    _, _, steps = run
+    q_prev, _ = _previous(run)
+    line = None
+    for k, (q, st) in enumerate(zip(q_prev, steps, strict=True)):
+        if st.status is not boomplan.ControlStatus.BRAKING:
+            continue
+        if steps[k - 1].status is not boomplan.ControlStatus.BRAKING:
+            line = steps[k - 1].tip_velocity
+        tip = boom.position_jacobian(q) @ st.velocity
+        assert line is not None
+        across = tip - (tip @ line) / (line @ line) * line
+        assert np.linalg.norm(across) <= 1e-6 * (1 + np.linalg.norm(line))
+        assert tip @ line <= line @ line * (1 + 1e-9)
+
+
+def test_viable_speed_against_a_braking_simulation():
+    rng = np.random.default_rng(3)
+    dt, a = 0.01, 0.1
+    rooms = rng.uniform(0.0, 0.5, 200)
+    v = viable_speed(rooms, np.full(200, a * dt), dt, np.empty(200))
+    for room, speed in zip(rooms, v, strict=True):
+        for trial, fits in ((speed, True), (speed * 1.01 + 1e-9, False)):
+            travelled, w = 0.0, trial
+            while w > 0:  # brake by a·dt per cycle, q += w dt
+                travelled += w * dt
+                w -= a * dt
+            assert (travelled <= room + 1e-12) == fits
+
+
+def test_holding_torque_bounds_gravity_and_condition_number(boom):
+    rng = np.random.default_rng(5)
+    bound = holding_torques(boom)
+    for _ in range(50):
+        q = rng.uniform(boom.lower, boom.upper)
+        g = np.abs(boom.gravity_torques(q))
+        idx = list(boom.boom_indices)
+        assert np.all(g[idx] <= bound[idx] * (1 + 1e-9))
+        J = boom.position_jacobian(q)
+        assert condition_number(J @ J.T) == pytest.approx(np.linalg.cond(J), rel=1e-6)
+
+
+def test_bad_arguments_are_input_errors(boom, q_paper):
+    with pytest.raises(boomplan.InvalidInputError, match="method"):
+        boomplan.TipController(boom, q_paper, method="fast")
+    with pytest.raises(boomplan.InvalidInputError, match="rate_hz"):
+        boomplan.TipController(boom, q_paper, rate_hz=0)
+    with pytest.raises(boomplan.InvalidInputError, match="max_working"):
+        boomplan.TipController(boom, q_paper, max_working=9)
+    with pytest.raises(boomplan.InvalidInputError, match="acceleration limit of joint slew"):
+        boomplan.TipController(boom, q_paper, a_max=[0.0] + [0.1] * 6)
+    controller = boomplan.TipController(boom, q_paper)
+    with pytest.raises(boomplan.InvalidInputError, match="tip_velocity"):
+        controller.step([0.1, float("nan"), 0.0])
+
+
+def test_tip_speed_cap_asme(boom, q_paper):
+    controller = boomplan.TipController(boom, q_paper, tip_speed_cap="asme", pump_flow=math.inf)
+    speeds = [np.linalg.norm(controller.step([0.0, 4.0, 0.0]).tip_velocity) for _ in range(400)]
+    slew = boom.slew_index
+    assert max(speeds) <= 3.05 + 1e-9
+    reach = np.linalg.norm(boom.position_jacobian(controller.q)[:, slew])
+    assert abs(controller.velocity[slew]) * reach <= 1.52 * (1 + 1e-3)
+
+
+def test_cli_teleop_writes_csv_and_joint_trajectory(tmp_path, capsys):
+    trace = tmp_path / "trace.csv"
+    trace.write_text("t,vx,vy,vz\n0,0,0,0\n0.1,0.3,0,0\n1.0,0,0,0\n1.5,0,0,0\n")
+    out_csv, out_json = tmp_path / "q.csv", tmp_path / "q.json"
+    code = cli_main(
+        ["teleop", "--trace", str(trace), "--csv", str(out_csv), "--json", str(out_json)]
+    )
+    assert code == 0
+    assert "150 cycles" in capsys.readouterr().out
+    message = json.loads(out_json.read_text())
+    assert message["joint_names"][0] == "slew"
+    point = message["points"][-1]
+    assert set(point) >= {"positions", "velocities", "accelerations", "time_from_start"}
+    assert point["time_from_start"] == {"sec": 1, "nanosec": 500_000_000}
+    rows = out_csv.read_text().splitlines()
+    assert rows[0].startswith("time_s,slew_rad") and len(rows) == 152
+
+
+def test_cli_teleop_bad_trace_is_one_line(tmp_path, capsys):
+    trace = tmp_path / "bad.csv"
+    trace.write_text("t,vx,vy,vz\n0,0,0,0\n0,1,0,0\n")
+    assert cli_main(["teleop", "--trace", str(trace)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "line 3" in err and "does not increase" in err
+
+
+def test_replay_holds_each_command(boom, q_paper, tmp_path):
+    trace = tmp_path / "t.csv"
+    trace.write_text("t,vx,vy,vz\n0,0,0,0.2\n0.5,0,0,0\n")
+    times, commands = read_command_trace(trace)
+    result = replay(boomplan.TipController(boom, q_paper), times, commands, duration=1.0)
+    assert len(result.time) == 101
+    assert np.allclose(result.command[1:51], [0, 0, 0.2]) and np.allclose(result.command[51:], 0)
