@@ -55,7 +55,7 @@ def session(
     1 % of the segment's speed, well within the controller's 5° direction tolerance.
     """
     rng = np.random.default_rng(seed)
-    times = np.arange(int(round(duration * rate_hz))) / rate_hz
+    times = np.arange(round(duration * rate_hz)) / rate_hz
     commands = np.zeros((len(times), 3))
     dt, tau = 1.0 / rate_hz, 0.5
     decay = np.exp(-dt / tau)

@@ -4,6 +4,7 @@ cycle by cycle against the limits with quantities recomputed outside the control
 from __future__ import annotations
 
 import importlib
+import itertools
 import json
 import math
 import sys
@@ -36,14 +37,14 @@ def bench():
 @pytest.fixture(scope="module")
 def run(bench, boom):
     controller = bench.controller(boom)
-    times, commands = bench.session(DURATION)
+    _times, commands = bench.session(DURATION)
     q_start = controller.q
     steps = [controller.step(v) for v in commands]
     return controller, q_start, steps
 
 
 def _previous(run):
-    controller, q_start, steps = run
+    _controller, q_start, steps = run
     q_prev = np.vstack([q_start, [s.q for s in steps[:-1]]])
     qd_prev = np.vstack([np.zeros(len(q_start)), [s.velocity for s in steps[:-1]]])
     return q_prev, qd_prev
@@ -95,7 +96,7 @@ def test_clearance_kept_by_sampling_the_sections(run, boom, bench):
     s = np.linspace(0.0, 1.0, 60)[:, None]
     least = math.inf
     qs = [q_start, *[st.q for st in steps]]
-    for a, b in zip(qs[:-1], qs[1:], strict=True):
+    for a, b in itertools.pairwise(qs):
         for q in (0.5 * (a + b), b):  # the interpolated motion and the pose
             for i, (p0, p1) in enumerate(boom.section_segments(q)):
                 d = _box_distance(p0 + s * (p1 - p0), lower, upper).min() - radii[i]

@@ -79,13 +79,15 @@ def run(args: argparse.Namespace) -> int:
     trace = replay(controller, times, commands)
     summary = trace.summary()
     print(
-        f"teleop: {summary['cycles']} cycles ({summary['duration_s']:.2f} s) at {args.rate_hz:g} Hz, "
+        f"teleop: {summary['cycles']} cycles ({summary['duration_s']:.2f} s) "
+        f"at {args.rate_hz:g} Hz, "
         f"{summary['moves']} moves, {summary['events']} events"
     )
     for status, count in sorted(summary["status_counts"].items()):
         print(f"  {status:15s} {count}")
     print(
-        f"  max tip speed {summary['max_tip_speed_m_s']:.3f} m/s, max flow {summary['max_flow_l_min']:.1f} L/min"
+        f"  max tip speed {summary['max_tip_speed_m_s']:.3f} m/s, "
+        f"max flow {summary['max_flow_l_min']:.1f} L/min"
     )
     if args.csv is not None:
         trace.write_csv(args.csv)

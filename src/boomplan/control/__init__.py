@@ -5,7 +5,7 @@
 * :mod:`boomplan.control.working`: AWNI's rules per move (eq. (18), switching, directions).
 * :mod:`boomplan.control.limits`: joint speed/acceleration limits, the viable speed bound.
 * :mod:`boomplan.control.budget`: the hydraulic budget and the default cylinder sizing.
-* :mod:`boomplan.control.caps`: the tip-speed cap (ASME B30.27 figures) and the singularity slow-down.
+* :mod:`boomplan.control.caps`: tip-speed cap (ASME B30.27 figures), singularity slow-down.
 * :mod:`boomplan.control.trace`: command traces in, trajectories out.
 """
 

@@ -1,4 +1,4 @@
-"""Caps on the tip speed: an optional operator cap (ASME B30.27 figures) and the singularity slow-down.
+"""Caps on the tip speed: an optional cap (ASME B30.27 figures) and the singularity slow-down.
 
 **Tip-speed cap.** ASME B30.27 (Material Placement Systems) sets tip speeds for
 concrete placing booms in remote-controlled operation: at most 0.91 m/s (3 ft/s)

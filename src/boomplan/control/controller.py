@@ -5,7 +5,7 @@ control cycle (``rate_hz``, 100 Hz by default) it turns the operator's tip
 velocity command into joint velocities by one small QP (:mod:`boomplan.control.qp`,
 DAQP called directly, warm-started) under
 
-* the joint position limits (as a viable speed bound, :func:`~boomplan.control.limits.viable_speed`),
+* the joint position limits (a viable speed bound, :func:`~boomplan.control.limits.viable_speed`),
   speed limits and acceleration limits |q̇ − q̇_prev| ≤ a_max dt, as bounds on q̇;
 * AWNI's rules (Liu et al. 2023, §4; :mod:`boomplan.control.working`): at most
   four boom sections working, eq. (18) weights, switching, no reversal within a move;
@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import Enum
+from enum import Enum, StrEnum
 from typing import Any
 
 import numpy as np
@@ -66,11 +66,14 @@ OBSTACLE_BAND = 2.0
 #: How fast a cap (tip speed, singularity) may take the commanded speed down, m/s².
 DEFAULT_CAP_DECELERATION = 0.5
 
+#: The default singularity slow-down (condition numbers 20 → 60).
+DEFAULT_SINGULARITY = SingularitySlowdown()
+
 #: Relative tolerance for "a bound is active" in the slow-down reasons.
 _ACTIVE = 1e-7
 
 
-class ControlStatus(str, Enum):
+class ControlStatus(StrEnum):
     """What a control cycle did."""
 
     IDLE = "idle"  #: no command, the boom at rest
@@ -203,7 +206,7 @@ class TipController:
         direction_tolerance: float = DEFAULT_DIRECTION_TOLERANCE,
         deadband: float = DEFAULT_DEADBAND,
         damper_gain: float | None = None,
-        singularity: SingularitySlowdown | None = SingularitySlowdown(),
+        singularity: SingularitySlowdown | None = DEFAULT_SINGULARITY,
         cap_deceleration: float = DEFAULT_CAP_DECELERATION,
         ramp_time: float = 0.3,
         max_obstacle_rows: int = 8,
@@ -247,7 +250,8 @@ class TipController:
         ranges = (self.boom.upper - self.boom.lower)[list(self.boom.boom_indices)]
         if 2.0 * threshold >= ranges.min():
             raise InvalidInputError(
-                f"threshold {math.degrees(threshold):.4g} deg must be below half of every boom joint's range"
+                f"threshold {math.degrees(threshold):.4g} deg must be below half of "
+                "every boom joint's range"
             )
         self.method = key
         self.rules = MoveRules(

@@ -56,10 +56,11 @@ def read_command_trace(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     missing = [c for c in _COLUMNS if c not in header]
     if missing:
         raise InvalidInputError(
-            f"{path}: line 1: the header must name the columns t, vx, vy, vz; missing {', '.join(missing)}"
+            f"{path}: line 1: the header must name the columns t, vx, vy, vz; "
+            f"missing {', '.join(missing)}"
         )
     index = [header.index(c) for c in _COLUMNS]
-    data = []
+    data: list[list[float]] = []
     for line, row in enumerate(rows, start=2):
         if not row or all(not cell.strip() for cell in row):
             continue
@@ -124,7 +125,7 @@ class ControlTrace:
         }
 
     def joint_trajectory_dict(self) -> dict[str, Any]:
-        """The trajectory with ``trajectory_msgs/msg/JointTrajectory``'s fields (rad, rad/s, rad/s²)."""
+        """The trajectory with ``trajectory_msgs/msg/JointTrajectory``'s fields (SI, rad)."""
         points = []
         for k, t in enumerate(self.time):
             total = round(float(t) * 1e9)
@@ -196,7 +197,7 @@ def replay(
     """
     times, commands = np.asarray(times, dtype=float), np.asarray(commands, dtype=float)
     end = float(times[-1]) if duration is None else float(duration)
-    cycles = int(round(end / controller.dt))
+    cycles = round(end / controller.dt)
     nq = controller.boom.nq
     steps: list[ControlStep] = []
     q0 = controller.q

@@ -24,6 +24,8 @@ cycles:
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 
 from boomplan.model.boom import BoomModel
@@ -46,7 +48,7 @@ MAX_WEIGHT = 1e4
 
 
 def constant_weights(boom: BoomModel) -> np.ndarray:
-    """T_i per joint: the paper's [6, 5, 4, 3, 2, 1] for six sections (n…1 for n), slew = boom1's."""
+    """T_i per joint: the paper's [6, 5, 4, 3, 2, 1] (n…1 for n sections); the slew: boom1's."""
     n_boom = len(boom.boom_indices)
     if n_boom == len(PAPER_CONSTANT_WEIGHTS):
         boom_weights = np.array(PAPER_CONSTANT_WEIGHTS)
@@ -126,7 +128,7 @@ class MoveRules:
         if direction == 0:
             return False
         lo, hi = self.boom.lower[i], self.boom.upper[i]
-        th = threshold_towards(q[i], lo, hi, 1 if direction > 0 else -1, self.threshold)
+        th = threshold_towards(q[i], lo, hi, 1 if direction > 0 else -1, self.threshold)  # type: ignore[arg-type]
         return bool(q[i] >= th) if direction > 0 else bool(q[i] <= th)
 
     def _shares(self, J: np.ndarray, v: np.ndarray, working: np.ndarray) -> np.ndarray:
@@ -134,10 +136,8 @@ class MoveRules:
         shares = np.zeros(self.boom.nq)
         cols = np.flatnonzero(working)
         Jw = J[:, cols] / self.T[cols]
-        try:
+        with contextlib.suppress(np.linalg.LinAlgError):  # singular: no direction from it
             shares[cols] = Jw.T @ np.linalg.solve(J[:, cols] @ Jw.T, v)
-        except np.linalg.LinAlgError:  # singular over this set: no direction from it
-            pass
         return shares if np.all(np.isfinite(shares)) else np.zeros(self.boom.nq)
 
     # ------------------------------------------------------------------ moves
@@ -155,7 +155,7 @@ class MoveRules:
             if len(chosen) == limit:
                 break
             trial = self.working.copy()
-            trial[chosen + [i]] = True
+            trial[[*chosen, i]] = True
             share = self._shares(J, v, trial)[i]
             if share != 0.0 and not self.past_threshold(q, i, share):
                 chosen.append(i)
