@@ -17,8 +17,8 @@ import scipy.sparse as sparse
 import boomplan
 from boomplan.paper.cases import CASES
 from boomplan.solvers.closed_form import ClosedFormSolver
-from boomplan.solvers.persistent import BACKENDS, DEFAULT_QP_BACKEND, DAQPBackend, make_backend
-from boomplan.solvers.registry import make_step_solver
+from boomplan.solvers.persistent import BACKENDS, DAQPBackend, make_backend
+from boomplan.solvers.registry import DEFAULT_QP_BACKEND, make_step_solver
 from boomplan.step.problem import StepProblem, StepStatus
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
@@ -156,7 +156,7 @@ def test_proxqp_answer_with_wrong_sign_multipliers_is_not_used():
 
 @pytest.mark.parametrize("name", list(BACKENDS))
 def test_backends_match_the_reference_on_the_recorded_step_problems(name):
-    """The benchmark's test set (2601 QPs of cases 1–6, in plan order, warm-started).
+    """The benchmark's test set (every QP of benchmarks/data/step_problems.npz, warm-started).
 
     The reference is an active-set answer verified by its KKT conditions. A
     warm-started ProxQP was seen to return a step 3.7 % above the optimal cost

@@ -25,19 +25,33 @@ from boomplan.errors import (
     UnknownJointError,
 )
 from boomplan.methods.paper import METHODS, MethodSettings, method_settings
+from boomplan.methods.registry import MethodEntry, register_method
 from boomplan.metrics import Evaluation, evaluate
-from boomplan.model.boom import BoomModel, bundled_urdf, load_boom, paper_boom, second_boom
+from boomplan.model.boom import (
+    BoomModel,
+    bundled_urdf,
+    load_boom,
+    load_boom_xml,
+    paper_boom,
+    second_boom,
+)
 from boomplan.obstacles import Box, Capsule, Ground, HalfSpace, Obstacle, load_obstacles
 from boomplan.paths import TipPath, line, polyline
-from boomplan.planning.planner import plan
+from boomplan.planning.batch import BatchResults, plan_many
+from boomplan.planning.planner import PlanProgress, plan, plan_target
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
-from boomplan.solvers.registry import make_step_solver
+from boomplan.solvers.registry import make_step_solver, register_solver
 from boomplan.step.problem import StepProblem, StepSolution, StepStatus
+from boomplan.timing.evaluate import TimedEvaluation, evaluate_timed
+from boomplan.timing.parameterize import time_parameterize
+from boomplan.timing.trajectory import TimedTrajectory
+from boomplan.views.meshcat import export_html, view
 
 __version__ = "0.1.0"
 
 __all__ = [
     "METHODS",
+    "BatchResults",
     "BoomFileError",
     "BoomModel",
     "BoomModelError",
@@ -52,8 +66,10 @@ __all__ = [
     "Ground",
     "HalfSpace",
     "InvalidInputError",
+    "MethodEntry",
     "MethodSettings",
     "Obstacle",
+    "PlanProgress",
     "PlanResult",
     "PlanStatus",
     "SolverUnavailableError",
@@ -61,6 +77,8 @@ __all__ = [
     "StepSolution",
     "StepStatus",
     "SubTrajectory",
+    "TimedEvaluation",
+    "TimedTrajectory",
     "TipController",
     "TipSpeedCap",
     "TipPath",
@@ -68,13 +86,22 @@ __all__ = [
     "UnknownJointError",
     "bundled_urdf",
     "evaluate",
+    "evaluate_timed",
+    "export_html",
     "line",
     "load_boom",
+    "load_boom_xml",
     "load_obstacles",
     "make_step_solver",
     "method_settings",
     "paper_boom",
     "plan",
+    "plan_many",
+    "plan_target",
     "polyline",
+    "register_method",
+    "register_solver",
     "second_boom",
+    "time_parameterize",
+    "view",
 ]

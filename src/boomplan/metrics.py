@@ -24,20 +24,25 @@ at the middle of each step with ω_t and α_t.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.result import EventKind, PlanResult
+from boomplan.tolerances import MOTION_EPSILON
+
+if TYPE_CHECKING:
+    from boomplan.model.boom import BoomModel
+
+if TYPE_CHECKING:
+    from boomplan.timing.evaluate import TimedEvaluation
+    from boomplan.timing.trajectory import TimedTrajectory
 
 __all__ = ["DEFAULT_TIP_SPEED", "MOTION_EPSILON", "Evaluation", "evaluate", "motion_profile"]
 
 #: Tip speed used to time the sub-trajectories, m/s (Δt = 0.1 s per 0.1 m).
 DEFAULT_TIP_SPEED = 1.0
-
-#: A joint "moves" in a sub-trajectory when |Δθ| exceeds this, rad.
-MOTION_EPSILON = 1e-9
 
 
 @dataclass(frozen=True)
@@ -130,36 +135,59 @@ def _reversals(dq: np.ndarray) -> np.ndarray:
     return np.array(counts, dtype=int)
 
 
-def evaluate(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> Evaluation:
+def _nothing_planned(boom: BoomModel) -> Evaluation:
+    """The evaluation of a plan that stopped at its first sub-trajectory: all zero."""
+    zeros = np.zeros(boom.nq)
+    return Evaluation(
+        0.0,
+        0.0,
+        zeros,
+        zeros,
+        zeros,
+        0.0,
+        0.0,
+        zeros,
+        np.zeros(boom.nq, dtype=int),
+        0,
+        (),
+        0,
+        0.0,
+        0.0,
+        boom.joint_names,
+    )
+
+
+@overload
+def evaluate(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> Evaluation: ...
+@overload
+def evaluate(result: TimedTrajectory, tip_speed: float = DEFAULT_TIP_SPEED) -> TimedEvaluation: ...
+def evaluate(
+    result: PlanResult | TimedTrajectory, tip_speed: float = DEFAULT_TIP_SPEED
+) -> Evaluation | TimedEvaluation:
     """Evaluate the planned part of ``result`` (eqs. (16)–(17) and more).
 
     Args:
-        result: A plan (complete or stopped; only what was planned counts).
+        result: A plan (complete or stopped; only what was planned counts), or
+            a timed trajectory (:func:`boomplan.time_parameterize`), which is
+            evaluated with its real time steps by
+            :func:`boomplan.timing.evaluate.evaluate_timed` (``tip_speed`` unused).
         tip_speed: Constant tip speed v, m/s.
     """
+    if not isinstance(result, PlanResult):
+        from boomplan.timing.evaluate import evaluate_timed
+        from boomplan.timing.trajectory import TimedTrajectory
+
+        if isinstance(result, TimedTrajectory):
+            return evaluate_timed(result)
+        raise InvalidInputError(
+            f"evaluate needs a PlanResult or a TimedTrajectory, got {type(result).__name__}"
+        )
     boom = result.boom
     q = result.q
     m = result.completed_steps
     names = boom.joint_names
     if m == 0:
-        zeros = np.zeros(boom.nq)
-        return Evaluation(
-            0.0,
-            0.0,
-            zeros,
-            zeros,
-            zeros,
-            0.0,
-            0.0,
-            zeros,
-            np.zeros(boom.nq, dtype=int),
-            0,
-            (),
-            0,
-            0.0,
-            0.0,
-            names,
-        )
+        return _nothing_planned(boom)
     lengths = result.path.step_lengths[:m]
     Z = float(lengths.sum())
     dt, omega, alpha, jerk = motion_profile(q, lengths, tip_speed)
@@ -182,7 +210,7 @@ def evaluate(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> Evalua
 
     moving = np.abs(dq) > MOTION_EPSILON
     boom_moving = moving[:, list(boom.boom_indices)].sum(axis=1)
-    used = tuple(n for n, u in zip(names, moving.any(axis=0), strict=True) if u)
+    used = tuple(n for n, u in zip(names, np.atleast_1d(moving.any(axis=0)), strict=True) if u)
     switches = sum(1 for e in result.events if e.kind is EventKind.SWITCH_ON and e.step > 0)
     return Evaluation(
         E1=E1,

@@ -28,6 +28,17 @@ from typing import Protocol
 import numpy as np
 from scipy.linalg import lapack
 
+from boomplan.tolerances import (
+    ACTIVE_BOUND_TOLERANCE,
+    ACTIVE_ROW_TOLERANCE,
+    BOUND_TOLERANCE,
+    EQUALITY_TOLERANCE,
+    INEQUALITY_TOLERANCE,
+    MAX_CONDITION,
+    NORMAL_EQUATIONS_STATIONARITY,
+    OPTIMALITY_TOLERANCE,
+)
+
 __all__ = [
     "BOUND_TOLERANCE",
     "EQUALITY_TOLERANCE",
@@ -41,35 +52,11 @@ __all__ = [
     "check_solution",
 ]
 
-#: Largest accepted ‖JΔθ − e‖ of a step, m. Well below the Newton tolerance
-#: (0.1 mm), so an inexact solver costs an iteration, never accuracy.
-EQUALITY_TOLERANCE = 1e-6
-
-#: Largest accepted bound violation of a step, rad (the step is then clipped).
-BOUND_TOLERANCE = 1e-8
-
-#: Largest accepted distance from stationarity of a step, relative to ‖WΔθ‖
-#: (see :meth:`StepProblem.stationarity_residual`). Exact solvers reach 1e-14,
-#: ProxQP at its default accuracy 1e-5; a step with a null-space component
-#: added, i.e. not the minimiser, is at order 1.
-OPTIMALITY_TOLERANCE = 1e-4
-
-#: Largest accepted violation of an inequality row G Δθ ≤ h, in the rows' unit (m).
-INEQUALITY_TOLERANCE = 1e-8
-
-#: A row within this (m) of its bound counts as active in the optimality check.
-ACTIVE_ROW_TOLERANCE = 1e-7
-
-#: A joint within this (rad) of a bound counts as held there by the optimality check.
-ACTIVE_BOUND_TOLERANCE = 1e-7
-
-#: Condition number of the working joints' Jacobian beyond which the step is
-#: refused as singular (a fully stretched boom, or too few working joints).
-MAX_CONDITION = 1e8
+# The step checks' tolerances live in boomplan.tolerances (re-exported here).
 
 
 class StepStatus(StrEnum):
-    """Outcome of one step solve."""
+    """Outcome of one step solve, or of the Newton iterations towards one target."""
 
     SOLVED = "solved"
     #: No step satisfies J Δθ = e within the bounds.
@@ -78,6 +65,10 @@ class StepStatus(StrEnum):
     SINGULAR = "singular"
     #: The solver failed, raised, or returned a step that fails the checks.
     SOLVER_FAILED = "solver_failed"
+    #: Newton iterations only: the iteration cap was reached with ‖e‖ > ξ.
+    NOT_CONVERGED = "not_converged"
+    #: Newton iterations only: ‖e‖ grew past ten times its first value.
+    DIVERGED = "diverged"
 
 
 @dataclass(frozen=True)
@@ -180,7 +171,7 @@ class StepProblem:
             if info == 0:
                 remainder = g_free + J_free.T @ multipliers
                 residual = math.sqrt(remainder @ remainder) / scale
-                if residual <= 1e-8:
+                if residual <= NORMAL_EQUATIONS_STATIONARITY:
                     return residual
         multipliers = np.linalg.lstsq(J_free.T, -g_free, rcond=None)[0]
         remainder = g_free + J_free.T @ multipliers
@@ -344,17 +335,86 @@ def check_solution(
                 violation=violation,
             )
     clipped = np.minimum(np.maximum(x, problem.lower), problem.upper)  # np.clip, cheaper
-    stationarity = 0.0 if optimality_tolerance is None else problem.stationarity_residual(clipped)
-    if optimality_tolerance is not None and not stationarity <= optimality_tolerance:
-        return StepSolution.failed(
-            StepStatus.SOLVER_FAILED,
-            solver,
-            solve_time,
-            f"solver's step is not the minimiser: distance from stationarity "
-            f"{stationarity:.3g} (tolerance {optimality_tolerance:g})",
-            equality=equality,
-            violation=violation,
-        )
+    # Stationarity: first an explicit multiplier from a 3 × 3 solve (O(n) work); a step it
+    # does not show stationary gets the full check (least squares), which decides.
+    if optimality_tolerance is not None and not _stationary_by_multiplier(
+        problem, clipped, optimality_tolerance
+    ):
+        stationarity = problem.stationarity_residual(clipped)
+        if not stationarity <= optimality_tolerance:
+            return StepSolution.failed(
+                StepStatus.SOLVER_FAILED,
+                solver,
+                solve_time,
+                f"solver's step is not the minimiser: distance from stationarity "
+                f"{stationarity:.3g} (tolerance {optimality_tolerance:g})",
+                equality=equality,
+                violation=violation,
+            )
     return StepSolution(
         StepStatus.SOLVED, clipped, equality, violation, solver, solve_time, saturated=saturated
     )
+
+
+def _stationary_by_multiplier(problem: StepProblem, dtheta: np.ndarray, tolerance: float) -> bool:
+    """True when some multipliers λ show ``dtheta`` within ``tolerance`` of stationarity.
+
+    The quantity is that of :meth:`StepProblem.stationarity_residual`: on the free
+    joints F, ‖(WΔθ)_F + J_Fᵀλ‖ / ‖WΔθ‖ (the KKT condition of eq. (10)'s loss under
+    J Δθ = e). That method takes the minimum over λ; any one λ gives an upper bound,
+    so a λ from the normal equations J_F J_Fᵀ λ = −J_F (WΔθ)_F, solved here in closed
+    form on the rows of J_F that are not zero (a planar move leaves the slew's row
+    empty), certifies the step when its residual is within tolerance. False means
+    "not shown", never "not stationary": the caller then runs the full check.
+    Diagonal W only; O(n) work and a dozen small array operations.
+    """
+    if problem.weights.ndim != 1:
+        return False
+    gradient = problem.weights * dtheta
+    # The free set exactly as stationarity_residual draws it.
+    inside = (dtheta > problem.lower + ACTIVE_BOUND_TOLERANCE) & (
+        dtheta < problem.upper - ACTIVE_BOUND_TOLERANCE
+    )
+    J = problem.jacobian[:, inside]
+    g = gradient[inside]
+    multipliers = _solve_gram(J @ J.T, J @ g)
+    if multipliers is None:
+        return False
+    remainder = g - J.T @ multipliers  # λ = −multipliers solves the normal equations
+    return bool(remainder @ remainder <= tolerance * tolerance * (gradient @ gradient))
+
+
+def _solve_gram(gram: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    """x with G x = r on the rows of the 3 × 3 Gram matrix G that are not negligible.
+
+    By Cramer's rule on those rows (plain floats: cheaper than a LAPACK call at this
+    size); zero on the others. None when the kept rows are (near) singular.
+    """
+    G, r = gram.tolist(), rhs.tolist()
+    if len(G) != 3:
+        return None
+    trace = G[0][0] + G[1][1] + G[2][2]
+    keep = [i for i in range(3) if G[i][i] > 1e-12 * trace]
+    x = [0.0, 0.0, 0.0]
+    if len(keep) == 3:
+        (a, b, c), (_, d, f), (_, _, h) = G
+        A, B, C = d * h - f * f, c * f - b * h, b * f - c * d
+        det = a * A + b * B + c * C
+        if not det > 1e-14 * trace**3:
+            return None
+        u, v, t = r
+        x = [
+            (A * u + B * v + C * t) / det,
+            (B * u + (a * h - c * c) * v + (b * c - a * f) * t) / det,
+            (C * u + (b * c - a * f) * v + (a * d - b * b) * t) / det,
+        ]
+    elif len(keep) == 2:
+        i, j = keep
+        a, b, d = G[i][i], G[i][j], G[j][j]
+        det = a * d - b * b
+        if not det > 1e-14 * trace**2:
+            return None
+        x[i], x[j] = (d * r[i] - b * r[j]) / det, (a * r[j] - b * r[i]) / det
+    elif len(keep) == 1:
+        x[keep[0]] = r[keep[0]] / G[keep[0]][keep[0]]
+    return np.array(x)
