@@ -7,8 +7,8 @@
   (0.1 rad/s² on the bundled booms): our choice for a 40–60 m hydraulic boom,
   not a manufacturer's figure. Pass ``a_max=`` to override it.
 
-:func:`joint_rate_limits` is the one place the controller reads them, so that it
-can follow the model's own limit properties once the boom model has them.
+:func:`joint_rate_limits` is the one place the controller reads them: the model's
+``BoomModel.velocity_limits`` and ``BoomModel.acceleration_limits`` (:mod:`boomplan.timing.limits`).
 
 The position limits enter as a *viable* speed bound (:func:`viable_speed`): the
 largest speed from which the joint can still stop before its limit while
@@ -25,11 +25,9 @@ import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.model.boom import BoomModel
+from boomplan.timing.limits import DEFAULT_ACCELERATION_TIME
 
 __all__ = ["DEFAULT_ACCELERATION_TIME", "joint_rate_limits", "viable_speed"]
-
-#: Time a joint takes to reach its rated speed from rest at the default acceleration, s.
-DEFAULT_ACCELERATION_TIME = 2.0
 
 
 def _per_joint(boom: BoomModel, value: float | Sequence[float] | np.ndarray, what: str, unit: str):
@@ -58,16 +56,13 @@ def joint_rate_limits(
         InvalidInputError: a value is not a positive finite number, or the wrong count.
     """
     try:
-        if v_max is None:
-            model_speeds = getattr(boom, "velocity_limits", None)
-            v_max = model_speeds if model_speeds is not None else boom.pinocchio_model.velocityLimit
-        v = _per_joint(boom, v_max, "speed limit", "rad/s")
-        a = _per_joint(
-            boom,
-            v / DEFAULT_ACCELERATION_TIME if a_max is None else a_max,
-            "acceleration limit",
-            "rad/s²",
-        )
+        speeds = boom.velocity_limits if v_max is None else v_max
+        v = _per_joint(boom, speeds, "speed limit", "rad/s")
+        if a_max is None:
+            # The model's default: v / 2 s, computed from its own speeds (boomplan.timing.limits);
+            # with v_max given, the same rule applies to the given speeds.
+            a_max = boom.acceleration_limits if v_max is None else v / DEFAULT_ACCELERATION_TIME
+        a = _per_joint(boom, a_max, "acceleration limit", "rad/s²")
     except ValueError as error:
         if isinstance(error, InvalidInputError):
             raise

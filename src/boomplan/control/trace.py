@@ -17,13 +17,10 @@ the target, so that a reader never sees half a file.
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import json
 import math
-import os
-import tempfile
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,8 +30,9 @@ import numpy as np
 
 from boomplan.control.controller import ControlStep, TipController
 from boomplan.errors import InvalidInputError
+from boomplan.timing.export import write_text_atomic
 
-__all__ = ["ControlTrace", "read_command_trace", "replay", "write_text_atomic"]
+__all__ = ["ControlTrace", "read_command_trace", "replay"]
 
 _COLUMNS = ("t", "vx", "vy", "vz")
 
@@ -227,20 +225,3 @@ def replay(
         reason=["", *[s.reason for s in steps]],
         events=[(k + 1, e) for k, s in enumerate(steps) for e in s.events],
     )
-
-
-def write_text_atomic(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and os.replace."""
-    path = Path(path)
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
-    except OSError as error:
-        raise InvalidInputError(f"cannot write {path}: {error.strerror}") from None
-    try:
-        with os.fdopen(fd, "w") as handle:
-            handle.write(text)
-        os.replace(tmp, path)
-    except OSError as error:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise InvalidInputError(f"cannot write {path}: {error.strerror}") from None
