@@ -317,6 +317,14 @@ class TipController:
         if isinstance(rows, bool) or not isinstance(rows, int) or rows < 1:
             raise InvalidInputError(f"max_obstacle_rows must be a positive integer, got {rows!r}")
         self._m_rows = rows if self.field is not None else 0
+        self._clear_ref: np.ndarray | None = None
+        segments = self.boom.section_segments(self._q)
+        lengths = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
+        # No point of the boom is farther than this from any joint's axis (slew: + the offset).
+        self._reach = float(
+            lengths.sum() + self.boom.section_radii.max() + np.linalg.norm(segments[0, 0])
+        )
+        self._no_rows = (np.empty((0, self.boom.nq)), np.empty(0), [])
 
     def _setup_state(self) -> None:
         n, boom = self.boom.nq, self.boom
@@ -463,7 +471,7 @@ class TipController:
             self._loaded = (self.rules.version, budget)
             G, h = self._rows[0], self._rows[1]
         else:
-            G, h, pairs = self.field.rows(self._q)
+            G, h, pairs = self._obstacle_rows()
             if len(h) > 1:
                 G, h, pairs = _distinct_rows(G, h, pairs)
             if len(h) > self._m_rows:
@@ -474,6 +482,24 @@ class TipController:
         np.multiply(c, self.rules.direction, out=self._budget_row)
         self._budget_row[held] = 0.0
         self._qp.load_rows(self._budget_row, budget, G, h)
+
+    def _obstacle_rows(self) -> tuple[np.ndarray, np.ndarray, list]:
+        """The field's rows at q; skipped while no pair can have come within half the band.
+
+        When the field finds no pair within its band (d > d_safe + band for every
+        pair) at q_ref, no pair can come within band / 2 of d_safe before the boom
+        has moved some point by band / 2; Σ|q − q_ref| · reach bounds that motion
+        (reach: the boom's length from the slew axis, an upper bound of every
+        joint's lever), so until then there are no rows and coal is not called.
+        """
+        assert self.field is not None
+        if self._clear_ref is not None:
+            moved = float(np.abs(self._q - self._clear_ref).sum()) * self._reach
+            if moved < 0.5 * OBSTACLE_BAND:
+                return self._no_rows
+        G, h, pairs = self.field.rows(self._q)
+        self._clear_ref = None if pairs else self._q.copy()
+        return G, h, pairs
 
     def _scale_limit(self, v: np.ndarray) -> float:
         """s_hi of a move: the tip-speed cap and the singularity slow-down, rate-limited."""

@@ -76,24 +76,31 @@ class _Workspace:
         self.model: daqp.Model | None = None
 
     def solve(self) -> tuple[bool, np.ndarray]:
-        """Solve from the buffers; warm unless the last solve failed (then set up afresh).
+        """Solve from the buffers, warm-started from the last solve.
 
-        An answer outside its bounds is never returned: a warm-started DAQP that
-        follows an infeasible problem can report "optimal" for a point outside them,
-        so the answer is checked and, if needed, the problem solved again cold.
+        An answer outside its bounds or rows is never returned: a warm-started DAQP
+        that follows an infeasible problem can report "optimal" for a point outside
+        them, so every answer is checked and, if needed, the problem solved again cold.
         """
         for _ in range(2):
             found, x = self._solve_once()
             if not found:
-                self.model = None  # drop the working set: the next solve starts cold
                 return False, x
-            n = len(self.f)
-            if np.all(x >= self.lower[:n] - BOUND_SLACK) and np.all(
-                x <= self.upper[:n] + BOUND_SLACK
-            ):
+            if self._within(x):
                 return True, x
-            self.model = None
+            self.model = None  # a bad answer: drop the working set and solve again cold
         return False, x
+
+    def _within(self, x: np.ndarray) -> bool:
+        """x within its bounds and its rows within theirs (BOUND_SLACK)."""
+        n = len(self.f)
+        lower, upper = self.lower, self.upper
+        if not (np.all(x >= lower[:n] - BOUND_SLACK) and np.all(x <= upper[:n] + BOUND_SLACK)):
+            return False
+        rows = self.A @ x
+        return bool(
+            np.all(rows >= lower[n:] - BOUND_SLACK) and np.all(rows <= upper[n:] + BOUND_SLACK)
+        )
 
     def _solve_once(self) -> tuple[bool, np.ndarray]:
         if self.model is None:
