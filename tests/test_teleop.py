@@ -227,3 +227,13 @@ def test_replay_holds_each_command(boom, q_paper, tmp_path):
     result = replay(boomplan.TipController(boom, q_paper), times, commands, duration=1.0)
     assert len(result.time) == 101
     assert np.allclose(result.command[1:51], [0, 0, 0.2]) and np.allclose(result.command[51:], 0)
+
+
+def test_readme_control_loop_example_runs():
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    start = readme.index("## One-lever tip control")
+    block = readme[start:].split("```python\n", 1)[1].split("```", 1)[0]
+    namespace: dict = {}
+    exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102 (the README's own code)
+    step = namespace["step"]
+    assert step.status is boomplan.ControlStatus.LIMITED and "wall" in step.reason
