@@ -234,6 +234,6 @@ def test_readme_control_loop_example_runs():
     start = readme.index("## One-lever tip control")
     block = readme[start:].split("```python\n", 1)[1].split("```", 1)[0]
     namespace: dict = {}
-    exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102 (the README's own code)
+    exec(compile(block, "README.md", "exec"), namespace)
     step = namespace["step"]
     assert step.status is boomplan.ControlStatus.LIMITED and "wall" in step.reason

@@ -324,7 +324,11 @@ class TipController:
         self._reach = float(
             lengths.sum() + self.boom.section_radii.max() + np.linalg.norm(segments[0, 0])
         )
-        self._no_rows = (np.empty((0, self.boom.nq)), np.empty(0), [])
+        self._no_rows: tuple[np.ndarray, np.ndarray, list] = (
+            np.empty((0, self.boom.nq)),
+            np.empty(0),
+            [],
+        )
 
     def _setup_state(self) -> None:
         n, boom = self.boom.nq, self.boom
