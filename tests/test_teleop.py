@@ -237,3 +237,40 @@ def test_readme_control_loop_example_runs():
     exec(compile(block, "README.md", "exec"), namespace)
     step = namespace["step"]
     assert step.status is boomplan.ControlStatus.LIMITED and "wall" in step.reason
+
+
+def test_limited_scale_is_the_largest_the_constraints_allow(bench, boom):
+    """White box: at LIMITED cycles, s equals the LP optimum (SciPy HiGHS) of max s under
+    the cycle's own bounds, budget and obstacle rows: the penalty ρ makes the QP lexicographic."""
+    from scipy.optimize import linprog
+
+    controller = bench.controller(boom)
+    _, commands = bench.session(10.0)
+    checked = 0
+    for k, v in enumerate(commands):
+        q = controller.q
+        st = controller.step(v)
+        if st.status is not boomplan.ControlStatus.LIMITED or k % 3:
+            continue
+        J, n = boom.position_jacobian(q), boom.nq
+        c = np.zeros(n + 1)
+        c[n] = -1.0
+        A_ub = [np.r_[controller._budget_row, 0.0]]
+        b_ub = [controller._qp.fallback.upper[n]]
+        G, h, _ = controller._rows
+        for g, bound in zip(G, h, strict=True):
+            A_ub.append(np.r_[g, 0.0])
+            b_ub.append(bound)
+        result = linprog(
+            c,
+            A_ub=np.array(A_ub),
+            b_ub=np.array(b_ub),
+            A_eq=np.hstack([J, -v[:, None]]),
+            b_eq=np.zeros(3),
+            bounds=[*zip(controller._lo, controller._hi, strict=True), (0.0, controller._s_hi)],
+            method="highs",
+        )
+        assert result.status == 0
+        assert st.scale >= -result.fun - 1e-6, k
+        checked += 1
+    assert checked > 20

@@ -529,6 +529,7 @@ class TipController:
         self._rows_and_budget()
         u = v if moving else self._brake
         s_hi = self._scale_limit(v) if moving else 1.0
+        self._s_hi = s_hi
         weights = self.rules.update_weights(self._t, self._q)
         ok, x = self._qp.solve_task(self._J, u, weights, self._lo, self._hi, s_hi, moving)
         n = self.boom.nq
