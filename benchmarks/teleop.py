@@ -15,6 +15,7 @@ rule, no budget, no obstacles). Both timings include the kinematics.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from collections import Counter
 
@@ -123,7 +124,10 @@ def main(argv: list[str] | None = None) -> int:
     for name, t in (("boomplan TipController", ours_ms), ("pink solve_ik", theirs_ms)):
         print(f"{name:24s} {np.median(t):8.4f} {np.percentile(t, 99):8.4f} {t.max():8.4f}")
     print(f"median ratio ours / pink: {np.median(ours_ms) / np.median(theirs_ms):.2f}")
+    moving = len(times) - statuses["idle"]
     print("statuses:", dict(statuses))
+    print(f"fallback (accel_limited): {statuses['accel_limited'] / moving:.1%} of moving cycles")
+    print(f"load average at the end: {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
     return 0
 
 
