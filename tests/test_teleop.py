@@ -21,7 +21,7 @@ from boomplan.control.limits import viable_speed
 from boomplan.control.trace import read_command_trace, replay
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-#: The session's first 40 s: the wall, up, down, a direct reversal, sideways and back.
+#: The session's first 40 s: the wall, out into the joint limits, up, and a direct reversal.
 DURATION = 40.0
 
 
@@ -71,6 +71,25 @@ def test_pump_budget_and_at_most_four_sections(run, boom):
     assert flow.max() > 0.3 * controller.pump_flow  # the session does load the pump
     moving = (np.abs(qd[:, list(boom.boom_indices)]) > 1e-12).sum(axis=1)
     assert moving.max() <= 4
+
+
+def test_awni_switching_into_a_joint_limit(boom, q_paper):
+    """+X without obstacles stretches the boom into boom6's limit: it decelerates past its
+    threshold, stops, is switched off and the most distal idle joint takes over, without
+    leaving any limit or reversing a joint."""
+    controller = boomplan.TipController(boom, q_paper)
+    steps = [controller.step([0.6, 0.0, 0.0]) for _ in range(1800)]
+    events = [e for s in steps for e in s.events]
+    assert "boom6 past its threshold: decelerating" in events
+    assert "boom6 stopped near its limit: switched off" in events
+    assert "boom2 switched on, replaces boom6" in events
+    qd = np.array([s.velocity for s in steps])
+    signs = np.sign(np.where(np.abs(qd) > 1e-12, qd, 0.0))
+    assert not np.any((signs.max(axis=0) > 0) & (signs.min(axis=0) < 0))
+    q = np.array([s.q for s in steps])
+    assert np.all(q <= boom.upper + 1e-12) and np.all(q >= boom.lower - 1e-12)
+    assert (np.abs(qd[:, list(boom.boom_indices)]) > 1e-12).sum(axis=1).max() <= 4
+    assert steps[-1].status is boomplan.ControlStatus.TRACKING  # boom2 carries the command on
 
 
 def test_no_reversal_within_a_move(run):
