@@ -12,6 +12,9 @@ AWNI, each step solved in the paper's closed form or as a weighted QP.
     >>> path = boomplan.line(boom.tip_position(q0), delta=[10.0, 0, 0])
     >>> result = boomplan.plan(boom, q0, path, method="awni", formulation="qp")
     >>> report = boomplan.evaluate(result)
+
+``boomplan.plot_plan(result)`` and ``boomplan.animate(result, "move.gif")`` draw
+it (matplotlib, the ``boomplan[plots]`` extra, imported only when drawing).
 """
 
 from boomplan.control import ControlStatus, ControlStep, TipController, TipSpeedCap
@@ -20,6 +23,7 @@ from boomplan.errors import (
     BoomModelError,
     BoomplanError,
     InvalidInputError,
+    SolverInUseError,
     SolverUnavailableError,
     UnknownFrameError,
     UnknownJointError,
@@ -45,6 +49,7 @@ from boomplan.step.problem import StepProblem, StepSolution, StepStatus
 from boomplan.timing.evaluate import TimedEvaluation, evaluate_timed
 from boomplan.timing.parameterize import time_parameterize
 from boomplan.timing.trajectory import TimedTrajectory
+from boomplan.views import animate, plot_plan
 from boomplan.views.meshcat import export_html, view
 
 __version__ = "0.1.0"
@@ -72,6 +77,7 @@ __all__ = [
     "PlanProgress",
     "PlanResult",
     "PlanStatus",
+    "SolverInUseError",
     "SolverUnavailableError",
     "StepProblem",
     "StepSolution",
@@ -84,6 +90,7 @@ __all__ = [
     "TipSpeedCap",
     "UnknownFrameError",
     "UnknownJointError",
+    "animate",
     "bundled_urdf",
     "evaluate",
     "evaluate_timed",
@@ -98,6 +105,7 @@ __all__ = [
     "plan",
     "plan_many",
     "plan_target",
+    "plot_plan",
     "polyline",
     "register_method",
     "register_solver",

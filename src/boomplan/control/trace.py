@@ -30,7 +30,7 @@ import numpy as np
 
 from boomplan.control.controller import ControlStep, TipController
 from boomplan.errors import InvalidInputError
-from boomplan.timing.export import write_text_atomic
+from boomplan.io import atomic_write_text as write_text_atomic
 
 __all__ = ["ControlTrace", "read_command_trace", "replay"]
 

@@ -12,10 +12,12 @@ Units: metres, kilograms, seconds and radians. Degrees appear only in the
 from __future__ import annotations
 
 import os
+import threading
 from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -29,6 +31,7 @@ from boomplan.model.urdf_check import (
     read_urdf_file,
 )
 from boomplan.tolerances import LIMIT_TOLERANCE
+from boomplan.validation import finite_array
 
 __all__ = [
     "BoomModel",
@@ -77,13 +80,15 @@ class BoomModel:
                 f"model must be a pinocchio.Model, got {type(model).__name__} (for a URDF file "
                 "use boomplan.load_boom, for URDF text boomplan.load_boom_xml)"
             )
+        if not isinstance(tip, str) or not (slew is None or isinstance(slew, str)):
+            raise InvalidInputError(f"tip and slew must be names (strings), got {tip!r}, {slew!r}")
         # A copy: the limits below and the kinematics must describe the same model.
         model = pin.Model(model)
         check_model(model, tip=tip, slew=slew, source=source)
         self._model = model
         self.locked_joints: Mapping[str, float] = MappingProxyType({})
         self.urdf_text: str | None = None
-        self._data = model.createData()
+        self._workspaces = threading.local()
         self.name: str = model.name
         self.source = source
         self.tip_frame = tip
@@ -149,6 +154,42 @@ class BoomModel:
         boom.urdf_text = text
         return boom
 
+    # ------------------------------------------------------- thread workspaces
+    @property
+    def _data(self) -> pin.Data:
+        """This thread's Pinocchio ``Data``: the workspace of FK, Jacobians, CRBA, RNEA.
+
+        A BoomModel is shared by many threads at once (one boom, many plans);
+        a ``Data`` written by two threads between ``forwardKinematics`` and
+        ``updateFramePlacement`` gives one thread the other's tip. So each
+        thread gets its own, made on first use; the model itself is read only.
+        """
+        data = getattr(self._workspaces, "data", None)
+        if data is None:
+            data = self._model.createData()
+            self._workspaces.data = data
+        return data
+
+    def __getstate__(self) -> dict[str, Any]:
+        # Workspaces are per thread and per object: never copied or pickled.
+        state = self.__dict__.copy()
+        del state["_workspaces"]
+        state["locked_joints"] = dict(self.locked_joints)  # a mappingproxy does not pickle
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # Used by copy.copy, copy.deepcopy and pickle: a fresh set of workspaces, and
+        # limits as read-only as the original's (pickle restores arrays writable).
+        self.__dict__.update(state)
+        self.locked_joints = MappingProxyType(dict(state.get("locked_joints", {})))
+        self._workspaces = threading.local()
+        for name in ("lower", "upper"):
+            limits = getattr(self, name)
+            if limits.flags.writeable:
+                limits = limits.copy()
+                limits.flags.writeable = False
+                setattr(self, name, limits)
+
     # ------------------------------------------------------------------ basics
     @property
     def nq(self) -> int:
@@ -201,6 +242,8 @@ class BoomModel:
 
     def index(self, joint: str) -> int:
         """Index in ``q`` of the actuated joint named ``joint``."""
+        if not isinstance(joint, str):
+            raise InvalidInputError(f"a joint name must be a string, got {joint!r:.80}")
         try:
             return self.joint_names.index(joint)
         except ValueError:
@@ -217,6 +260,9 @@ class BoomModel:
     # ------------------------------------------------------------- validation
     def check_configuration(self, q: Sequence[float] | np.ndarray, what: str = "q") -> np.ndarray:
         """Return ``q`` as a float array after checking its length, finiteness and limits.
+
+        A joint up to :data:`LIMIT_TOLERANCE` outside a limit is accepted and put on
+        the limit, so that the configuration returned is inside the limits exactly.
 
         Raises:
             InvalidInputError: naming the joint, value and limit at fault.
@@ -243,15 +289,34 @@ class BoomModel:
                     f"{what}: joint {name} = {np.degrees(value):.6g} deg is outside its limits "
                     f"[{np.degrees(self.lower[i]):.6g}, {np.degrees(self.upper[i]):.6g}] deg"
                 )
-        return arr.copy()
+        return np.clip(arr, self.lower, self.upper)  # a copy, inside the limits exactly
+
+    def _joint_vector(self, value: Any, what: str = "q") -> np.ndarray:
+        """``value`` as a float vector of nq entries (one per joint); no limit check.
+
+        The kinematics are called at every Newton iteration: a float64 array of the
+        right shape passes as it is; anything else is converted and checked, so that
+        Pinocchio never sees a malformed argument (it raises Boost.Python errors).
+        """
+        if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (self.nq,):
+            return value
+        arr = finite_array(what, value)
+        if arr.shape != (self.nq,):
+            raise InvalidInputError(
+                f"{what} must have {self.nq} values ({', '.join(self.joint_names)}), "
+                f"got shape {arr.shape}"
+            )
+        return arr
 
     def within_limits(self, q: np.ndarray, tolerance: float = LIMIT_TOLERANCE) -> bool:
         """True when every joint of ``q`` is within its limits (± ``tolerance`` rad)."""
+        q = self._joint_vector(q)
         return bool(np.all(q >= self.lower - tolerance) and np.all(q <= self.upper + tolerance))
 
     # -------------------------------------------------------------- kinematics
     def tip_position(self, q: np.ndarray) -> np.ndarray:
         """Tip position in the world frame, m, shape (3,)."""
+        q = self._joint_vector(q)
         pin.forwardKinematics(self._model, self._data, q)
         return pin.updateFramePlacement(self._model, self._data, self._tip_id).translation.copy()
 
@@ -265,6 +330,7 @@ class BoomModel:
         This is the call the Newton iterations make: one forward-kinematics pass
         serves both the error ΔP of eq. (7) and the Jacobian J(Θ) of eq. (3).
         """
+        q = self._joint_vector(q)
         model, data, tip = self._model, self._data, self._tip_id
         pin.computeJointJacobians(model, data, q)  # FK and every joint's Jacobian, one pass
         # The translation lives in data (copied out); the 6 × n frame Jacobian is a new
@@ -296,7 +362,7 @@ class BoomModel:
     # ---------------------------------------------------------------- dynamics
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space mass matrix M(q) from CRBA, kg·m², symmetric (nq, nq)."""
-        upper = pin.crba(self._model, self._data, q)
+        upper = pin.crba(self._model, self._data, self._joint_vector(q))
         return np.triu(upper) + np.triu(upper, 1).T
 
     def joint_torques(
@@ -306,10 +372,14 @@ class BoomModel:
 
         Gravity is the URDF world's, −9.81 m/s² along z.
         """
+        q = self._joint_vector(q)
+        velocity = self._joint_vector(velocity, "velocity")
+        acceleration = self._joint_vector(acceleration, "acceleration")
         return pin.rnea(self._model, self._data, q, velocity, acceleration).copy()
 
     def gravity_torques(self, q: np.ndarray) -> np.ndarray:
         """Joint torques that hold the boom still at ``q``, N·m, shape (nq,)."""
+        q = self._joint_vector(q)
         return pin.computeGeneralizedGravity(self._model, self._data, q).copy()
 
     # ----------------------------------------------------------- degree edges
@@ -332,7 +402,7 @@ class BoomModel:
         """
         q = np.zeros(self.nq)
         if boom is not None:
-            values = np.asarray(boom, dtype=float)
+            values = finite_array("boom angles", boom)
             if values.shape != (len(self.boom_indices),):
                 raise InvalidInputError(
                     f"boom angles: expected {len(self.boom_indices)} values "
@@ -340,16 +410,16 @@ class BoomModel:
                 )
             q[list(self.boom_indices)] = np.radians(values)
         if self.slew_index is not None and slew is not None:
-            q[self.slew_index] = np.radians(float(slew))
+            q[self.slew_index] = np.radians(finite_array("slew", slew, ()))
         elif self.slew_index is None and slew not in (None, 0, 0.0):
             raise InvalidInputError(f"boom {self.name!r} has no slew joint; got slew={slew}")
         for name, value in by_name.items():
-            q[self.index(name)] = np.radians(float(value))
+            q[self.index(name)] = np.radians(finite_array(name, value, ()))
         return self.check_configuration(q)
 
     def q_from_degrees_vector(self, degrees: Sequence[float]) -> np.ndarray:
         """Configuration (rad) from a full vector of angles in degrees, in ``q`` order."""
-        arr = np.asarray(degrees, dtype=float)
+        arr = finite_array("angles in degrees", degrees)
         if arr.shape != (self.nq,):
             raise InvalidInputError(
                 f"expected {self.nq} angles in degrees ({', '.join(self.joint_names)}), "
@@ -359,6 +429,7 @@ class BoomModel:
 
     def to_degrees(self, q: np.ndarray) -> dict[str, float]:
         """Joint angles of ``q`` in degrees, by joint name."""
+        q = self._joint_vector(q)
         return {name: float(np.degrees(v)) for name, v in zip(self.joint_names, q, strict=True)}
 
     def limits_degrees(self) -> Mapping[str, tuple[float, float]]:
@@ -391,6 +462,8 @@ def bundled_urdf(name: str) -> Path:
     Looks inside the installed package first, then in the source tree's
     top-level ``urdf/`` folder (editable installs and checkouts).
     """
+    if not isinstance(name, str):
+        raise InvalidInputError(f"a bundled boom is named by a string, got {name!r:.80}")
     filename = name if name.endswith(".urdf") else f"{name}.urdf"
     candidates = [
         Path(str(resources.files("boomplan") / "urdf" / filename)),

@@ -28,19 +28,22 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from boomplan.errors import InvalidInputError
+from boomplan.io import atomic_write_text, check_distinct, check_output_path
 from boomplan.methods.paper import METHODS, MethodSettings
 from boomplan.metrics import DEFAULT_TIP_SPEED, MOTION_EPSILON, Evaluation, evaluate
 from boomplan.model.boom import BoomModel, paper_boom
 from boomplan.paper.breakdown import Breakdown, breakdown
 from boomplan.paper.cases import CASES, PaperCase
+from boomplan.paper.claims import check_claims
 from boomplan.paper.published import PAPER_START_TIP_MM
 from boomplan.paths import DEFAULT_STEP
 from boomplan.planning.newton import DEFAULT_TOLERANCE
 from boomplan.planning.planner import plan
+from boomplan.postures import joint_points
 from boomplan.result import EventKind, PlanResult
+from boomplan.switches import replacements
 
 __all__ = [
     "SWEEP_METHOD",
@@ -301,7 +304,6 @@ class Reproduction:
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON document of ``boomplan reproduce --json`` (claims included)."""
-        from boomplan.paper.claims import check_claims
         from boomplan.paper.timed import timed_document
 
         data: dict[str, Any] = {
@@ -356,61 +358,6 @@ class Reproduction:
         data["claims"] = check_claims(data)
         data.update(timed_document(self))  # the second reading (boomplan.paper.timed)
         return data
-
-
-def joint_points(boom: BoomModel, q: np.ndarray) -> np.ndarray:
-    """World positions of every joint origin and the tip, m, shape (nq + 1, 3)."""
-    model = boom.pinocchio_model
-    data = model.createData()
-    pin.forwardKinematics(model, data, np.asarray(q, dtype=float))
-    points = [np.array(data.oMi[j].translation) for j in range(1, model.njoints)]
-    points.append(boom.tip_position(q))
-    return np.array(points)
-
-
-def replacements(result: PlanResult, tip_speed: float = DEFAULT_TIP_SPEED) -> list[dict[str, Any]]:
-    """Switches after the start as (step, off, on): a joint off and one on at one step.
-
-    ``off`` is None for a joint added, ``on`` None for a joint retired without
-    a replacement; ``off_speed_deg_s`` is the speed of the joint switched off
-    in sub-trajectory ``step`` (timed at ``tip_speed``, m/s).
-    """
-    out: list[dict[str, Any]] = []
-    pending: list[dict[str, Any]] = []
-    distance = result.path.distance
-    for e in result.events:
-        if e.step <= 0 or e.kind not in (EventKind.SWITCH_ON, EventKind.SWITCH_OFF):
-            continue
-        pending = [p for p in pending if p["step"] == e.step]
-        if e.kind is EventKind.SWITCH_OFF:
-            item = {"step": e.step, "distance_m": float(distance[e.step]), "off": e.joint}
-            item["on"] = None
-            if e.step <= result.completed_steps and e.joint is not None:
-                # Speed of the joint in the last sub-trajectory it worked in, deg/s: k
-                # for a switch after sub-trajectory k, k − 1 for one made to reach k.
-                k = e.step if e.joint in result.steps[e.step - 1].working else e.step - 1
-                if k >= 1:
-                    i = result.boom.index(e.joint)
-                    dt = result.path.step_lengths[k - 1] / tip_speed
-                    step = result.q[k, i] - result.q[k - 1, i]
-                    item["off_speed_deg_s"] = float(np.degrees(abs(step) / dt))
-                    angle = result.q[k, i]
-                    item["off_on_limit"] = bool(
-                        min(abs(angle - result.boom.lower[i]), abs(angle - result.boom.upper[i]))
-                        <= 1e-9
-                    )
-            out.append(item)
-            pending.append(item)
-        elif pending:
-            named = [p for p in pending if e.detail == f"replaces {p['off']}"]
-            match = named[0] if named else pending[0]
-            pending.remove(match)
-            match["on"] = e.joint
-        else:
-            out.append(
-                {"step": e.step, "distance_m": float(distance[e.step]), "off": None, "on": e.joint}
-            )
-    return out
 
 
 def _truncated(result: PlanResult, steps: int) -> PlanResult:
@@ -521,6 +468,7 @@ def reproduce(
         "threshold_sweep": {"1": [{"threshold_deg": 1.0, "E1": ..., "E2": ...}, ...]},
         "claims": [...], ...}``.
     """
+    _check_destinations(out_dir, json_path)  # before the 10 s of planning, not after
     repro = run_reproduction(cases, methods, sweep_cases, thresholds_deg, tip_speed, progress)
     return write_outputs(repro, out_dir, json_path, figures=figures, progress=progress)
 
@@ -535,37 +483,66 @@ def write_outputs(
 ) -> dict[str, Any]:
     """Write the report (and figures) into ``out_dir`` and the JSON to ``json_path``.
 
+    Without matplotlib (the ``boomplan[plots]`` extra) the report is written
+    without figures, and ``progress`` is told so in one line. Every file is
+    written atomically.
+
     Returns:
         The JSON document (:meth:`Reproduction.as_dict`).
     """
     data = repro.as_dict()
+    _check_destinations(out_dir, json_path)
+    # Figures, then the JSON, then REPORT.md last: interrupted anywhere, the folder
+    # never holds a new report beside an old JSON or figures (each file is atomic).
+    report_path: Path | None = None
+    figure_files: dict[str, list[str]] = {}
     if out_dir is not None:
-        from boomplan.paper.report import write_report
-
         out = Path(out_dir)
         try:
             out.mkdir(parents=True, exist_ok=True)
         except OSError as error:
             raise InvalidInputError(f"cannot create {out}: {error.strerror}") from None
-        figure_files: dict[str, list[str]] = {}
-        if figures:
-            from boomplan.paper.plots import write_figures
-
-            if progress is not None:
-                progress(f"writing figures to {out}")
-            figure_files = write_figures(repro, out)
-        report = write_report(data, out, figure_files)
-        if progress is not None:
-            progress(f"wrote {report}")
+        figure_files = _write_figures(repro, out, progress) if figures else {}
     if json_path is not None:
-        path = Path(json_path)
         try:
-            path.write_text(json.dumps(data, indent=2) + "\n")
-        except OSError as error:
-            raise InvalidInputError(f"cannot write {path}: {error.strerror}") from None
+            text = json.dumps(data, indent=2, allow_nan=False) + "\n"
+        except ValueError:
+            raise InvalidInputError(f"cannot write {json_path}: a figure is not finite") from None
+        written = atomic_write_text(json_path, text)
         if progress is not None:
-            progress(f"wrote {path}")
+            progress(f"wrote {written}")
+    if out_dir is not None:
+        from boomplan.paper.report import write_report
+
+        report_path = write_report(data, out_dir, figure_files)
+        if progress is not None:
+            progress(f"wrote {report_path}")
     return data
 
 
-# --------------------------------------------------------------------- command line
+def _write_figures(
+    repro: Reproduction, out: Path, progress: Callable[[str], None] | None
+) -> dict[str, list[str]]:
+    """The figures, or none (said in one line) where matplotlib is not installed."""
+    try:
+        from boomplan.paper.plots import write_figures
+    except ImportError as error:
+        if (error.name or "").startswith("boomplan"):
+            raise  # our own bug, not a missing extra
+        if progress is not None:
+            missing = error.name or "matplotlib"
+            progress(f"no figures: {missing} is not installed (pip install 'boomplan[plots]')")
+        return {}
+    if progress is not None:
+        progress(f"writing figures to {out}")
+    return write_figures(repro, out)
+
+
+def _check_destinations(out_dir: str | Path | None, json_path: str | Path | None) -> None:
+    """Refuse a JSON path that is not a regular file or is the report itself."""
+    if out_dir is not None and Path(out_dir).exists() and not Path(out_dir).is_dir():
+        raise InvalidInputError(f"--out {out_dir} is not a folder")
+    if json_path is not None:
+        check_output_path(json_path, "the JSON path")
+        if out_dir is not None:
+            check_distinct({"REPORT.md": Path(out_dir) / "REPORT.md", "the JSON path": json_path})
