@@ -35,8 +35,15 @@ def bench():
 
 
 @pytest.fixture(scope="module")
-def run(bench, boom):
-    controller = bench.controller(boom)
+def own_boom():
+    """A boom of this module's own: the shared session fixture's Pinocchio model is
+    mutable, and another test module that changes its limits must not change these runs."""
+    return boomplan.paper_boom()
+
+
+@pytest.fixture(scope="module")
+def run(bench, own_boom):
+    controller = bench.controller(own_boom)
     _times, commands = bench.session(DURATION)
     q_start = controller.q
     steps = [controller.step(v) for v in commands]
@@ -50,7 +57,8 @@ def _previous(run):
     return q_prev, qd_prev
 
 
-def test_every_cycle_within_position_speed_and_acceleration_limits(run, boom):
+def test_every_cycle_within_position_speed_and_acceleration_limits(run, own_boom):
+    boom = own_boom
     controller, _, steps = run
     q = np.array([s.q for s in steps])
     qd = np.array([s.velocity for s in steps])
@@ -63,7 +71,8 @@ def test_every_cycle_within_position_speed_and_acceleration_limits(run, boom):
     assert relaxed.sum() <= len(steps) // 1000  # flagged, and rare
 
 
-def test_pump_budget_and_at_most_four_sections(run, boom):
+def test_pump_budget_and_at_most_four_sections(run, own_boom):
+    boom = own_boom
     controller, _, steps = run
     qd = np.array([s.velocity for s in steps])
     flow = np.abs(qd) @ controller.cylinder_flows
@@ -107,7 +116,8 @@ def _box_distance(points: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> n
     return np.linalg.norm(gap, axis=-1)
 
 
-def test_clearance_kept_by_sampling_the_sections(run, boom, bench):
+def test_clearance_kept_by_sampling_the_sections(run, own_boom, bench):
+    boom = own_boom
     _, q_start, steps = run
     (wall,) = bench.wall()
     lower, upper = np.array(wall.lower), np.array(wall.upper)
@@ -124,7 +134,8 @@ def test_clearance_kept_by_sampling_the_sections(run, boom, bench):
     assert least < 0.6  # the +X command did drive the boom up to the wall
 
 
-def test_tip_velocity_meets_the_command_or_stays_parallel(run, boom):
+def test_tip_velocity_meets_the_command_or_stays_parallel(run, own_boom):
+    boom = own_boom
     _, _, steps = run
     q_prev, _ = _previous(run)
     worst_angle, worst_error, tracked = 0.0, 0.0, 0
@@ -148,7 +159,8 @@ def test_tip_velocity_meets_the_command_or_stays_parallel(run, boom):
     assert worst_angle <= 1e-6
 
 
-def test_braking_stays_on_the_last_line(run, boom):
+def test_braking_stays_on_the_last_line(run, own_boom):
+    boom = own_boom
     _, _, steps = run
     q_prev, _ = _previous(run)
     line = None
