@@ -15,7 +15,7 @@ import errno
 import sys
 from collections.abc import Callable, Sequence
 
-from boomplan.cli import info, plan, reproduce, sweep
+from boomplan.cli import info, plan, reproduce, sweep, teleop
 from boomplan.cli.common import EXIT_BAD_INPUT, EXIT_INCOMPLETE, EXIT_OK, Parser, console
 from boomplan.errors import BoomplanError
 
@@ -28,6 +28,7 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     info.register,
     reproduce.register,
     sweep.register,
+    teleop.register,
 ]
 
 
