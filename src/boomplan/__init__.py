@@ -17,6 +17,7 @@ AWNI, each step solved in the paper's closed form or as a weighted QP.
 it (matplotlib, the ``boomplan[plots]`` extra, imported only when drawing).
 """
 
+from boomplan.control import ControlStatus, ControlStep, TipController, TipSpeedCap
 from boomplan.errors import (
     BoomFileError,
     BoomModelError,
@@ -62,6 +63,8 @@ __all__ = [
     "BoomplanError",
     "Box",
     "Capsule",
+    "ControlStatus",
+    "ControlStep",
     "Evaluation",
     "Event",
     "EventKind",
@@ -82,7 +85,9 @@ __all__ = [
     "SubTrajectory",
     "TimedEvaluation",
     "TimedTrajectory",
+    "TipController",
     "TipPath",
+    "TipSpeedCap",
     "UnknownFrameError",
     "UnknownJointError",
     "animate",

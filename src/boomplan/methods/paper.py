@@ -120,6 +120,18 @@ class MethodSettings:
         stop_fraction: With ``"decelerate"``, a joint counts as stopped when its
             motion over a sub-trajectory falls below this fraction of its motion
             when it crossed the threshold.
+        stall_steps: A working boom joint that its direction bound has held still
+            (motion ≤ ``STALLED_MOTION``) for this many consecutive sub-trajectories,
+            outside its ramp window, is switched off and replaced like a joint at
+            its threshold (None, the default: never; awni-smooth turns it on).
+        direction_rule: How directions are chosen: ``"first-step"`` (default, the
+            module docstring) or ``"pre-plan"`` (the net motion of each joint in an
+            unlocked run of the whole path, :mod:`boomplan.methods.directions`;
+            resolved by :func:`boomplan.plan` into ``directions``).
+        boundary_rule: θ_boundary of eq. (18): ``"direction"`` (default: the limit
+            the joint's locked direction moves it towards) or ``"nearest"`` (the
+            nearer limit).
+        directions: Given directions, +1/−1/0 per joint (q order), locked at the start.
     """
 
     name: str
@@ -136,6 +148,10 @@ class MethodSettings:
     unit_weights: bool = False
     threshold_rule: str = "decelerate"
     stop_fraction: float = 0.1
+    stall_steps: int | None = None
+    direction_rule: str = "first-step"
+    boundary_rule: str = "direction"
+    directions: tuple[int, ...] | None = None
 
     def as_dict(self) -> dict:
         out = {k: v for k, v in self.__dict__.items()}
@@ -173,6 +189,9 @@ def method_settings(method: str | MethodSettings, **overrides: object) -> Method
             if values.ndim != 1:
                 raise InvalidInputError(f"{key} must be a sequence of numbers, one per boom joint")
             overrides[key] = tuple(float(v) for v in values)
+    if overrides.get("directions") is not None:
+        values = finite_array("directions", overrides["directions"])
+        overrides["directions"] = tuple(int(v) if v in (-1, 0, 1) else 2 for v in values)
     for key in ("adaptive_joints", "initial_working"):
         if key in overrides:
             overrides[key] = names(key, overrides[key])  # type: ignore[arg-type]
@@ -191,6 +210,7 @@ class WorkingState:
         retired: Joints switched off for the rest of the move (past threshold).
         crossing_motion: For a joint decelerating past its threshold, its
             motion (rad) over the sub-trajectory in which it crossed; 0 otherwise.
+        still_for: Consecutive sub-trajectories a working joint has not moved.
     """
 
     working: np.ndarray
@@ -198,6 +218,7 @@ class WorkingState:
     activated_at: np.ndarray
     retired: np.ndarray
     crossing_motion: np.ndarray
+    still_for: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
 
     @property
     def decelerating(self) -> np.ndarray:
@@ -211,6 +232,7 @@ class WorkingState:
             self.activated_at.copy(),
             self.retired.copy(),
             self.crossing_motion.copy(),
+            self.still_for.copy(),
         )
 
 
@@ -237,6 +259,22 @@ def _check_switching_settings(boom: BoomModel, settings: MethodSettings) -> None
     if settings.max_working is not None:
         integer("max_working", settings.max_working, 1, len(boom_idx))
     integer("ramp_steps", settings.ramp_steps, 0)
+    if settings.stall_steps is not None:
+        integer("stall_steps", settings.stall_steps, 1)
+    for key, allowed in (
+        ("direction_rule", ("first-step", "pre-plan")),
+        ("boundary_rule", ("direction", "nearest")),
+    ):
+        if getattr(settings, key) not in allowed:
+            raise InvalidInputError(
+                f"{key} must be {' or '.join(map(repr, allowed))}, got {getattr(settings, key)!r}"
+            )
+    given = settings.directions
+    if given is not None and (len(given) != boom.nq or any(d not in (-1, 0, 1) for d in given)):
+        raise InvalidInputError(
+            f"directions must be {boom.nq} values of -1, 0 or +1 (one per joint "
+            f"{', '.join(boom.joint_names)}), got {given}"
+        )
     if settings.threshold_rule not in ("decelerate", "switch"):
         raise InvalidInputError(
             f"threshold_rule must be 'decelerate' or 'switch', got {settings.threshold_rule!r}"
@@ -293,6 +331,7 @@ class WorkingSetPolicy:
             activated_at=np.full(nq, -1),
             retired=np.zeros(nq, dtype=bool),
             crossing_motion=np.zeros(nq),
+            still_for=np.zeros(nq, dtype=int),
         )
         self._setup: _TargetSetup | None = None
         self._last_motion = np.zeros(nq)
@@ -389,7 +428,10 @@ class WorkingSetPolicy:
         if self.switching:
             for i in np.flatnonzero(state.working & self.is_boom):
                 events.append(Event(0, EventKind.SWITCH_ON, self._name(i), "initial working set"))
-        if self.settings.lock_directions:
+        if self.settings.lock_directions and self.settings.directions is not None:
+            state.direction[:] = np.asarray(self.settings.directions, dtype=np.int8)
+            events.extend(self._lock_event(0, i) for i in np.flatnonzero(state.direction))
+        elif self.settings.lock_directions:
             steps = self._preferred_steps(q0, first_target, state.working)
             for i in np.flatnonzero(state.working):
                 if abs(steps[i]) > DIRECTION_EPSILON:
@@ -416,6 +458,8 @@ class WorkingSetPolicy:
             T, S, lower, upper = self._T_list, self._S_list, self._lower_list, self._upper_list
             angles, activated = q.tolist(), state.activated_at.tolist()
             direction, crossing = state.direction.tolist(), state.crossing_motion.tolist()
+            if s.boundary_rule == "nearest":  # eq. (18) read with the nearer limit
+                direction = [0] * len(direction)
             for i in adaptive:
                 # S_i while accelerating (ramp) or decelerating (past the threshold).
                 active = k - activated[i] <= s.ramp_steps or crossing[i] > 0.0
@@ -506,9 +550,11 @@ class WorkingSetPolicy:
         if not self.switching:
             return events
         for i in np.flatnonzero(state.working & self.is_boom):
-            direction = int(state.direction[i])
+            # Unlocked directions (lock_directions=False): the threshold is the one the
+            # joint is moving towards, so that switching still works.
+            direction = int(state.direction[i]) or int(np.sign(motion[i]))
             if state.crossing_motion[i] > 0.0:
-                stopped = abs(motion[i]) <= self.settings.stop_fraction * state.crossing_motion[i]
+                stopped = self._stopped(i, motion[i], state.crossing_motion[i])
                 on_limit = q_after[i] in (self.boom.lower[i], self.boom.upper[i])
                 if not (stopped or on_limit):
                     continue
@@ -517,7 +563,9 @@ class WorkingSetPolicy:
                     "its threshold"
                 )
             elif not self._past_threshold(q_after, i, direction):
-                continue
+                if not self._stalled(k, i, motion[i]):
+                    continue
+                reason = f"stalled for {self.settings.stall_steps} sub-trajectories"
             elif self.settings.threshold_rule == "decelerate" and abs(motion[i]) > LOCK_EPSILON:
                 state.crossing_motion[i] = abs(motion[i])
                 events.append(
@@ -547,6 +595,22 @@ class WorkingSetPolicy:
                         events.append(self._lock_event(k, j))
                     break
         return events
+
+    def _stopped(self, i: int | np.integer, motion: float, crossing_motion: float) -> bool:
+        """A decelerating joint has all but stopped (``stop_fraction`` of its crossing motion)."""
+        return abs(motion) <= self.settings.stop_fraction * crossing_motion
+
+    def _stalled(self, k: int, i: int | np.integer, motion: float) -> bool:
+        """The stall rule (``stall_steps``): joint i held still k sub-trajectories in a row."""
+        state, steps = self.state, self.settings.stall_steps
+        if steps is None:
+            return False
+        ramping = k - state.activated_at[i] <= self.settings.ramp_steps
+        if abs(motion) > STALLED_MOTION or ramping:
+            state.still_for[i] = 0
+            return False
+        state.still_for[i] += 1
+        return bool(state.still_for[i] >= steps)
 
     def _alternates(self, state: WorkingState) -> list[int]:
         """Non-working boom joints that may still work, most distal first."""

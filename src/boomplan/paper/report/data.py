@@ -122,6 +122,7 @@ class Run:
     breakdown: Parts
     replacements: list[Swap] = field(default_factory=list)
     baseline: bool = False
+    beyond_paper: bool = False
     steps_with_held_joint: int = 0
     fewest_moving_boom_joints: int = 0
     weights_first_step: list[float] = field(default_factory=list)
@@ -139,7 +140,10 @@ class Run:
 
     @property
     def label(self) -> str:
-        """The method's name in the tables; baselines (not in the paper) carry a mark."""
+        """The method's name in the tables; baselines (†) and boomplan's extensions (‡),
+        neither in the paper, carry a mark."""
+        if self.beyond_paper:
+            return f"{self.key} ‡"
         return f"{self.key} †" if self.baseline else self.key
 
 

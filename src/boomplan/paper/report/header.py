@@ -40,6 +40,8 @@ def header(data: ReportData) -> list[str]:
         "Flacco, De Luca & Khatib 2015; MinKE: the minimum-kinetic-energy inverse), run on the "
         "same boom, path, timing and metrics; the paper's claims are judged on NI, WNI and AWNI "
         "only.",
+        "* ‡ marks boomplan's own extension of AWNI, not part of the paper either "
+        "(AWNI-smooth: rate-limited switches and a stall rule, QP only; issue 11).",
         "",
     ]
 
