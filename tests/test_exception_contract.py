@@ -71,6 +71,9 @@ NOT_YET_COVERED = {
 #: Obstacle is the abstract base of the shapes.
 RECORDS = {
     "Obstacle",
+    "ControlStatus",
+    "ControlStep",
+    "TipSpeedCap",
     "MethodEntry",
     "PlanProgress",
     "Evaluation",
@@ -151,6 +154,7 @@ def valid_calls(
         "Box": (boomplan.Box, [[40, -15, 0], [60, 15, 30]], {"name": "building"}),
         "Capsule": (boomplan.Capsule, [[0, 0, 0], [1, 0, 0], 0.5], {"name": "line"}),
         "load_obstacles": (boomplan.load_obstacles, [obstacles], {}),
+        "TipController": (boomplan.TipController, [boom, q_paper], {}),
         "load_boom_xml": (
             boomplan.load_boom_xml,
             [boomplan.bundled_urdf("pump_boom_6").read_text(), "tip", "slew"],

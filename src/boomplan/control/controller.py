@@ -211,6 +211,8 @@ class TipController:
         ramp_time: float = 0.3,
         max_obstacle_rows: int = 8,
     ) -> None:
+        if not isinstance(boom, BoomModel):
+            raise InvalidInputError(f"boom must be a BoomModel, got {type(boom).__name__}")
         self.boom = boom
         self._q = boom.check_configuration(q0, "q0")
         self.dt = 1.0 / _number("rate_hz", rate_hz)
