@@ -38,7 +38,6 @@ import os
 import pstats
 import statistics
 import sys
-import tempfile
 import time
 from pathlib import Path
 from types import ModuleType
@@ -47,6 +46,7 @@ import numpy as np
 import pinocchio as pin
 
 import boomplan
+from boomplan.io import atomic_write_text
 from boomplan.paper.cases import CASES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -237,15 +237,6 @@ def load() -> str:
     return ", ".join(f"{v:.1f}" for v in os.getloadavg())
 
 
-def write_atomically(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as f:
-        f.write(text)
-    os.replace(tmp, path)
-
-
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=7, help="rounds; medians are quoted")
@@ -305,7 +296,7 @@ def main() -> int:
         + "\n"
     )
     if args.output:
-        write_atomically(Path(args.output), text)
+        atomic_write_text(Path(args.output), text)
         print(f"wrote {args.output}")
     return 0
 

@@ -25,7 +25,6 @@ import argparse
 import os
 import statistics
 import sys
-import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -33,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 import boomplan
+from boomplan.io import atomic_write_text
 from boomplan.paper.cases import CASES
 from boomplan.timing import time_parameterize
 
@@ -186,21 +186,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             + "\n".join(f"* {line}" for line in summary)
             + "\n"
         )
-        _write_atomically(Path(args.output), text)
+        atomic_write_text(Path(args.output), text)
         print(f"wrote {args.output}")
     return 0
 
 
 def _load() -> str:
     return ", ".join(f"{v:.1f}" for v in os.getloadavg())
-
-
-def _write_atomically(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 
 if __name__ == "__main__":
