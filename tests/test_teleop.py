@@ -62,6 +62,47 @@ ORDER_DEPENDENT = pytest.mark.xfail(
 )
 
 
+def test_move_start_does_not_depend_on_the_last_bits_of_q(boom, q_paper):
+    """Regression (issue 15, the order-dependent session): at a move start the working set
+    is chosen from the shares of trial sets as small as the slew and one section, whose
+    J W⁻¹ Jᵀ is singular. Solved directly, rounding decided whether a section joined (and
+    its direction): 1e-10 rad of difference in q, e.g. from coal distances that differ in
+    their last bits after other queries in the process, gave six different working sets.
+    The choice must be the same for every such q."""
+    from boomplan.control.working import MoveRules
+
+    rng = np.random.default_rng(0)
+    outcomes = set()
+    for _ in range(40):
+        q = q_paper + rng.normal(size=boom.nq) * 1e-10
+        rules = MoveRules(boom, True, 4, math.radians(5.0), 0.3)
+        rules.start_move(0.0, q, boom.position_jacobian(q), np.array([0.0, 0.0, 0.4]))
+        outcomes.add((rules.working_names, tuple(rules.direction)))
+    assert len(outcomes) == 1, outcomes
+
+
+def test_shares_of_a_rank_deficient_set_are_its_weighted_least_squares(boom, q_paper):
+    """The shares of too few columns: least squares (the residual orthogonal to the columns'
+    range) and, among those, least T-weighted norm (orthogonal to their null space in W)."""
+    from scipy.linalg import null_space
+
+    from boomplan.control.working import MoveRules
+
+    rules = MoveRules(boom, True, 4, math.radians(5.0), 0.3)
+    J = boom.position_jacobian(q_paper)
+    v = np.array([0.1, 0.3, -0.2])
+    for cols in ([0, 6], [3, 4], [0, 5, 6], [1, 2, 3, 4, 5, 6]):
+        working = np.zeros(boom.nq, dtype=bool)
+        working[cols] = True
+        x = rules._shares(J, v, working)
+        assert np.all(x[~working] == 0.0)
+        Jc = J[:, cols]
+        assert np.allclose(Jc.T @ (Jc @ x[cols] - v), 0.0, atol=1e-9 * np.abs(Jc).max() ** 2)
+        N = null_space(Jc)
+        if N.size:
+            assert np.allclose(N.T @ (rules.T[cols] * x[cols]), 0.0, atol=1e-9)
+
+
 def _previous(run):
     _controller, q_start, steps = run
     q_prev = np.vstack([q_start, [s.q for s in steps[:-1]]])

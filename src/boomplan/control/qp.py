@@ -87,6 +87,10 @@ class _Workspace:
             if not found:
                 return False, x
             if self._within(x):
+                # Within DAQP's tolerance is not within the bound: a joint locked to q̇ ≥ 0
+                # would show −1e-12 rad/s, a reversal. The box bounds are exact after this.
+                n = len(self.f)
+                np.clip(x, self.lower[:n], self.upper[:n], out=x)
                 return True, x
             self.model = None  # a bad answer: drop the working set and solve again cold
         return False, x

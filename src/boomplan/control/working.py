@@ -42,6 +42,10 @@ __all__ = ["MoveRules", "constant_weights"]
 #: largest share gets no direction: it is held still for the move.
 SHARE_EPSILON = 1e-9
 
+#: Singular values of the weighted Jacobian below this fraction of the largest count as
+#: zero when the shares are computed (a rank-deficient set of working columns).
+RANK_TOLERANCE = 1e-9
+
 #: Largest weight given to the QP (a joint this close to its limit is held by its
 #: viable speed bound anyway); keeps the QP's Hessian well conditioned.
 MAX_WEIGHT = 1e4
@@ -132,12 +136,22 @@ class MoveRules:
         return bool(q[i] >= th) if direction > 0 else bool(q[i] <= th)
 
     def _shares(self, J: np.ndarray, v: np.ndarray, working: np.ndarray) -> np.ndarray:
-        """W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹v over the ``working`` joints (T weights), 0 elsewhere."""
+        """The T-weighted least-norm least-squares velocity of the ``working`` joints for ``v``.
+
+        W^-1/2 (J W^-1/2)⁺ v (rad/s per m/s of command), 0 for the other joints; with
+        full row rank this is W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹v. Fewer than three working columns
+        (the slew and one section at the start of a move) make JW⁻¹Jᵀ singular:
+        solving it would return rounding noise of arbitrary sign (or raise,
+        depending on the last bits of q), so the pseudo-inverse drops singular
+        values below :data:`RANK_TOLERANCE` of the largest instead.
+        """
         shares = np.zeros(self.boom.nq)
         cols = np.flatnonzero(working)
-        Jw = J[:, cols] / self.T[cols]
-        with contextlib.suppress(np.linalg.LinAlgError):  # singular: no direction from it
-            shares[cols] = Jw.T @ np.linalg.solve(J[:, cols] @ Jw.T, v)
+        if cols.size == 0:
+            return shares
+        scale = 1.0 / np.sqrt(self.T[cols])
+        with contextlib.suppress(np.linalg.LinAlgError):  # SVD did not converge: no direction
+            shares[cols] = scale * (np.linalg.pinv(J[:, cols] * scale, rcond=RANK_TOLERANCE) @ v)
         return shares if np.all(np.isfinite(shares)) else np.zeros(self.boom.nq)
 
     # ------------------------------------------------------------------ moves
