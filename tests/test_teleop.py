@@ -50,18 +50,6 @@ def run(bench, own_boom):
     return controller, q_start, steps
 
 
-#: KNOWN FAULT (issue 15, open): run after
-#: tests/test_obstacles.py::test_coal_distances_match_brute_force_sampling in the same
-#: process, the session below comes out different (the boom barely moves, and a joint
-#: reverses within a move); alone, or after any other test file, it passes. Some state
-#: that coal distance queries leave behind reaches the controller's obstacle rows; not
-#: found yet. Until it is, these three are expected failures that still run (not strict:
-#: they pass when run alone, as they should).
-ORDER_DEPENDENT = pytest.mark.xfail(
-    reason="issue 15: fails after test_coal_distances_match_brute_force_sampling", strict=False
-)
-
-
 def test_move_start_does_not_depend_on_the_last_bits_of_q(boom, q_paper):
     """Regression (issue 15, the order-dependent session): at a move start the working set
     is chosen from the shares of trial sets as small as the slew and one section, whose
@@ -124,7 +112,6 @@ def test_every_cycle_within_position_speed_and_acceleration_limits(run, own_boom
     assert relaxed.sum() <= len(steps) // 1000  # flagged, and rare
 
 
-@ORDER_DEPENDENT
 def test_pump_budget_and_at_most_four_sections(run, own_boom):
     boom = own_boom
     controller, _, steps = run
@@ -155,7 +142,6 @@ def test_awni_switching_into_a_joint_limit(boom, q_paper):
     assert steps[-1].status is boomplan.ControlStatus.TRACKING  # boom2 carries the command on
 
 
-@ORDER_DEPENDENT
 def test_no_reversal_within_a_move(run):
     _, _, steps = run
     moves = np.array([s.move for s in steps])
@@ -189,30 +175,37 @@ def test_clearance_kept_by_sampling_the_sections(run, own_boom, bench):
     assert least < 0.6  # the +X command did drive the boom up to the wall
 
 
-@ORDER_DEPENDENT
 def test_tip_velocity_meets_the_command_or_stays_parallel(run, own_boom):
+    """The tip velocity (recomputed) meets the move's target within 1 % where the limits
+    allow (tracking), is parallel to it otherwise (limited), and the target is the command
+    up to the tremor across the move's line, within the direction tolerance."""
     boom = own_boom
-    _, _, steps = run
+    controller, _, steps = run
     q_prev, _ = _previous(run)
-    worst_angle, worst_error, tracked = 0.0, 0.0, 0
+    worst_angle, worst_error, tracked, moving, turned = 0.0, 0.0, 0, 0, 0.0
     for q, st in zip(q_prev, steps, strict=True):
         tip = boom.position_jacobian(q) @ st.velocity  # recomputed
-        v = st.command
+        u, v = st.target, st.command
         if st.status is boomplan.ControlStatus.TRACKING:
-            worst_error = max(worst_error, np.linalg.norm(tip - v) / np.linalg.norm(v))
+            worst_error = max(worst_error, np.linalg.norm(tip - u) / np.linalg.norm(u))
             tracked += 1
         if st.status in (boomplan.ControlStatus.TRACKING, boomplan.ControlStatus.LIMITED):
+            moving += 1
+            cos = u @ v / (np.linalg.norm(u) * np.linalg.norm(v))
+            turned = max(turned, math.acos(min(1.0, cos)))
             if np.linalg.norm(tip) > 1e-6:
-                cos = tip @ v / (np.linalg.norm(tip) * np.linalg.norm(v))
+                cos = tip @ u / (np.linalg.norm(tip) * np.linalg.norm(u))
                 worst_angle = max(worst_angle, math.acos(min(1.0, cos)))
                 assert cos > 0
             if st.status is boomplan.ControlStatus.LIMITED:
                 assert st.reason and st.scale < 1.0
-    # Tremor across an axis no working joint can serve (the held slew in an in-plane
-    # move) sends many cycles to the fallback (accel_limited): see the README.
-    assert tracked > len(steps) / 10
+    statuses = [s.status for s in steps]
+    # The tremor is followed along the line, not across it: no cycle needs the slack form.
+    assert statuses.count(boomplan.ControlStatus.ACCEL_LIMITED) <= len(steps) // 200
+    assert tracked > 0.6 * moving
     assert worst_error <= 0.01
     assert worst_angle <= 1e-6
+    assert turned <= controller.direction_tolerance
 
 
 def test_braking_stays_on_the_last_line(run, own_boom):
@@ -343,7 +336,7 @@ def test_limited_scale_is_the_largest_the_constraints_allow(bench, boom):
         c = np.zeros(n + 1)
         c[n] = -1.0
         A_ub = [np.r_[controller._budget_row, 0.0]]
-        b_ub = [controller._qp.fallback.upper[n]]
+        b_ub = [controller._qp.budget]
         G, h, _ = controller._rows
         for g, bound in zip(G, h, strict=True):
             A_ub.append(np.r_[g, 0.0])
@@ -352,7 +345,7 @@ def test_limited_scale_is_the_largest_the_constraints_allow(bench, boom):
             c,
             A_ub=np.array(A_ub),
             b_ub=np.array(b_ub),
-            A_eq=np.hstack([J, -v[:, None]]),
+            A_eq=np.hstack([J, -st.target[:, None]]),
             b_eq=np.zeros(3),
             bounds=[*zip(controller._lo, controller._hi, strict=True), (0.0, controller._s_hi)],
             method="highs",

@@ -96,6 +96,8 @@ class ControlStep:
         acceleration: (velocity − previous velocity) / dt, rad/s².
         tip_velocity: The tip velocity achieved, J(q) q̇ at the cycle's start, m/s.
         command: The command of this cycle, m/s.
+        target: The tip velocity aimed at, m/s: the command's component along the
+            move's direction while moving (0 otherwise).
         scale: s of J q̇ = s·v (moving), or of the braking line.
         working: Joints free to move in this move, in ``q`` order.
         status: :class:`ControlStatus`.
@@ -111,6 +113,7 @@ class ControlStep:
     acceleration: np.ndarray
     tip_velocity: np.ndarray
     command: np.ndarray
+    target: np.ndarray
     scale: float
     working: tuple[str, ...]
     status: ControlStatus
@@ -344,13 +347,18 @@ class TipController:
         self._a_dt2 = np.concatenate((self._a_dt, self._a_dt))
         self._minus_v_max = -self.v_max
         self._rules_version = -1
-        self._held_mask = np.ones(n, dtype=bool)
+        self._held = np.ones(n, dtype=bool)
         self._any_held = True
-        self._loaded: tuple[int, float] | None = None
+        self._pending = np.zeros(n, dtype=bool)
+        self._any_pending = False
+        self._wake = False
+        self._masks: dict[bool, tuple] = {}
+        self._loaded: tuple[int, float, bool] | None = None
         self._budget_row = np.zeros(n)
         self._v_achieved = np.zeros(3)
         self._brake = np.zeros(3)
         self._move_dir = np.zeros(3)
+        self._target = np.zeros(3)
         self._phase = _Phase.IDLE
         self._move = 0
         self._t = 0.0
@@ -395,10 +403,17 @@ class TipController:
         self._J[:] = pin.getFrameJacobian(model, data, self._tip_id, pin.LOCAL_WORLD_ALIGNED)[:3]
         events = self._advance_phase(v)
         qd_prev = self._qd.copy()
+        target = self._target
+        if self._phase is _Phase.MOVING:
+            # The move's line: the command's component along the move's direction (the
+            # tremor across it, within direction_tolerance, is not followed).
+            np.multiply(self._move_dir, float(v @ self._move_dir), out=target)
+        else:
+            target[:] = 0.0
         if self._phase is _Phase.IDLE:
             qd, s, status, reason = np.zeros(self.boom.nq), 0.0, ControlStatus.IDLE, ""
         else:
-            qd, s, status, reason = self._solve_cycle(v)
+            qd, s, status, reason = self._solve_cycle(target)
         return self._finish(v, qd, qd_prev, s, status, reason, events)
 
     def _at_rest(self) -> bool:
@@ -423,13 +438,16 @@ class TipController:
         if self._phase is _Phase.IDLE and speed > self.deadband and self._at_rest():
             self._phase = _Phase.MOVING
             self._move += 1
-            self._move_dir[:] = v / speed
             self._s = 0.0
             events.extend(self.rules.start_move(self._t, self._q, self._J, v))
+            self._move_dir[:] = self.rules.line
         return events
 
-    def _bounds(self, accelerate: bool = True) -> None:
-        """lo ≤ q̇ ≤ hi: speed, viable position bound, acceleration, direction locks, held joints."""
+    def _bounds(self, accelerate: bool = True, wake: bool = False) -> None:
+        """lo ≤ q̇ ≤ hi: speed, viable position bound, acceleration, direction locks, held joints.
+
+        ``wake``: the dormant joints are free (either sign) instead of held.
+        """
         boom, lo, hi, qd, a_dt = self.boom, self._lo, self._hi, self._qd, self._a_dt
         n, room, viable = boom.nq, self._room, self._viable
         np.subtract(boom.upper, self._q, out=room[:n])
@@ -440,17 +458,13 @@ class TipController:
         if accelerate:
             np.minimum(hi, qd + a_dt, out=hi)
             np.maximum(lo, qd - a_dt, out=lo)
-        rules = self.rules
-        if rules.version != self._rules_version:
-            direction = rules.direction
-            self._dir_lo = np.where(direction > 0, 0.0, -np.inf)
-            self._dir_hi = np.where(direction < 0, 0.0, np.inf)
-            self._held_mask = ~rules.working | (direction == 0)
-            self._any_held = bool(self._held_mask.any())
-            self._rules_version = rules.version
-        np.maximum(lo, self._dir_lo, out=lo)
-        np.minimum(hi, self._dir_hi, out=hi)
-        held = self._held_mask
+        if self.rules.version != self._rules_version:
+            self._masks = {False: self._lock_masks(False), True: self._lock_masks(True)}
+            self._rules_version = self.rules.version
+        dir_lo, dir_hi, held, self._pending, self._any_held, self._any_pending = self._masks[wake]
+        self._wake = wake
+        np.maximum(lo, dir_lo, out=lo)
+        np.minimum(hi, dir_hi, out=hi)
         if self._any_held:
             # A held joint stops as fast as its acceleration limit allows (0 once at rest).
             value = np.minimum(np.maximum(0.0, qd - a_dt), qd + a_dt) if accelerate else 0.0 * qd
@@ -465,16 +479,39 @@ class TipController:
         np.minimum(lo, hi, out=lo)  # rounding only: the bounds are consistent by construction
         self._held = held
 
-    def _rows_and_budget(self) -> None:
+    def _lock_masks(self, wake: bool) -> tuple:
+        """Bounds of the direction locks, and the held and pending joints, of this move."""
+        rules = self.rules
+        open_sign = rules.pending | rules.dormant if wake else rules.pending
+        held = ~rules.working | (rules.direction == 0)
+        if not wake:
+            held = held | rules.dormant
+        direction = np.where(open_sign, 0.0, rules.direction)
+        return (
+            np.where(direction > 0, 0.0, -np.inf),
+            np.where(direction < 0, 0.0, np.inf),
+            held,
+            open_sign,
+            bool(held.any()),
+            bool(open_sign.any()),
+        )
+
+    def _rows_and_budget(self, fresh: bool = True) -> None:
         """The budget row (directions locked) and the obstacle damper rows, into the QP."""
         held = self._held
         c = self.cylinder_flows
         held_flow = float(c[held] @ np.abs(self._lo[held])) if self._any_held else 0.0
+        if self._any_pending:
+            # A pending joint's sign is open: its flow |q̇| is not linear, so its largest
+            # flow this cycle is set aside and it stays out of the row.
+            p, lo, hi = self._pending, self._lo, self._hi
+            held_flow += float(c[p] @ np.maximum(np.abs(lo[p]), np.abs(hi[p])))
         budget = min(self.pump_flow - held_flow, 1e30)
-        if self.field is None:
-            if self._loaded == (self.rules.version, budget):
+        if self.field is None or not fresh:
+            key = (self.rules.version, budget, self._wake)
+            if self.field is None and self._loaded == key:
                 return  # nothing changed since the last cycle
-            self._loaded = (self.rules.version, budget)
+            self._loaded = key
             G, h = self._rows[0], self._rows[1]
         else:
             G, h, pairs = self._obstacle_rows()
@@ -487,6 +524,8 @@ class TipController:
             self._rows = (G, h, pairs)
         np.multiply(c, self.rules.direction, out=self._budget_row)
         self._budget_row[held] = 0.0
+        if self._any_pending:
+            self._budget_row[self._pending] = 0.0
         self._qp.load_rows(self._budget_row, budget, G, h)
 
     def _obstacle_rows(self) -> tuple[np.ndarray, np.ndarray, list]:
@@ -524,17 +563,20 @@ class TipController:
         floor = self._s - self.cap_deceleration * self.dt / speed
         return min(1.0, max(target, floor, 0.0))
 
-    def _solve_cycle(self, v: np.ndarray) -> tuple[np.ndarray, float, ControlStatus, str]:
-        """The task QP; its fallback; then the acceleration relaxed; then held still."""
+    def _solve_cycle(self, u: np.ndarray) -> tuple[np.ndarray, float, ControlStatus, str]:
+        """The task QP for target ``u`` (m/s), waking dormant joints if the line needs them;
+        else its slack form; then with the acceleration relaxed; else held still."""
         moving = self._phase is _Phase.MOVING
         self._bounds()
         self._rows_and_budget()
-        u = v if moving else self._brake
-        s_hi = self._scale_limit(v) if moving else 1.0
+        line = u if moving else self._brake
+        s_hi = self._scale_limit(u) if moving else 1.0
         self._s_hi = s_hi
         weights = self.rules.update_weights(self._t, self._q)
-        ok, x = self._qp.solve_task(self._J, u, weights, self._lo, self._hi, s_hi, moving)
-        n = self.boom.nq
+        qp, n = self._qp, self.boom.nq
+        ok, x = qp.solve_task(self._J, line, weights, self._lo, self._hi, s_hi, moving)
+        if moving and self.rules.dormant.any() and not (ok and x[n] >= s_hi - 1e-9):
+            ok, x = self._wake_dormant(line, weights, s_hi, ok, x)
         if ok:
             qd, s = x[:n], float(x[n])
             if not moving:
@@ -542,23 +584,41 @@ class TipController:
             if s >= 1.0 - 1e-9:
                 return qd, s, ControlStatus.TRACKING, ""
             return qd, s, ControlStatus.LIMITED, self._reason(qd, s, s_hi)
-        norm = float(np.sqrt(u @ u))
-        along = min(self._s, s_hi) * norm if moving else 0.0
-        ok, x = self._qp.solve_fallback(self._J, u, along, weights, self._lo, self._hi)
+        ok, x = qp.solve_task(self._J, line, weights, self._lo, self._hi, s_hi, moving, True)
         status = ControlStatus.ACCEL_LIMITED
-        reason = "the acceleration limits allow no tip velocity on the commanded line"
+        reason = (
+            "the acceleration limits allow no tip velocity on the "
+            f"{'commanded' if moving else 'braking'} line"
+        )
         if not ok:
-            self._bounds(accelerate=False)
-            self._rows_and_budget()
-            ok, x = self._qp.solve_fallback(self._J, u, 0.0, weights, self._lo, self._hi)
+            # Only the budget or obstacle rows make the slack form infeasible: they need
+            # more than the acceleration limits allow.
+            self._bounds(accelerate=False, wake=self._wake)
+            self._rows_and_budget(fresh=False)
+            ok, x = qp.solve_task(self._J, line, weights, self._lo, self._hi, s_hi, moving, True)
             status = ControlStatus.LIMIT_CONFLICT
             reason = "the obstacle rows needed more than the acceleration limits: relaxed"
         if not ok:
             return np.zeros(n), 0.0, ControlStatus.HELD, "no velocity keeps the clearance: held"
-        qd = x[:n]
-        tip = self._J @ qd
-        s = float(tip @ u / (u @ u)) if u @ u > 0 else 0.0
-        return qd, s, status, reason
+        return x[:n], float(x[n]), status, reason
+
+    def _wake_dormant(
+        self, line: np.ndarray, weights: np.ndarray, s_hi: float, ok: bool, x: np.ndarray
+    ) -> tuple[bool, np.ndarray]:
+        """The task QP again with the dormant joints free; kept if it reaches a larger s."""
+        n = self.boom.nq
+        first = x.copy() if ok else x
+        self._bounds(wake=True)
+        self._rows_and_budget(fresh=False)
+        ok_woken, woken = self._qp.solve_task(
+            self._J, line, weights, self._lo, self._hi, s_hi, True
+        )
+        if ok_woken and (not ok or woken[n] > first[n] + 1e-9):
+            return True, woken
+        if ok:
+            self._bounds()
+            self._rows_and_budget(fresh=False)
+        return ok, first
 
     def _reason(self, qd: np.ndarray, s: float, s_hi: float) -> str:
         """Which constraints hold the scale below 1, in words."""
@@ -580,7 +640,7 @@ class TipController:
                 found.append(f"{names[i]} held by its direction")
             else:
                 found.append(f"{names[i]} braking for its position limit")
-        if self._budget_row @ qd >= self._qp.fallback.upper[self.boom.nq] * (1 - 1e-7):
+        if self._budget_row @ qd >= self._qp.budget * (1 - 1e-7):
             found.append("pump flow")
         G, h, pairs = self._rows
         if len(h):
@@ -613,6 +673,7 @@ class TipController:
         self._s = s
         self._t += dt
         if self._phase is _Phase.MOVING:
+            self.rules.lock_moved(self._qd)
             events.extend(self.rules.switch(self._t, self._q, self._qd, self._a_dt, self._J, v))
         return ControlStep(
             time=self._t,
@@ -621,6 +682,7 @@ class TipController:
             acceleration=(self._qd - qd_prev) / dt,
             tip_velocity=tip,
             command=v,
+            target=self._target.copy(),
             scale=s,
             working=self.rules.working_names,
             status=status,

@@ -1,4 +1,4 @@
-"""The controller's per-cycle QPs, DAQP called directly with persistent, warm-started workspaces.
+"""The controller's per-cycle QP, DAQP called directly with persistent, warm-started workspaces.
 
 **Task QP** (variables x = (q̇, s), n + 1):
 
@@ -14,17 +14,17 @@ constraints allow and, among those, q̇ the W-weighted least-norm one: the
 achieved tip velocity s·u is exactly parallel to u. ε > 0 only keeps DAQP's
 Hessian positive definite.
 
-**Fallback QP** (variables q̇, n) when the acceleration limits allow no tip
-velocity parallel to u (e.g. the boom's own curvature during a hard stop):
-
-    minimise    ½ ρ_f (w⊥ ‖P⊥ J q̇‖² + (û·J q̇ − s_prev ‖u‖)²) + ½ Σ W_i q̇_i²
-
-subject to the same bounds and rows (P⊥ = I − ûûᵀ: across the line; w⊥ = 100):
-the tip stays as near the line as the limits allow, at about its last speed.
+**Slack form** (x = (q̇, s, e), n + 4), solved only when the task QP is
+infeasible, i.e. when no velocity within the limits moves the tip along u
+(the acceleration bounds against the boom's own curvature, say): the task
+row becomes J q̇ − s u − e = 0 and ½ μ ‖e‖² (:data:`SLACK_WEIGHT`, μ ≫ ρ) is
+added to the cost, so the tip velocity is the nearest to the line the limits
+allow and, along it, as fast as they allow. A slack for every cycle (an exact
+ℓ1 penalty on e = e⁺ − e⁻) was tried: its degenerate active sets make DAQP cycle.
 
 Both are set up once, with a fixed number of obstacle rows (unused rows have
 an upper bound of DAQP's infinity), and afterwards only updated, so DAQP keeps
-its working set between cycles (the warm start). After a failed solve the
+its working set between cycles (the warm start). After a failed solve a
 workspace is set up afresh (cold), and every answer is checked against its bounds.
 """
 
@@ -49,11 +49,9 @@ SCALE_PRICE = 1e3
 #: ε: the quadratic term on s.
 SCALE_CURVATURE = 1e-2
 
-#: ρ_f: the fallback's weight on the task error.
-FALLBACK_TASK_WEIGHT = 1e4
-
-#: The fallback's weight on the tip velocity across the line, over that along it.
-ACROSS_WEIGHT = 100.0
+#: μ: the weight of the slack's square, (m/s)⁻²: far above ρ, so the slack form
+#: first keeps the tip as near the line as the limits allow, then maximises s.
+SLACK_WEIGHT = 1e8
 
 #: How far (rad/s) an answer may lie outside its bounds (DAQP's tolerance is 1e-10).
 BOUND_SLACK = 1e-9
@@ -123,38 +121,39 @@ class _Workspace:
 
 
 class CycleQP:
-    """The task QP and its fallback for a boom of ``n`` joints and ``m_obstacle`` damper rows."""
+    """The task QP and its slack form for ``n`` joints and ``m_obstacle`` damper rows."""
 
     def __init__(self, n: int, m_obstacle: int) -> None:
         self.n = n
         self.m = m_obstacle
-        # Task: rows 0-2 J q̇ − s u = 0, row 3 budget, then obstacle rows.
+        # Task: x = (q̇, s); rows 0-2 J q̇ − s u = 0, row 3 budget, then obstacle rows.
         self.task = _Workspace(n + 1, 4 + m_obstacle, 3)
-        self.task.H[n, n] = SCALE_CURVATURE
-        self._diagonal = np.arange(n) * (n + 2)  # flat indices of H's q̇ diagonal
-        # Fallback: row 0 budget, then obstacle rows.
-        self.fallback = _Workspace(n, 1 + m_obstacle, 0)
-        self._P = np.zeros((3, 3))
+        # Slack: x = (q̇, s, e); rows 0-2 J q̇ − s u − e = 0, row 3 budget, obstacle rows.
+        self.slack = _Workspace(n + 4, 4 + m_obstacle, 3)
+        for w in (self.task, self.slack):
+            w.H[n, n] = SCALE_CURVATURE
+            w.lower[n] = 0.0  # s ≥ 0
+        k = np.arange(n + 1, n + 4)
+        self.slack.H[k, k] = SLACK_WEIGHT
+        self.slack.A[0:3, n + 1 : n + 4] = -np.eye(3)
+        #: Q_pump − Q_held of the last load_rows, m³/s (the budget row's bound).
+        self.budget = DAQP_INFINITY
 
     def load_rows(
         self, budget_row: np.ndarray, budget: float, G: np.ndarray, h: np.ndarray
     ) -> None:
         """Budget row (n,) ≤ budget, and up to m obstacle rows G q̇ ≤ h (the rest left open)."""
         n, m, k = self.n, self.m, len(h)
-        t, f = self.task, self.fallback
-        t.A[3, :n] = budget_row
-        f.A[0] = budget_row
-        t.upper[n + 1 + 3] = budget
-        f.upper[n] = budget
-        t.A[4 : 4 + k, :n] = G
-        f.A[1 : 1 + k] = G
-        t.upper[n + 1 + 4 : n + 1 + 4 + k] = h
-        f.upper[n + 1 : n + 1 + k] = h
-        if k < m:
-            t.A[4 + k :, :n] = 0.0
-            f.A[1 + k :] = 0.0
-            t.upper[n + 1 + 4 + k :] = DAQP_INFINITY
-            f.upper[n + 1 + k :] = DAQP_INFINITY
+        self.budget = budget
+        for w in (self.task, self.slack):
+            nv = len(w.f)
+            w.A[3, :n] = budget_row
+            w.upper[nv + 3] = budget
+            w.A[4 : 4 + k, :n] = G
+            w.upper[nv + 4 : nv + 4 + k] = h
+            if k < m:
+                w.A[4 + k :, :n] = 0.0
+                w.upper[nv + 4 + k :] = DAQP_INFINITY
 
     def solve_task(
         self,
@@ -165,47 +164,19 @@ class CycleQP:
         hi: np.ndarray,
         s_hi: float,
         maximise: bool,
+        slack: bool = False,
     ) -> tuple[bool, np.ndarray]:
-        """Solve the task QP; x = (q̇, s)."""
-        n, t = self.n, self.task
-        t.H.flat[self._diagonal] = weights
-        t.f[n] = -SCALE_PRICE if maximise else SCALE_PRICE
-        t.A[:3, :n] = J
-        t.A[:3, n] = -u
-        t.lower[:n] = lo
-        t.upper[:n] = hi
-        t.lower[n] = 0.0
-        t.upper[n] = s_hi
-        t.lower[n + 1 : n + 4] = 0.0
-        t.upper[n + 1 : n + 4] = 0.0
-        return t.solve()
-
-    def solve_fallback(
-        self,
-        J: np.ndarray,
-        u: np.ndarray,
-        speed: float,
-        weights: np.ndarray,
-        lo: np.ndarray,
-        hi: np.ndarray,
-    ) -> tuple[bool, np.ndarray]:
-        """Solve the fallback QP; x = q̇.
-
-        The tip velocity J q̇ is kept as close to the line of ``u`` as the bounds
-        allow (its part across the line weighs :data:`ACROSS_WEIGHT` times more)
-        and, along it, close to ``speed`` (m/s).
-        """
-        f = self.fallback
-        norm = float(np.sqrt(u @ u))
-        along = u / norm if norm > 0 else u
-        np.multiply(along[:, None], along[None, :], out=self._P)
-        self._P *= 1.0 - ACROSS_WEIGHT
-        self._P.flat[::4] += ACROSS_WEIGHT  # w⊥ (I − ûûᵀ) + ûûᵀ
-        np.matmul(J.T, self._P @ J, out=f.H)
-        f.H *= FALLBACK_TASK_WEIGHT
-        f.H.flat[:: self.n + 1] += weights
-        np.matmul(J.T, along, out=f.f)
-        f.f *= -FALLBACK_TASK_WEIGHT * speed
-        f.lower[: self.n] = lo
-        f.upper[: self.n] = hi
-        return f.solve()
+        """Solve the task QP, x = (q̇, s), or with ``slack`` its slack form, x = (q̇, s, e)."""
+        n = self.n
+        w = self.slack if slack else self.task
+        w.H.flat[np.arange(n) * (len(w.f) + 1)] = weights
+        w.f[n] = -SCALE_PRICE if maximise else SCALE_PRICE
+        w.A[:3, :n] = J
+        w.A[:3, n] = -u
+        w.lower[:n] = lo
+        w.upper[:n] = hi
+        w.upper[n] = s_hi
+        nv = len(w.f)
+        w.lower[nv : nv + 3] = 0.0
+        w.upper[nv : nv + 3] = 0.0
+        return w.solve()

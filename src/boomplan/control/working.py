@@ -42,6 +42,10 @@ __all__ = ["MoveRules", "constant_weights"]
 #: largest share gets no direction: it is held still for the move.
 SHARE_EPSILON = 1e-9
 
+#: A working joint whose share of the tip velocity at a move's start is below this
+#: fraction of the largest joint's is dormant (held until the move's line needs it).
+DORMANT_SHARE = 0.1
+
 #: Singular values of the weighted Jacobian below this fraction of the largest count as
 #: zero when the shares are computed (a rank-deficient set of working columns).
 RANK_TOLERANCE = 1e-9
@@ -97,6 +101,15 @@ class MoveRules:
         self.is_boom[list(boom.boom_indices)] = True
         self.working = np.zeros(nq, dtype=bool)
         self.direction = np.zeros(nq)
+        #: Working joints whose direction is not yet locked: free to move either way
+        #: until they first move, then locked to that sign for the rest of the move.
+        self.pending = np.zeros(nq, dtype=bool)
+        #: Working joints held at rest until the move's line needs them (see start_move).
+        self.dormant = np.zeros(nq, dtype=bool)
+        #: Unit direction of the move's line, world frame.
+        self.line = np.zeros(3)
+        #: cos of the largest angle between the line and the command at a move's start.
+        self.line_cos = float(np.cos(np.radians(2.5)))
         self.retired = np.zeros(nq, dtype=bool)
         self.decelerating = np.zeros(nq, dtype=bool)
         self.switched_on = np.zeros(nq)
@@ -175,9 +188,35 @@ class MoveRules:
                 chosen.append(i)
         self.working[chosen] = True
         self.switched_on[self.working] = t
-        self._lock(self._shares(J, v, self.working), self.working)
+        shares = self._shares(J, v, self.working)
+        self._lock(shares, self.working)
+        self._split(J, v, shares)
         self._refresh_names()
         return [f"move starts: {', '.join(self._names) or 'no joint can move'}"]
+
+    def _split(self, J: np.ndarray, v: np.ndarray, shares: np.ndarray) -> None:
+        """The move's line, and which working joints are pending and which dormant.
+
+        The shares ignore the obstacle rows, the bounds and the curvature of a straight
+        line, so their signs are provisional (eq. (18)'s boundary): a joint is locked to
+        the sign it first moves with (pending until then). A joint whose share of the tip
+        velocity is below :data:`DORMANT_SHARE` of the largest serves only the command's
+        noise (a hand's tremor across the move): it is dormant, and the move's line is
+        the direction the other joints' shares give, so long as that is within
+        ``line_cos`` of the command; the controller wakes a dormant joint when the line
+        needs it, and the joint is then locked to the sign it moves with.
+        """
+        free = self.working & (self.direction != 0)
+        contribution = np.abs(shares) * np.sqrt((J * J).sum(axis=0))
+        dormant = free & (contribution < DORMANT_SHARE * contribution.max(initial=0.0))
+        line = J @ np.where(dormant, 0.0, shares)
+        norm, speed = float(np.sqrt(line @ line)), float(np.sqrt(v @ v))
+        if not dormant.any() or norm == 0.0 or line @ v < self.line_cos * norm * speed:
+            dormant[:] = False
+            line, norm = v, speed
+        self.dormant[:] = dormant
+        self.pending[:] = free & ~dormant
+        self.line = line / norm if norm > 0.0 else np.zeros(3)
 
     def _lock(self, shares: np.ndarray, which: np.ndarray) -> None:
         largest = float(np.abs(shares).max(initial=0.0))
@@ -187,9 +226,21 @@ class MoveRules:
             else:
                 self.direction[i] = 0.0
 
+    def lock_moved(self, qd: np.ndarray) -> None:
+        """Lock each pending joint that moved this cycle to the sign it moved with."""
+        moved = (self.pending | self.dormant) & (qd != 0.0)
+        if not moved.any():
+            return
+        self.direction[moved] = np.sign(qd[moved])
+        self.pending[moved] = False
+        self.dormant[moved] = False
+        self._refresh_names()
+
     def end_move(self) -> None:
         """The boom is at rest: no joint works until the next move."""
         self.working[:] = False
+        self.pending[:] = False
+        self.dormant[:] = False
         self.direction[:] = 0.0
         self.decelerating[:] = False
         self._refresh_names()
@@ -249,6 +300,7 @@ class MoveRules:
                 continue
             self.working[j] = True
             self.direction[j] = 1.0 if share > 0 else -1.0
+            self.pending[j] = True
             self.switched_on[j] = t
             return [f"{self.boom.joint_names[j]} switched on, replaces {off}"]
         return []
