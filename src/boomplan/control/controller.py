@@ -15,14 +15,18 @@ DAQP called directly, warm-started) under
   clearance, with coal's distances (:class:`boomplan.obstacles.ClearanceField`);
 * a slow-down near singularities and an optional tip-speed cap (:mod:`boomplan.control.caps`).
 
-The tip velocity is a task with a scale: J q̇ = s·v with s ∈ [0, 1] as large as
+The tip velocity is a task with a scale: J q̇ = s·u with s ∈ [0, 1] as large as
 the constraints allow, so a command that cannot be met is met as far as the
-limits allow, in its direction, never by leaving them. A stop, or a command
-turned by more than ``direction_tolerance``, brakes the boom to rest along the
-line it was moving on (J q̇ = s·v_last with s as small as the limits allow) and
-then starts a new move. Where the acceleration limits allow no velocity on that
-line, a fallback QP takes the tip velocity closest to it within every limit
-(status ``accel_limited``).
+limits allow, in its direction, never by leaving them. u, the *target*, is the
+command's component along the move's line (a deadband on direction): a move
+keeps one line, fixed at its start, while the command stays within
+``direction_tolerance`` of it, so a hand's tremor across the line is not
+followed and cannot start a new move; it is followed along the line (speed).
+A stop, or a command turned by more than ``direction_tolerance``, brakes the
+boom to rest along the line it was moving on (J q̇ = s·v_last with s as small
+as the limits allow) and then starts a new move. Only where the limits allow
+no velocity on the line at all does the slack form of the QP take the tip
+velocity nearest to it (status ``accel_limited``).
 
 Units: SI and radians; the command in m/s, world frame (z up).
 """

@@ -7,10 +7,20 @@ cycles:
   controller's angle tolerance). It starts from rest; a stop or a new direction
   brakes the boom to rest first and then starts a new move.
 * **Working set.** At most ``max_working`` boom joints work (the slew always
-  may, as in the planner); at the start of a move the most distal ones, each
-  locked to the sign of its weighted least-norm velocity W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹v
-  towards the command (T_i weights); a joint whose share is below 1e-9 of the
-  largest is held still for the move. A joint never reverses within a move.
+  may, as in the planner); at the start of a move the most distal ones whose
+  weighted least-norm velocity W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹v towards the command (T_i
+  weights; the pseudo-inverse when the columns are too few) has a share and
+  room in its direction; a joint with no share is held still for the move.
+* **Directions.** A joint never reverses within a move. The shares' signs are
+  provisional, since they ignore the obstacle rows, the bounds and the
+  curvature of a straight line: a working joint is *pending* until it first
+  moves and is then locked to that sign. A joint whose share of the tip
+  velocity is below :data:`DORMANT_SHARE` of the largest serves only the
+  command's noise: it is *dormant* (held) until the move's line needs it (the
+  controller wakes it when the others cannot reach the target's full scale)
+  and is then locked to the sign it moves with. The move's line is the
+  direction the other joints' shares give (within half the angle tolerance of
+  the command, else the command's own).
 * **Weights**: eq. (18), W_i = (T_i + S_i)(θ_boundary − θ_threshold)/(θ_boundary − θ)
   (:func:`boomplan.weights.adaptive_weights`), every cycle, towards the limit
   in the joint's direction; S_i = T_i for ``ramp_time`` after switch-on and
