@@ -49,6 +49,7 @@ from boomplan.control.working import MoveRules
 from boomplan.errors import InvalidInputError
 from boomplan.model.boom import BoomModel
 from boomplan.obstacles import DEFAULT_CLEARANCE, ClearanceField, Obstacle
+from boomplan.obstacles.clearance import REUSE_MOTION
 
 __all__ = ["ControlStatus", "ControlStep", "TipController"]
 
@@ -326,13 +327,13 @@ class TipController:
         if isinstance(rows, bool) or not isinstance(rows, int) or rows < 1:
             raise InvalidInputError(f"max_obstacle_rows must be a positive integer, got {rows!r}")
         self._m_rows = rows if self.field is not None else 0
-        self._clear_ref: np.ndarray | None = None
-        segments = self.boom.section_segments(self._q)
-        lengths = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
-        # No point of the boom is farther than this from any joint's axis (slew: + the offset).
-        self._reach = float(
-            lengths.sum() + self.boom.section_radii.max() + np.linalg.norm(segments[0, 0])
-        )
+        self._rows_ref: tuple | None = None
+        self._row_scale = self.damper_gain / self.dt
+        n_points = len(self.boom.boom_indices) + 1
+        self._points = np.zeros((n_points, 3))
+        self._moved = np.zeros((n_points, 3))
+        self._point_joints = self.boom.section_frames.joint_ids
+        self._radius = float(self.boom.section_radii.max())
         self._no_rows: tuple[np.ndarray, np.ndarray, list] = (
             np.empty((0, self.boom.nq)),
             np.empty(0),
@@ -519,12 +520,6 @@ class TipController:
             G, h = self._rows[0], self._rows[1]
         else:
             G, h, pairs = self._obstacle_rows()
-            if len(h) > 1:
-                G, h, pairs = _distinct_rows(G, h, pairs)
-            if len(h) > self._m_rows:
-                keep = np.argsort(h)[: self._m_rows]
-                G, h, pairs = G[keep], h[keep], [pairs[i] for i in keep]
-            h = h * (self.damper_gain / self.dt)
             self._rows = (G, h, pairs)
         np.multiply(c, self.rules.direction, out=self._budget_row)
         self._budget_row[held] = 0.0
@@ -533,22 +528,44 @@ class TipController:
         self._qp.load_rows(self._budget_row, budget, G, h)
 
     def _obstacle_rows(self) -> tuple[np.ndarray, np.ndarray, list]:
-        """The field's rows at q; skipped while no pair can have come within half the band.
+        """The damper rows at q, (G, h in m/s, pairs); coal is called only when it must be.
 
-        When the field finds no pair within its band (d > d_safe + band for every
-        pair) at q_ref, no pair can come within band / 2 of d_safe before the boom
-        has moved some point by band / 2; Σ|q − q_ref| · reach bounds that motion
-        (reach: the boom's length from the slew axis, an upper bound of every
-        joint's lever), so until then there are no rows and coal is not called.
+        The last fresh rows (coal distances and Pinocchio Jacobians at q_ref) are reused,
+        shifted to q (h_ref − G (q − q_ref), the field's own rule), while no point of
+        the sections they concern has moved more than :data:`REUSE_MOTION` since q_ref;
+        with no pair within the band, while no point of the boom has moved more than
+        band / 2 (no pair can have come within band / 2 of d_safe). A point of a
+        section moves no more than the farther of its end points plus the section's
+        radius times its rotation (≤ Σ|q_i − q_ref,i|): the segments are rigid.
         """
         assert self.field is not None
-        if self._clear_ref is not None:
-            moved = float(np.abs(self._q - self._clear_ref).sum()) * self._reach
-            if moved < 0.5 * OBSTACLE_BAND:
-                return self._no_rows
+        points, data = self._points, self._data
+        for k, j in enumerate(self._point_joints):
+            points[k] = data.oMi[j].translation
+        points[-1] = data.oMf[self._tip_id].translation
+        ref = self._rows_ref
+        if ref is not None:
+            q_ref, points_ref, which, G, h_ref, pairs, limit = ref
+            np.subtract(points[which], points_ref[which], out=self._moved[: len(which)])
+            moved = float(np.sqrt((self._moved[: len(which)] ** 2).sum(axis=1).max()))
+            shift = self._q - q_ref
+            moved += self._radius * float(np.abs(shift).sum())
+            if moved <= limit:
+                return G, (h_ref - G @ shift) * self._row_scale, pairs
         G, h, pairs = self.field.rows(self._q)
-        self._clear_ref = None if pairs else self._q.copy()
-        return G, h, pairs
+        if len(h) > 1:
+            G, h, pairs = _distinct_rows(G, h, pairs)
+        if len(h) > self._m_rows:
+            keep = np.argsort(h)[: self._m_rows]
+            G, h, pairs = G[keep], h[keep], [pairs[i] for i in keep]
+        if pairs:
+            sections = sorted({p.section for p in pairs})
+            which = np.array(sorted({*sections, *(k + 1 for k in sections)}))
+            limit = REUSE_MOTION
+        else:
+            which, limit = np.arange(len(points)), 0.5 * OBSTACLE_BAND
+        self._rows_ref = (self._q.copy(), points.copy(), which, G, h, pairs, limit)
+        return G, h * self._row_scale, pairs
 
     def _scale_limit(self, v: np.ndarray) -> float:
         """s_hi of a move: the tip-speed cap and the singularity slow-down, rate-limited."""
