@@ -360,6 +360,17 @@ class TipController:
         self._masks: dict[bool, tuple] = {}
         self._loaded: tuple[int, float, bool] | None = None
         self._budget_row = np.zeros(n)
+        self._c_held = np.zeros(n)
+        self._c_pending = np.zeros(n)
+        # Farther than this from a limit, a joint braking from v_max at a_max stops
+        # before it (the viable bound exceeds v_max), rad.
+        stop = self.v_max + np.zeros(n)
+        travel = np.zeros(n)
+        while np.any(stop > 0.0):
+            travel += np.maximum(stop, 0.0) * self.dt
+            stop -= self._a_dt
+        self._free_lo = boom.lower + travel * (1.0 + 1e-9)
+        self._free_hi = boom.upper - travel * (1.0 + 1e-9)
         self._v_achieved = np.zeros(3)
         self._brake = np.zeros(3)
         self._move_dir = np.zeros(3)
@@ -453,28 +464,40 @@ class TipController:
 
         ``wake``: the dormant joints are free (either sign) instead of held.
         """
-        boom, lo, hi, qd, a_dt = self.boom, self._lo, self._hi, self._qd, self._a_dt
-        n, room, viable = boom.nq, self._room, self._viable
-        np.subtract(boom.upper, self._q, out=room[:n])
-        np.subtract(self._q, boom.lower, out=room[n:])
-        viable_speed(room, self._a_dt2, self.dt, viable)
-        np.minimum(self.v_max, viable[:n], out=hi)
-        np.maximum(self._minus_v_max, np.negative(viable[n:], out=viable[n:]), out=lo)
+        boom, lo, hi, qd, a_dt, q = self.boom, self._lo, self._hi, self._qd, self._a_dt, self._q
+        if (q > self._free_lo).all() and (q < self._free_hi).all():
+            # Every joint farther from its limits than it travels braking from v_max:
+            # the viable bound is above v_max (viable_speed is monotone in the room).
+            hi[:] = self.v_max
+            lo[:] = self._minus_v_max
+        else:
+            n, room, viable = boom.nq, self._room, self._viable
+            np.subtract(boom.upper, q, out=room[:n])
+            np.subtract(q, boom.lower, out=room[n:])
+            viable_speed(room, self._a_dt2, self.dt, viable)
+            np.minimum(self.v_max, viable[:n], out=hi)
+            np.maximum(self._minus_v_max, np.negative(viable[n:], out=viable[n:]), out=lo)
         if accelerate:
             np.minimum(hi, qd + a_dt, out=hi)
             np.maximum(lo, qd - a_dt, out=lo)
         if self.rules.version != self._rules_version:
             self._masks = {False: self._lock_masks(False), True: self._lock_masks(True)}
             self._rules_version = self.rules.version
-        dir_lo, dir_hi, held, self._pending, self._any_held, self._any_pending = self._masks[wake]
+        masks = self._masks[wake]
+        dir_lo, dir_hi, held, self._pending, self._any_held, self._any_pending = masks[:6]
+        self._c_held, self._c_pending, self._budget_row = masks[6:]
         self._wake = wake
         np.maximum(lo, dir_lo, out=lo)
         np.minimum(hi, dir_hi, out=hi)
         if self._any_held:
             # A held joint stops as fast as its acceleration limit allows (0 once at rest).
-            value = np.minimum(np.maximum(0.0, qd - a_dt), qd + a_dt) if accelerate else 0.0 * qd
-            lo[held] = value[held]
-            hi[held] = value[held]
+            if accelerate:
+                value = np.minimum(np.maximum(0.0, qd - a_dt), qd + a_dt)
+                lo[held] = value[held]
+                hi[held] = value[held]
+            else:
+                lo[held] = 0.0
+                hi[held] = 0.0
         cap, slew = self.tip_speed_cap, boom.slew_index
         if cap is not None and slew is not None and not held[slew]:
             reach = float(np.sqrt(self._J[:, slew] @ self._J[:, slew]))
@@ -492,6 +515,9 @@ class TipController:
         if not wake:
             held = held | rules.dormant
         direction = np.where(open_sign, 0.0, rules.direction)
+        c = self.cylinder_flows
+        # Budget row: c_i d_i for the joints with a locked direction (|q̇_i| = d_i q̇_i).
+        row = np.where(held | open_sign, 0.0, c * rules.direction)
         return (
             np.where(direction > 0, 0.0, -np.inf),
             np.where(direction < 0, 0.0, np.inf),
@@ -499,18 +525,22 @@ class TipController:
             open_sign,
             bool(held.any()),
             bool(open_sign.any()),
+            np.where(held, c, 0.0),
+            np.where(open_sign, c, 0.0),
+            row,
         )
 
     def _rows_and_budget(self, fresh: bool = True) -> None:
-        """The budget row (directions locked) and the obstacle damper rows, into the QP."""
-        held = self._held
-        c = self.cylinder_flows
-        held_flow = float(c[held] @ np.abs(self._lo[held])) if self._any_held else 0.0
+        """The budget row (directions locked) and the obstacle damper rows, into the QP.
+
+        ``fresh=False``: the obstacle rows of this cycle are already known (a second solve).
+        """
+        lo, hi = self._lo, self._hi
+        held_flow = float(self._c_held @ np.abs(lo)) if self._any_held else 0.0
         if self._any_pending:
             # A pending joint's sign is open: its flow |q̇| is not linear, so its largest
             # flow this cycle is set aside and it stays out of the row.
-            p, lo, hi = self._pending, self._lo, self._hi
-            held_flow += float(c[p] @ np.maximum(np.abs(lo[p]), np.abs(hi[p])))
+            held_flow += float(self._c_pending @ np.maximum(np.abs(lo), np.abs(hi)))
         budget = min(self.pump_flow - held_flow, 1e30)
         if self.field is None or not fresh:
             key = (self.rules.version, budget, self._wake)
@@ -521,10 +551,6 @@ class TipController:
         else:
             G, h, pairs = self._obstacle_rows()
             self._rows = (G, h, pairs)
-        np.multiply(c, self.rules.direction, out=self._budget_row)
-        self._budget_row[held] = 0.0
-        if self._any_pending:
-            self._budget_row[self._pending] = 0.0
         self._qp.load_rows(self._budget_row, budget, G, h)
 
     def _obstacle_rows(self) -> tuple[np.ndarray, np.ndarray, list]:
@@ -686,21 +712,20 @@ class TipController:
         boom, dt = self.boom, self.dt
         tip = self._J @ qd
         q = self._q + qd * dt
-        np.minimum(q, boom.upper, out=q)
-        np.maximum(q, boom.lower, out=q)  # rounding only: the viable bound keeps q inside
+        np.clip(q, boom.lower, boom.upper, out=q)  # rounding only: the viable bound keeps q in
         self._q = q
-        self._qd = np.array(qd)
+        self._qd = qd = np.array(qd)
         self._v_achieved[:] = tip
         self._s = s
         self._t += dt
         if self._phase is _Phase.MOVING:
-            self.rules.lock_moved(self._qd)
-            events.extend(self.rules.switch(self._t, self._q, self._qd, self._a_dt, self._J, v))
+            self.rules.lock_moved(qd)
+            events.extend(self.rules.switch(self._t, q, qd, self._a_dt, self._J, v))
         return ControlStep(
             time=self._t,
-            q=self._q.copy(),
-            velocity=self._qd.copy(),
-            acceleration=(self._qd - qd_prev) / dt,
+            q=q.copy(),
+            velocity=qd.copy(),
+            acceleration=(qd - qd_prev) / dt,
             tip_velocity=tip,
             command=v,
             target=self._target.copy(),
@@ -709,6 +734,6 @@ class TipController:
             status=status,
             reason=reason,
             move=self._move,
-            flow=float(self.cylinder_flows @ np.abs(self._qd)),
+            flow=float(self.cylinder_flows @ np.abs(qd)),
             events=tuple(events),
         )
