@@ -346,6 +346,8 @@ class TipController:
         self._data = self._model.createData()  # this controller's own
         self._tip_id = self._model.getFrameId(boom.tip_frame)
         self._J = np.zeros((3, n))
+        self._Jw = np.zeros((3, n))
+        self._gram = np.zeros((3, 3))
         self._qd = np.zeros(n)
         self._lo, self._hi = np.empty(n), np.empty(n)
         self._room, self._viable = np.empty(2 * n), np.empty(2 * n)
@@ -602,8 +604,10 @@ class TipController:
             limit = self.tip_speed_cap.single if moving <= 1 else self.tip_speed_cap.combined
             target = min(target, limit / speed)
         if self.singularity is not None:
-            Jw = self._J[:, self.rules.working]
-            kappa = condition_number(Jw @ Jw.T)
+            # J W Jᵀ over the working columns (the mask zeroes the others).
+            np.multiply(self._J, self.rules.working, out=self._Jw)
+            np.matmul(self._Jw, self._J.T, out=self._gram)
+            kappa = condition_number(self._gram)
             target = min(target, self.singularity.scale(kappa, kappa > self._kappa))
             self._kappa = kappa
         self._cap_target = target

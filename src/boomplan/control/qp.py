@@ -71,24 +71,29 @@ class _Workspace:
         self.lower = np.full(nvar + nrows, -DAQP_INFINITY)
         self.sense = np.zeros(nvar + nrows, dtype=c_int)
         self.sense[nvar : nvar + n_equal] = _EQUALITY
+        self.nvar = nvar
         self.model: daqp.Model | None = None
+        #: The last solve failed: check the next answers (see :meth:`solve`).
+        self.failed = True
 
     def solve(self) -> tuple[bool, np.ndarray]:
         """Solve from the buffers, warm-started from the last solve.
 
         An answer outside its bounds or rows is never returned: a warm-started DAQP
         that follows an infeasible problem can report "optimal" for a point outside
-        them, so every answer is checked and, if needed, the problem solved again cold.
+        them, so after a failed solve the next answers are checked and, if needed,
+        the problem solved again cold.
         """
         for _ in range(2):
             found, x = self._solve_once()
             if not found:
+                self.failed = True
                 return False, x
-            if self._within(x):
+            if not self.failed or self._within(x):
+                self.failed = False
                 # Within DAQP's tolerance is not within the bound: a joint locked to q̇ ≥ 0
                 # would show −1e-12 rad/s, a reversal. The box bounds are exact after this.
-                n = len(self.f)
-                np.clip(x, self.lower[:n], self.upper[:n], out=x)
+                np.clip(x, self.lower[: self.nvar], self.upper[: self.nvar], out=x)
                 return True, x
             self.model = None  # a bad answer: drop the working set and solve again cold
         return False, x
@@ -133,9 +138,16 @@ class CycleQP:
         for w in (self.task, self.slack):
             w.H[n, n] = SCALE_CURVATURE
             w.lower[n] = 0.0  # s ≥ 0
+            w.lower[w.nvar : w.nvar + 3] = 0.0  # the task rows are equalities
+            w.upper[w.nvar : w.nvar + 3] = 0.0
         k = np.arange(n + 1, n + 4)
         self.slack.H[k, k] = SLACK_WEIGHT
         self.slack.A[0:3, n + 1 : n + 4] = -np.eye(3)
+        # Flat indices of each H's q̇ diagonal (task, slack).
+        self._diagonal = {
+            False: np.arange(n) * (n + 2),
+            True: np.arange(n) * (n + 5),
+        }
         #: Q_pump − Q_held of the last load_rows, m³/s (the budget row's bound).
         self.budget = DAQP_INFINITY
 
@@ -169,14 +181,11 @@ class CycleQP:
         """Solve the task QP, x = (q̇, s), or with ``slack`` its slack form, x = (q̇, s, e)."""
         n = self.n
         w = self.slack if slack else self.task
-        w.H.flat[np.arange(n) * (len(w.f) + 1)] = weights
+        w.H.flat[self._diagonal[slack]] = weights
         w.f[n] = -SCALE_PRICE if maximise else SCALE_PRICE
         w.A[:3, :n] = J
-        w.A[:3, n] = -u
+        np.negative(u, out=w.A[:3, n])
         w.lower[:n] = lo
         w.upper[:n] = hi
         w.upper[n] = s_hi
-        nv = len(w.f)
-        w.lower[nv : nv + 3] = 0.0
-        w.upper[nv : nv + 3] = 0.0
         return w.solve()

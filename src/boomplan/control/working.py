@@ -39,9 +39,9 @@ import contextlib
 import numpy as np
 
 from boomplan.model.boom import BoomModel
+from boomplan.tolerances import ON_BOUNDARY
 from boomplan.weights import (
     PAPER_CONSTANT_WEIGHTS,
-    adaptive_weights,
     boundary_towards,
     threshold_towards,
 )
@@ -126,6 +126,11 @@ class MoveRules:
         self.weights = self.T.copy()
         self._q_ref = 0.5 * (boom.lower + boom.upper)
         self._S = np.zeros(nq)
+        self._ramping = np.zeros(nq, dtype=bool)
+        self._span = np.zeros(nq)
+        self._margin = np.zeros(nq)
+        self._watch_at = np.full(nq, np.inf)
+        self._watch_sign = np.ones(nq)
         self._names: tuple[str, ...] = ()
         self.boundary = np.array(boom.upper)
         self.threshold_at = np.array(boom.upper)
@@ -146,6 +151,11 @@ class MoveRules:
         self.threshold_at = threshold_towards(
             self._q_ref, boom.lower, boom.upper, sign, self.threshold
         )
+        self._span = np.abs(self.boundary - self.threshold_at)
+        # Switching watches the active boom joints: (q − θ_threshold)·d ≥ 0 is past it.
+        active = self.working & self.is_boom & (self.direction != 0)
+        self._watch_at = np.where(active, self.threshold_at, np.inf)
+        self._watch_sign = np.where(active, self.direction, 1.0)
         self.version += 1
         free = self.working & (self.direction != 0)
         self._names = tuple(n for n, f in zip(self.boom.joint_names, free, strict=True) if f)
@@ -257,14 +267,28 @@ class MoveRules:
 
     # ---------------------------------------------------------------- weights
     def update_weights(self, t: float, q: np.ndarray) -> np.ndarray:
-        """This cycle's W_i (eq. (18) for AWNI, T_i for WNI/NI), clipped to MAX_WEIGHT."""
+        """This cycle's W_i (eq. (18) for AWNI, T_i for WNI/NI), clipped to MAX_WEIGHT.
+
+        Eq. (18) as in :func:`boomplan.weights.adaptive_weights`, in place:
+        W_i = (T_i + S_i) |θ_boundary − θ_threshold| / |θ_boundary − θ|. A joint that
+        function holds (+inf: on its boundary, or a factor above 1e6) gets MAX_WEIGHT
+        here as well, since every such weight exceeds it.
+        """
         if not self.adaptive:
             return self.weights
-        ramping = (t - self.switched_on) < self.ramp_time
-        np.multiply(self.T, ramping | self.decelerating, out=self._S)
-        w = adaptive_weights(self.T, self._S, q, self.boundary, self.threshold_at)
-        np.minimum(w, MAX_WEIGHT, out=self.weights)
-        return self.weights
+        w, S = self.weights, self._S
+        np.subtract(t, self.switched_on, out=S)
+        np.less(S, self.ramp_time, out=self._ramping)
+        np.logical_or(self._ramping, self.decelerating, out=self._ramping)
+        np.multiply(self._ramping, self.T, out=S)
+        S += self.T  # T_i + S_i, with S_i = T_i while ramping or decelerating
+        np.subtract(self.boundary, q, out=w)
+        np.abs(w, out=w)
+        np.maximum(w, ON_BOUNDARY, out=w)
+        np.divide(self._span, w, out=w)
+        w *= S
+        np.minimum(w, MAX_WEIGHT, out=w)
+        return w
 
     # -------------------------------------------------------------- switching
     def switch(
@@ -277,6 +301,11 @@ class MoveRules:
         v: np.ndarray,
     ) -> list[str]:
         """Algorithm 2 after a cycle: deceleration past the threshold, switch-off, take-over."""
+        # Fast path: no active joint past its threshold and none decelerating.
+        np.subtract(q, self._watch_at, out=self._margin)
+        self._margin *= self._watch_sign
+        if self._margin.max() < 0.0 and not self.decelerating.any():
+            return []
         active = self.working & self.is_boom & (self.direction != 0)
         past = np.where(self.direction > 0, q >= self.threshold_at, q <= self.threshold_at)
         crossing = active & ~self.decelerating & past
