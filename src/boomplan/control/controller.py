@@ -716,7 +716,8 @@ class TipController:
         boom, dt = self.boom, self.dt
         tip = self._J @ qd
         q = self._q + qd * dt
-        np.clip(q, boom.lower, boom.upper, out=q)  # rounding only: the viable bound keeps q in
+        np.minimum(q, boom.upper, out=q)
+        np.maximum(q, boom.lower, out=q)  # rounding only: the viable bound keeps q inside
         self._q = q
         self._qd = qd = np.array(qd)
         self._v_achieved[:] = tip

@@ -72,6 +72,8 @@ class _Workspace:
         self.sense = np.zeros(nvar + nrows, dtype=c_int)
         self.sense[nvar : nvar + n_equal] = _EQUALITY
         self.nvar = nvar
+        self._lower_x = self.lower[:nvar]  # views of the variables' bounds
+        self._upper_x = self.upper[:nvar]
         self.model: daqp.Model | None = None
         #: The last solve failed: check the next answers (see :meth:`solve`).
         self.failed = True
@@ -93,7 +95,8 @@ class _Workspace:
                 self.failed = False
                 # Within DAQP's tolerance is not within the bound: a joint locked to q̇ ≥ 0
                 # would show −1e-12 rad/s, a reversal. The box bounds are exact after this.
-                np.clip(x, self.lower[: self.nvar], self.upper[: self.nvar], out=x)
+                np.minimum(x, self._upper_x, out=x)
+                np.maximum(x, self._lower_x, out=x)
                 return True, x
             self.model = None  # a bad answer: drop the working set and solve again cold
         return False, x
