@@ -7,9 +7,14 @@ boom into its joint limits) is replayed at 100 Hz through
 cycle, interleaved, pink's ``solve_ik`` (position-only FrameTask towards
 p + v_cmd·dt, ConfigurationLimit, VelocityLimit, DAQP) is timed at the same
 configuration; pink enforces fewer rules (no acceleration limits, no working-set
-rule, no budget, no obstacles). Both timings include the kinematics.
+rule, no budget, no obstacles). Both timings include the kinematics. The
+session is replayed ``--repeats`` times (fresh controllers; the same cycles)
+and each cycle's fastest replay is kept, wall clock and thread CPU time, so
+that a shared machine's other work disturbs the figures less.
 
-    python benchmarks/teleop.py [--duration 60]
+    python benchmarks/teleop.py [--duration 60] [--repeats 3] [--output F]
+
+It writes ``benchmarks/results/teleop.md`` (``--output``).
 """
 
 from __future__ import annotations
@@ -18,10 +23,13 @@ import argparse
 import os
 import time
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
+from common import command_line, header, load_average, markdown_table
 
 import boomplan
+from boomplan.io import atomic_write_text
 
 #: (start s, end s, command m/s): the session's segments; the rest is "stop".
 SEGMENTS = (
@@ -97,37 +105,99 @@ def _pink(boom):
     return cycle
 
 
+def _replay(boom: boomplan.BoomModel, duration: float) -> dict[str, np.ndarray]:
+    """One replay of the session: per cycle our step and pink's solve_ik, interleaved.
+
+    Times in ms: wall clock (perf_counter) and this thread's CPU time (thread_time).
+    """
+    ctrl = controller(boom)
+    _times, commands = session(duration, 1.0 / ctrl.dt)
+    pink_cycle = _pink(boom)
+    out = {key: np.empty(len(commands)) for key in ("ours", "pink", "ours_cpu", "pink_cpu")}
+    statuses = []
+    for k, v in enumerate(commands):
+        q = ctrl.q
+        c0, t0 = time.thread_time_ns(), time.perf_counter_ns()
+        step = ctrl.step(v)
+        t1, c1 = time.perf_counter_ns(), time.thread_time_ns()
+        pink_cycle(q, v, ctrl.dt)
+        t2, c2 = time.perf_counter_ns(), time.thread_time_ns()
+        out["ours"][k], out["pink"][k] = (t1 - t0) / 1e6, (t2 - t1) / 1e6
+        out["ours_cpu"][k], out["pink_cpu"][k] = (c1 - c0) / 1e6, (c2 - c1) / 1e6
+        statuses.append(step.status.value)
+    out["statuses"] = np.array(statuses)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=60.0, help="session length, s")
+    parser.add_argument(
+        "--repeats", type=int, default=3, help="replays; per cycle the fastest is kept"
+    )
+    parser.add_argument(
+        "--output",
+        default=str(Path(__file__).resolve().parent / "results" / "teleop.md"),
+        help="results file to write ('' to write none)",
+    )
     args = parser.parse_args(argv)
     boom = boomplan.paper_boom()
-    ctrl = controller(boom)
-    times, commands = session(args.duration, 1.0 / ctrl.dt)
-    pink_cycle = _pink(boom)
-    ours, theirs, statuses = [], [], Counter()
-    for v in commands:
-        q = ctrl.q
-        t0 = time.perf_counter_ns()
-        step = ctrl.step(v)
-        t1 = time.perf_counter_ns()
-        pink_cycle(q, v, ctrl.dt)
-        t2 = time.perf_counter_ns()
-        ours.append(t1 - t0)
-        theirs.append(t2 - t1)
-        statuses[step.status.value] += 1
-    ours_ms, theirs_ms = np.array(ours) / 1e6, np.array(theirs) / 1e6
+    load_start = load_average()
+    runs = [_replay(boom, args.duration) for _ in range(max(1, args.repeats))]
+    # The session is deterministic: every replay runs the same cycles. The fastest of
+    # each cycle's replays is the least disturbed by the machine's other work.
+    best = {
+        k: np.min([r[k] for r in runs], axis=0) for k in ("ours", "pink", "ours_cpu", "pink_cpu")
+    }
+    statuses = Counter(runs[0]["statuses"].tolist())
+    rows = []
+    for name, key in (("boomplan TipController", "ours"), ("pink solve_ik", "pink")):
+        for clock, suffix in (("wall", ""), ("CPU", "_cpu")):
+            t = best[key + suffix]
+            rows.append(
+                [
+                    name,
+                    clock,
+                    f"{np.median(t):.4f}",
+                    f"{np.percentile(t, 99):.4f}",
+                    f"{t.max():.4f}",
+                ]
+            )
+    ratio = np.median(best["ours"]) / np.median(best["pink"])
+    ratio_cpu = np.median(best["ours_cpu"]) / np.median(best["pink_cpu"])
+    moving = len(best["ours"]) - statuses["idle"]
+    summary = [
+        f"median ratio ours / pink: {ratio:.2f} (wall), {ratio_cpu:.2f} (CPU)",
+        f"statuses: {dict(statuses)}",
+        f"slack form (accel_limited): {statuses['accel_limited'] / moving:.1%} of moving cycles",
+        f"load average at the end: {load_average()} on {os.cpu_count()} CPUs",
+    ]
+    n = len(best["ours"])
     print(
-        f"{len(times)} cycles at {1 / ctrl.dt:g} Hz ({args.duration:g} s session), per cycle in ms:"
+        f"{n} cycles at 100 Hz ({args.duration:g} s session), fastest of {len(runs)} replays, ms:"
     )
-    print(f"{'':24s} {'median':>8s} {'p99':>8s} {'max':>8s}")
-    for name, t in (("boomplan TipController", ours_ms), ("pink solve_ik", theirs_ms)):
-        print(f"{name:24s} {np.median(t):8.4f} {np.percentile(t, 99):8.4f} {t.max():8.4f}")
-    print(f"median ratio ours / pink: {np.median(ours_ms) / np.median(theirs_ms):.2f}")
-    moving = len(times) - statuses["idle"]
-    print("statuses:", dict(statuses))
-    print(f"fallback (accel_limited): {statuses['accel_limited'] / moving:.1%} of moving cycles")
-    print(f"load average at the end: {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
+    print(markdown_table(["", "clock", "median", "p99", "max"], rows))
+    print("\n".join(summary))
+    if args.output:
+        text = header(
+            "Tip controller cycle time beside pink (benchmarks/teleop.py)",
+            command_line("teleop", argv),
+            {
+                "session": f"{args.duration:g} s at 100 Hz, {n} cycles (see the script)",
+                "replays": f"{len(runs)}; per cycle the fastest replay is kept",
+                "targets (issue 15)": "median ≤ 0.1 ms, p99 ≤ 0.3 ms, no slower than pink",
+            },
+        )
+        text += (
+            "\nPer cycle, ms (both include the kinematics; pink enforces no acceleration"
+            " limits, working set, budget or obstacles):\n\n"
+            + markdown_table(["", "clock", "median", "p99", "max"], rows)
+            + "\n\n"
+            + "\n".join(f"* {line}" for line in summary)
+            + f"\n* load average at start: {load_start}\n"
+        )
+        atomic_write_text(Path(args.output), text)
+        print(f"wrote {args.output}")
     return 0
 
 
