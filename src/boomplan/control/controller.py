@@ -45,11 +45,11 @@ from boomplan.control.budget import DEFAULT_PUMP_FLOW, default_cylinder_flows
 from boomplan.control.caps import ASME_B30_27, SingularitySlowdown, TipSpeedCap, condition_number
 from boomplan.control.limits import joint_rate_limits, viable_speed
 from boomplan.control.qp import CycleQP
+from boomplan.control.rows import DamperRows
 from boomplan.control.working import MoveRules
 from boomplan.errors import InvalidInputError
 from boomplan.model.boom import BoomModel
 from boomplan.obstacles import DEFAULT_CLEARANCE, ClearanceField, Obstacle
-from boomplan.obstacles.clearance import REUSE_MOTION
 
 __all__ = ["ControlStatus", "ControlStep", "TipController"]
 
@@ -140,30 +140,6 @@ def _number(what: str, value: Any, low: float = 0.0, strict: bool = True) -> flo
         sign = ">" if strict else "≥"
         raise InvalidInputError(f"{what} must be a finite number {sign} {low:g}, got {value!r}")
     return float(value)
-
-
-def _distinct_rows(
-    G: np.ndarray, h: np.ndarray, pairs: list
-) -> tuple[np.ndarray, np.ndarray, list]:
-    """Drop a row whose witness point and normal repeat an earlier one's (within 1 mm).
-
-    Two sections meet at a joint: near an obstacle both report that joint as their
-    witness point, and the two rows coincide. DAQP cannot tell such a pair of
-    identical active rows from an infeasible problem.
-    """
-    keep: list[int] = []
-    for k, p in enumerate(pairs):
-        if not any(
-            pairs[j].obstacle == p.obstacle
-            and float(np.abs(pairs[j].point - p.point).max()) < 1e-3
-            and float(pairs[j].normal @ p.normal) > 1.0 - 1e-6
-            for j in keep
-        ):
-            keep.append(k)
-    if len(keep) == len(pairs):
-        return G, h, pairs
-    # The lower section's row moves fewer joints: keep the tightest bound of the duplicates.
-    return G[keep], h[keep], [pairs[k] for k in keep]
 
 
 class TipController:
@@ -327,17 +303,9 @@ class TipController:
         if isinstance(rows, bool) or not isinstance(rows, int) or rows < 1:
             raise InvalidInputError(f"max_obstacle_rows must be a positive integer, got {rows!r}")
         self._m_rows = rows if self.field is not None else 0
-        self._rows_ref: tuple | None = None
         self._row_scale = self.damper_gain / self.dt
-        n_points = len(self.boom.boom_indices) + 1
-        self._points = np.zeros((n_points, 3))
-        self._moved = np.zeros((n_points, 3))
-        self._point_joints = self.boom.section_frames.joint_ids
-        self._radius = float(self.boom.section_radii.max())
-        self._no_rows: tuple[np.ndarray, np.ndarray, list] = (
-            np.empty((0, self.boom.nq)),
-            np.empty(0),
-            [],
+        self._damper = (
+            DamperRows(self.boom, self.field, self._m_rows) if self.field is not None else None
         )
 
     def _setup_state(self) -> None:
@@ -556,43 +524,10 @@ class TipController:
         self._qp.load_rows(self._budget_row, budget, G, h)
 
     def _obstacle_rows(self) -> tuple[np.ndarray, np.ndarray, list]:
-        """The damper rows at q, (G, h in m/s, pairs); coal is called only when it must be.
-
-        The last fresh rows (coal distances and Pinocchio Jacobians at q_ref) are reused,
-        shifted to q (h_ref − G (q − q_ref), the field's own rule), while no point of
-        the sections they concern has moved more than :data:`REUSE_MOTION` since q_ref;
-        with no pair within the band, while no point of the boom has moved more than
-        band / 2 (no pair can have come within band / 2 of d_safe). A point of a
-        section moves no more than the farther of its end points plus the section's
-        radius times its rotation (≤ Σ|q_i − q_ref,i|): the segments are rigid.
-        """
-        assert self.field is not None
-        points, data = self._points, self._data
-        for k, j in enumerate(self._point_joints):
-            points[k] = data.oMi[j].translation
-        points[-1] = data.oMf[self._tip_id].translation
-        ref = self._rows_ref
-        if ref is not None:
-            q_ref, points_ref, which, G, h_ref, pairs, limit = ref
-            np.subtract(points[which], points_ref[which], out=self._moved[: len(which)])
-            moved = float(np.sqrt((self._moved[: len(which)] ** 2).sum(axis=1).max()))
-            shift = self._q - q_ref
-            moved += self._radius * float(np.abs(shift).sum())
-            if moved <= limit:
-                return G, (h_ref - G @ shift) * self._row_scale, pairs
-        G, h, pairs = self.field.rows(self._q)
-        if len(h) > 1:
-            G, h, pairs = _distinct_rows(G, h, pairs)
-        if len(h) > self._m_rows:
-            keep = np.argsort(h)[: self._m_rows]
-            G, h, pairs = G[keep], h[keep], [pairs[i] for i in keep]
-        if pairs:
-            sections = sorted({p.section for p in pairs})
-            which = np.array(sorted({*sections, *(k + 1 for k in sections)}))
-            limit = REUSE_MOTION
-        else:
-            which, limit = np.arange(len(points)), 0.5 * OBSTACLE_BAND
-        self._rows_ref = (self._q.copy(), points.copy(), which, G, h, pairs, limit)
+        """The damper rows at q, (G, h in m/s, pairs): :class:`~boomplan.control.rows.DamperRows`
+        on this cycle's kinematics, h scaled by ξ / dt."""
+        assert self._damper is not None
+        G, h, pairs = self._damper.rows(self._q, self._data)
         return G, h * self._row_scale, pairs
 
     def _scale_limit(self, v: np.ndarray) -> float:
