@@ -146,7 +146,8 @@ def test_no_reversal_within_a_move(run):
     _, _, steps = run
     moves = np.array([s.move for s in steps])
     qd = np.array([s.velocity for s in steps])
-    assert moves.max() >= 6
+    # One move per segment of the session's first 40 s: the tremor starts none.
+    assert moves.max() == 6
     for m in np.unique(moves[moves > 0]):
         signs = np.sign(np.where(np.abs(qd[moves == m]) > 1e-12, qd[moves == m], 0.0))
         assert not np.any((signs.max(axis=0) > 0) & (signs.min(axis=0) < 0)), f"move {m}"
@@ -354,3 +355,52 @@ def test_limited_scale_is_the_largest_the_constraints_allow(bench, boom):
         assert st.scale >= -result.fun - 1e-6, k
         checked += 1
     assert checked > 20
+
+
+def test_a_straight_sideways_line_is_tracked_not_stalled(boom, q_paper):
+    """A slew alone moves the tip on a circle: on a straight sideways line the sections
+    (no share in the command at the start, dormant) are woken to keep it straight."""
+    controller = boomplan.TipController(boom, q_paper, pump_flow=math.inf)
+    v = np.array([0.0, 2.0, 0.0])
+    q_prev, steps = controller.q, []
+    for _ in range(600):
+        steps.append((q_prev, controller.step(v)))
+        q_prev = controller.q
+    tracking = [st for _, st in steps if st.status is boomplan.ControlStatus.TRACKING]
+    assert len(tracking) > 0.8 * len(steps)
+    for q, st in steps:
+        tip = boom.position_jacobian(q) @ st.velocity
+        if st.status in (boomplan.ControlStatus.TRACKING, boomplan.ControlStatus.LIMITED):
+            assert np.linalg.norm(np.cross(tip, v)) <= 1e-6 * np.linalg.norm(v)
+    woken = {i for _, st in steps for i, w in enumerate(st.velocity) if w != 0.0}
+    assert woken & set(boom.boom_indices)  # sections did move
+    assert abs(steps[-1][1].q[boom.slew_index]) > 0.05  # and the slew turned
+
+
+def test_slack_form_only_where_no_velocity_is_on_the_line(boom, q_paper):
+    """A fast command into the joint limits: at the cycles reported accel_limited, an LP
+    (SciPy HiGHS) finds no velocity on the line within that cycle's bounds (the slack
+    form was needed), and the answer is still within every limit."""
+    from scipy.optimize import linprog
+
+    controller = boomplan.TipController(boom, q_paper, pump_flow=math.inf)
+    v = np.array([2.0, 0.0, 0.0])
+    n, checked = boom.nq, 0
+    for _ in range(800):
+        q, qd_prev = controller.q, controller.velocity
+        st = controller.step(v)
+        assert np.all(np.abs(st.velocity) <= controller.v_max * (1 + 1e-9))
+        assert np.all(np.abs(st.velocity - qd_prev) <= controller.a_max * controller.dt + 1e-9)
+        if st.status is not boomplan.ControlStatus.ACCEL_LIMITED:
+            continue
+        J = boom.position_jacobian(q)
+        result = linprog(  # any s > 0 with J q̇ = s u within the bounds?
+            np.r_[np.zeros(n), -1.0],
+            A_eq=np.hstack([J, -st.target[:, None]]),
+            b_eq=np.zeros(3),
+            bounds=[*zip(controller._lo, controller._hi, strict=True), (1e-6, 1.0)],
+            method="highs",
+        )
+        assert result.status == 2  # infeasible
+        checked += 1
+    assert checked > 10

@@ -481,7 +481,7 @@ class TipController:
         """Bounds of the direction locks, and the held and pending joints, of this move."""
         rules = self.rules
         open_sign = rules.pending | rules.dormant if wake else rules.pending
-        held = ~rules.working | (rules.direction == 0)
+        held = ~rules.working | ((rules.direction == 0) & ~rules.dormant)
         if not wake:
             held = held | rules.dormant
         direction = np.where(open_sign, 0.0, rules.direction)

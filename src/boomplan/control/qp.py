@@ -50,8 +50,9 @@ SCALE_PRICE = 1e3
 SCALE_CURVATURE = 1e-2
 
 #: μ: the weight of the slack's square, (m/s)⁻²: far above ρ, so the slack form
-#: first keeps the tip as near the line as the limits allow, then maximises s.
-SLACK_WEIGHT = 1e8
+#: first keeps the tip as near the line as the limits allow, then maximises s
+#: (1e8 made DAQP report some feasible slack problems infeasible).
+SLACK_WEIGHT = 1e6
 
 #: How far (rad/s) an answer may lie outside its bounds (DAQP's tolerance is 1e-10).
 BOUND_SLACK = 1e-9
@@ -84,12 +85,16 @@ class _Workspace:
         An answer outside its bounds or rows is never returned: a warm-started DAQP
         that follows an infeasible problem can report "optimal" for a point outside
         them, so after a failed solve the next answers are checked and, if needed,
-        the problem solved again cold.
+        the problem solved again cold. A warm solve that fails is repeated cold once.
         """
         for _ in range(2):
             found, x = self._solve_once()
             if not found:
-                self.failed = True
+                if not self.failed:
+                    # A warm start can cycle on a problem that solves cold: once more, cold.
+                    self.failed = True
+                    self.model = None
+                    continue
                 return False, x
             if not self.failed or self._within(x):
                 self.failed = False
@@ -153,22 +158,31 @@ class CycleQP:
         }
         #: Q_pump − Q_held of the last load_rows, m³/s (the budget row's bound).
         self.budget = DAQP_INFINITY
+        self._rows: tuple = (np.zeros(n), DAQP_INFINITY, np.zeros((0, n)), np.zeros(0))
+        self._slack_stale = True
 
     def load_rows(
         self, budget_row: np.ndarray, budget: float, G: np.ndarray, h: np.ndarray
     ) -> None:
-        """Budget row (n,) ≤ budget, and up to m obstacle rows G q̇ ≤ h (the rest left open)."""
-        n, m, k = self.n, self.m, len(h)
+        """Budget row (n,) ≤ budget, and up to m obstacle rows G q̇ ≤ h (the rest left open).
+
+        Loaded into the task QP now, into the slack form when it is next solved.
+        """
         self.budget = budget
-        for w in (self.task, self.slack):
-            nv = len(w.f)
-            w.A[3, :n] = budget_row
-            w.upper[nv + 3] = budget
-            w.A[4 : 4 + k, :n] = G
-            w.upper[nv + 4 : nv + 4 + k] = h
-            if k < m:
-                w.A[4 + k :, :n] = 0.0
-                w.upper[nv + 4 + k :] = DAQP_INFINITY
+        self._rows = (budget_row, budget, G, h)
+        self._load(self.task)
+        self._slack_stale = True
+
+    def _load(self, w: _Workspace) -> None:
+        budget_row, budget, G, h = self._rows
+        n, m, k, nv = self.n, self.m, len(h), w.nvar
+        w.A[3, :n] = budget_row
+        w.upper[nv + 3] = budget
+        w.A[4 : 4 + k, :n] = G
+        w.upper[nv + 4 : nv + 4 + k] = h
+        if k < m:
+            w.A[4 + k :, :n] = 0.0
+            w.upper[nv + 4 + k :] = DAQP_INFINITY
 
     def solve_task(
         self,
@@ -184,6 +198,9 @@ class CycleQP:
         """Solve the task QP, x = (q̇, s), or with ``slack`` its slack form, x = (q̇, s, e)."""
         n = self.n
         w = self.slack if slack else self.task
+        if slack and self._slack_stale:
+            self._load(w)
+            self._slack_stale = False
         w.H.flat[self._diagonal[slack]] = weights
         w.f[n] = -SCALE_PRICE if maximise else SCALE_PRICE
         w.A[:3, :n] = J

@@ -164,7 +164,12 @@ class DamperRows:
         points = np.array([p.point for p in pairs])
         normals = np.array([p.normal for p in pairs])
         J = data.J
-        G = normals @ J[:3] + np.cross(points, normals) @ J[3:]
+        (px, py, pz), (nx, ny, nz) = points.T, normals.T
+        moments = np.empty_like(points)  # p × n, row by row (np.cross is slower for 3-vectors)
+        moments[:, 0] = py * nz - pz * ny
+        moments[:, 1] = pz * nx - px * nz
+        moments[:, 2] = px * ny - py * nx
+        G = normals @ J[:3] + moments @ J[3:]
         G[self._carried[[p.section for p in pairs]]] = 0.0
         h = np.array([p.distance for p in pairs]) - self.field.safe_distance
         return G, h, pairs

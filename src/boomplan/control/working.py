@@ -7,16 +7,16 @@ cycles:
   controller's angle tolerance). It starts from rest; a stop or a new direction
   brakes the boom to rest first and then starts a new move.
 * **Working set.** At most ``max_working`` boom joints work (the slew always
-  may, as in the planner); at the start of a move the most distal ones whose
-  weighted least-norm velocity W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹v towards the command (T_i
-  weights; the pseudo-inverse when the columns are too few) has a share and
-  room in its direction; a joint with no share is held still for the move.
+  may, as in the planner); at the start of a move the most distal ones with
+  room in the direction of their weighted least-norm velocity W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹v
+  towards the command (T_i weights; the pseudo-inverse when the columns are
+  too few), or, with no share in it, room both ways.
 * **Directions.** A joint never reverses within a move. The shares' signs are
   provisional, since they ignore the obstacle rows, the bounds and the
   curvature of a straight line: a working joint is *pending* until it first
   moves and is then locked to that sign. A joint whose share of the tip
-  velocity is below :data:`DORMANT_SHARE` of the largest serves only the
-  command's noise: it is *dormant* (held) until the move's line needs it (the
+  velocity is below :data:`DORMANT_SHARE` of the largest (or none at all) serves
+  only the command's noise: it is *dormant* (held) until the move's line needs it (the
   controller wakes it when the others cannot reach the target's full scale)
   and is then locked to the sign it moves with. The move's line is the
   direction the other joints' shares give (within half the angle tolerance of
@@ -204,7 +204,10 @@ class MoveRules:
             trial = self.working.copy()
             trial[[*chosen, i]] = True
             share = self._shares(J, v, trial)[i]
-            if share != 0.0 and not self.past_threshold(q, i, share):
+            # No share: the joint may still serve the line's curvature later (dormant),
+            # if it has room both ways.
+            ways = (share,) if share != 0.0 else (1.0, -1.0)
+            if not any(self.past_threshold(q, i, way) for way in ways):
                 chosen.append(i)
         self.working[chosen] = True
         self.switched_on[self.working] = t
@@ -228,7 +231,9 @@ class MoveRules:
         """
         free = self.working & (self.direction != 0)
         contribution = np.abs(shares) * np.sqrt((J * J).sum(axis=0))
-        dormant = free & (contribution < DORMANT_SHARE * contribution.max(initial=0.0))
+        small = contribution < DORMANT_SHARE * contribution.max(initial=0.0)
+        # A working joint without a direction (no share at all) is dormant too.
+        dormant = self.working & (small | (self.direction == 0))
         line = J @ np.where(dormant, 0.0, shares)
         norm, speed = float(np.sqrt(line @ line)), float(np.sqrt(v @ v))
         if not dormant.any() or norm == 0.0 or line @ v < self.line_cos * norm * speed:
