@@ -79,15 +79,31 @@ class DamperRows:
         )
         self._sections: np.ndarray = np.zeros(0, dtype=int)
         self._covered = np.zeros(self._distance_ref.shape, dtype=bool)
+        self._room_others = -np.inf
+        # lever_i: no point of the boom is farther than this from joint i's axis, m
+        # (the sections beyond it stretched end to end, the largest radius, and for the
+        # slew its offset from the base).
+        lever = np.zeros(model.nv)
+        for i, index in enumerate(boom.boom_indices):
+            lever[index] = lengths[i:].sum() + self._radius
+        if boom.slew_index is not None:
+            lever[boom.slew_index] = lengths.sum() + self._radius + np.abs(segments).max()
+        self._lever = lever
 
     def rows(self, q: np.ndarray, data: pin.Data) -> tuple[np.ndarray, np.ndarray, list[Proximity]]:
         """(G, h, pairs) at ``q``; ``data`` holds computeJointJacobians at q and the tip frame."""
+        if self._q_ref is not None:
+            shift = q - self._q_ref
+            # First the joint-space bound: no point moves more than Σ|Δq_i| · lever_i.
+            rough = float(np.abs(shift) @ self._lever)
+            if rough <= REUSE_MOTION and rough < self._room_others:
+                G, h, pairs = self._rows
+                return G, h - G @ shift, pairs
         points = self._points
         for k, j in enumerate(self._joints):
             points[k] = data.oMi[j].translation
         points[-1] = data.oMf[self._tip].translation
         if self._q_ref is not None:
-            shift = q - self._q_ref
             motion = self._section_motion(float(np.abs(shift).sum()))
             G, h, pairs = self._rows
             moved = float(motion[self._sections].max()) if len(self._sections) else 0.0
@@ -149,6 +165,9 @@ class DamperRows:
         for p in pairs:
             self._covered[p.section, p.obstacle] = True
         self._sections = np.array(sorted({p.section for p in pairs}), dtype=int)
+        # How far the pairs beyond the band are from it (their lower bounds), m.
+        others = self._distance_ref[~self._covered]
+        self._room_others = float(others.min(initial=np.inf)) - self._within
         self._rows = self._linearise(pairs, data)
         return self._rows
 
