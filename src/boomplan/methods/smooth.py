@@ -19,6 +19,18 @@ switching with §4.1's deceleration), plus what only a QP can express:
   QP is then an ordinary step problem, solved by the plan's backend (the
   persistent DAQP by default). Each widening is recorded as a ``task_scaling``
   event naming β and s.
+* **Smoothness** (``smoothness`` = ρ): from the second sub-trajectory on the loss
+  gains the inertia-weighted change of motion, ½ λ (d_k − d̂_k)ᵀ M(θ) (d_k − d̂_k),
+  with d̂_k the motion that repeats the previous mean speed (the rate box's centre)
+  and M(θ) the joint-space inertia (Pinocchio's CRBA) at the start of the
+  sub-trajectory. On the Newton step Δθ (d_k = θ − θ_start + Δθ, so d_k − d̂_k =
+  Δθ − c) this is ½ΔθᵀλMΔθ − (λMc)ᵀΔθ + const: H = W + λM (dense) and the linear
+  term −λMc (:attr:`~boomplan.step.problem.StepProblem.linear`). **λ's rule**
+  (units): W is dimensionless per rad², M is in kg·m²/rad², so λ is in 1/(kg·m²);
+  λ = ρ · Σ_i T_i / tr M(θ_0), the constant weights T_i (eq. (18)) and M at the
+  start pose, over all joints: with ρ = 1 (the default) the inertia term weighs, on
+  average per joint, as much as the paper's weights. ρ = 0 switches it off. It is
+  fixed by this rule, not fitted to a table.
 * **No stalls** (``stall_steps``): a working joint held still by its direction for
   that many sub-trajectories outside its ramp window is replaced like a joint at
   its threshold.
@@ -67,6 +79,8 @@ class SmoothSettings(MethodSettings):
         tip_speed: Tip speed that sets Δt = sub-trajectory length / tip_speed, m/s.
         physical_weights: None (T_i as given), ``"inertia"`` (M_ii) or
             ``"gravity"`` (|g_i|).
+        smoothness: ρ ≥ 0, dimensionless: the weight of the inertia-weighted
+            smoothness term relative to the paper's weights (module docstring; 0: off).
     """
 
     name: str = "AWNI-smooth"
@@ -77,6 +91,7 @@ class SmoothSettings(MethodSettings):
     acceleration: float | tuple[float, ...] | None = None
     tip_speed: float = 1.0
     physical_weights: str | None = None
+    smoothness: float = 1.0
 
     def as_dict(self) -> dict[str, Any]:
         out = super().as_dict()
@@ -89,7 +104,7 @@ class SmoothSettings(MethodSettings):
         return out
 
 
-_OWN_OPTIONS = ("acceleration", "tip_speed", "physical_weights")
+_OWN_OPTIONS = ("acceleration", "tip_speed", "physical_weights", "smoothness")
 
 
 def smooth_settings(method: Any = "awni-smooth", **options: Any) -> SmoothSettings:
@@ -98,6 +113,11 @@ def smooth_settings(method: Any = "awni-smooth", **options: Any) -> SmoothSettin
     own = {k: options.pop(k) for k in _OWN_OPTIONS if k in options}
     if "tip_speed" in own:
         own["tip_speed"] = positive_number("tip_speed", own["tip_speed"], "m/s")
+    if "smoothness" in own:
+        rho = own["smoothness"]
+        if isinstance(rho, bool) or not isinstance(rho, (int, float)) or not rho >= 0.0:
+            raise InvalidInputError(f"smoothness must be a number >= 0, got {rho!r}")
+        own["smoothness"] = float(rho)
     if own.get("physical_weights") not in (None, "inertia", "gravity"):
         raise InvalidInputError(
             "physical_weights must be None, 'inertia' or 'gravity', "
@@ -140,12 +160,17 @@ class SmoothPolicy(WorkingSetPolicy):
         self._step_time = 0.0
         self._k = 0
         self._widened: list[tuple[float, float]] = []  # (β, s) of this sub-trajectory
+        self.smoothness_scale = 0.0  # λ, 1/(kg·m²), set by start()
+        self._inertia: np.ndarray | None = None  # λ M(θ) of this sub-trajectory
 
     def start(self, q0: np.ndarray, first_target: np.ndarray) -> list[Event]:
         """AWNI's start; Δt of the first sub-trajectory from its length."""
         self._target = np.array(first_target, dtype=float)
         self._step_time = self._time_to(self.boom.tip_position(q0), first_target)
         self.rate = self.acceleration * self._step_time**2
+        if self.settings.smoothness > 0.0:
+            trace = float(np.trace(self.boom.mass_matrix(q0)))
+            self.smoothness_scale = self.settings.smoothness * float(self.T.sum()) / trace
         return super().start(q0, first_target)
 
     def _time_to(self, start: np.ndarray, target: np.ndarray) -> float:
@@ -158,6 +183,9 @@ class SmoothPolicy(WorkingSetPolicy):
         super().begin_target(k, q)
         self._k = k
         self._widened = []
+        self._inertia = None
+        if self.smoothness_scale > 0.0 and k >= 2:
+            self._inertia = self.smoothness_scale * self.boom.mass_matrix(q)
 
     def _physical_weights(self, q: np.ndarray) -> None:
         """T_i ∝ M_ii(θ) or |g_i(θ)| on the boom joints (S_i = T_i unless given)."""
@@ -173,28 +201,45 @@ class SmoothPolicy(WorkingSetPolicy):
             self.S[idx] = self.T[idx]
 
     def build_problem(self, q: np.ndarray, jacobian: np.ndarray, error: np.ndarray) -> StepProblem:
-        """AWNI's bounds intersected with the rate box (widened where it must be)."""
+        """AWNI's bounds intersected with the rate box (widened where it must be), and the
+        smoothness term (:meth:`_smoothed`)."""
         setup = self._setup
         assert setup is not None, "begin_target() must be called first"
         hard = compose_bounds(setup.limits, q, setup.q_start)
         if self._k < 2:  # the start transient: the first sub-trajectory has no predecessor
             return StepProblem(jacobian, error, setup.weights, hard.lower, hard.upper)
         rate = RateLimit(self._previous, self.rate)
-        box = rate.bounds(q, setup.q_start)
+        centre, box = rate.centre(q, setup.q_start), rate.bounds(q, setup.q_start)
         lower, upper = np.maximum(hard.lower, box.lower), np.minimum(hard.upper, box.upper)
         if _fits(jacobian, error, setup.weights, lower, upper):
-            return StepProblem(jacobian, error, setup.weights, lower, upper)
-        centre = rate.centre(q, setup.q_start)
+            return self._smoothed(jacobian, error, lower, upper, centre)
         beta = least_widening(jacobian, error, hard.lower, hard.upper, centre, self.rate)
         if beta is None:  # out of reach within the hard bounds: AWNI's alternatives decide
-            return StepProblem(jacobian, error, setup.weights, hard.lower, hard.upper)
+            return self._smoothed(jacobian, error, hard.lower, hard.upper, centre)
         if beta > 1.0:
             self._widened.append((beta, largest_task_scale(jacobian, error, lower, upper)))
             beta *= 1.0 + _WIDEN_MARGIN
             wide = RateLimit(self._previous, self.rate, beta).bounds(q, setup.q_start)
             lower = np.maximum(hard.lower, wide.lower)
             upper = np.maximum(np.minimum(hard.upper, wide.upper), lower)
-        return StepProblem(jacobian, error, setup.weights, lower, upper)
+        return self._smoothed(jacobian, error, lower, upper, centre)
+
+    def _smoothed(
+        self,
+        jacobian: np.ndarray,
+        error: np.ndarray,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        centre: np.ndarray,
+    ) -> StepProblem:
+        """The step problem with the smoothness term ½(Δθ − c)ᵀλM(Δθ − c), c the centre."""
+        assert self._setup is not None
+        weights = self._setup.weights
+        if self._inertia is None:
+            return StepProblem(jacobian, error, weights, lower, upper)
+        hessian = self._inertia + np.diag(weights)
+        linear = -(self._inertia @ centre)
+        return StepProblem(jacobian, error, hessian, lower, upper, linear=linear)
 
     def end_target(
         self, k: int, q_before: np.ndarray, q_after: np.ndarray, next_target: np.ndarray | None

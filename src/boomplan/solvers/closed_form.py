@@ -147,6 +147,13 @@ class ClosedFormSolver:
         """Solve ``problem`` in closed form; bounds by saturation (see module docstring)."""
         start = time.perf_counter()
         W, lower, upper = problem.weights, problem.lower, problem.upper
+        if problem.linear is not None:
+            # The saturation rule of §4.2 is a rule for ½ΔθᵀWΔθ alone; with c it would
+            # not give the minimiser, and nothing here checks that it does.
+            raise InvalidInputError(
+                f"the closed form ({self.name}) cannot solve a step problem with a linear "
+                "cost term (awni-smooth's smoothness term); use formulation='qp'"
+            )
         if self.name == "paper" and W.ndim != 1:
             raise InvalidInputError("the paper's closed form takes diagonal weights only")
         n = problem.n

@@ -5,7 +5,8 @@ Every step problem of a plan has the same shape, n variables (the joints),
 a little. Obstacle rows G Δθ ≤ h (:mod:`boomplan.obstacles.clearance`) add m
 general constraint rows; m changes when a section–obstacle pair enters or
 leaves the activation band, and a change of m sets the backend up again (cold):
-it happens a few times per path, not per step.
+it happens a few times per path, not per step. So does a linear cost term c
+(:attr:`boomplan.step.problem.StepProblem.linear`) appearing or going away.
 
 The one-shot path (:class:`boomplan.solvers.qp.QPStepSolver`) builds a
 ``qpsolvers.Problem`` and sets a solver up from scratch at every Newton
@@ -108,7 +109,7 @@ class PersistentBackend:
         self.settings = {**self.default_settings, **(settings or {})}
         self.warm_start = boolean("warm_start", warm_start)
         self.max_condition = max_condition
-        self._shape: tuple[int, bool, int] | None = None
+        self._shape: tuple[int, ...] | None = None
         self._warm = False
         #: Warm-started solves that failed and were repeated cold.
         self.cold_retries = 0
@@ -184,6 +185,8 @@ class PersistentBackend:
     def raw_solve(self, problem: StepProblem) -> tuple[bool, np.ndarray | None]:
         """The bare solve, unchecked: (the solver says found, its x). For benchmarks."""
         shape = (problem.n, problem.weights.ndim == 2, problem.n_inequalities)
+        if problem.linear is not None:  # a linear term (awni-smooth) is set up with its data
+            shape = (*shape, 1)
         try:
             if shape != self._shape:
                 self._setup(problem)
@@ -290,7 +293,8 @@ class DAQPBackend(PersistentBackend):
         self._sense[n : n + 3] = _DAQP_EQUALITY
         self._model = self._daqp.Model()
         rows = self._rows(problem)
-        flag = self._model.setup(H, np.zeros(n), rows, upper, lower, self._sense)[0]
+        f = np.zeros(n) if problem.linear is None else problem.linear
+        flag = self._model.setup(H, f, rows, upper, lower, self._sense)[0]
         if flag < 0:
             raise _ProblemRefusedError(f"daqp setup failed (exit flag {flag})")
         if self.settings:
@@ -301,7 +305,9 @@ class DAQPBackend(PersistentBackend):
         # Without ``sense`` DAQP keeps the previous working set: that is the warm start.
         sense = None if self.warm_start else self._sense
         rows = self._rows(problem)
-        flag = self._model.update(H=H, A=rows, bupper=upper, blower=lower, sense=sense)
+        flag = self._model.update(
+            H=H, f=problem.linear, A=rows, bupper=upper, blower=lower, sense=sense
+        )
         if flag < 0:
             raise _ProblemRefusedError(f"daqp update failed (exit flag {flag})")
 
@@ -311,7 +317,7 @@ class DAQPBackend(PersistentBackend):
         return flag > 0, np.array(x)  # a copy: the model reuses its buffers
 
     def multipliers(self) -> np.ndarray | None:
-        """DAQP's multipliers of the 3 equality rows (H x + Aᵀλ = 0 in its convention)."""
+        """DAQP's multipliers of the 3 equality rows (H x + f + Aᵀλ = 0 in its convention)."""
         lam, shape = self._lam, self._shape
         if lam is None or shape is None or len(lam) != shape[0] + 3 + shape[2]:
             return None
@@ -363,7 +369,7 @@ class ProxQPDenseBackend(PersistentBackend):
         C, low, up = self._rows(problem)
         qp.init(
             problem.weight_matrix,
-            np.zeros(problem.n),
+            np.zeros(problem.n) if problem.linear is None else problem.linear,
             problem.jacobian,
             problem.error,
             C,
@@ -379,6 +385,7 @@ class ProxQPDenseBackend(PersistentBackend):
         C, low, up = self._rows(problem)
         self._qp.update(
             H=problem.weight_matrix,
+            g=problem.linear,
             A=problem.jacobian,
             b=problem.error,
             C=C,
@@ -503,7 +510,8 @@ class OSQPBackend(PersistentBackend):
         solver = self._osqp.OSQP()
         settings = dict(self.settings)
         settings["warm_starting"] = self.warm_start
-        solver.setup(P, np.zeros(n), A, lower, upper, **settings)
+        q = np.zeros(n) if problem.linear is None else problem.linear
+        solver.setup(P, q, A, lower, upper, **settings)
         self._solver = solver
         self._n = n
         self._sizes = (P_values.size, A_values.size)
@@ -518,7 +526,10 @@ class OSQPBackend(PersistentBackend):
                 f"{self._sizes[0]}/{self._sizes[1]}"
             )
         lower, upper = self._bounds(problem)
-        self._solver.update(Px=P_values, Ax=A_values, l=lower, u=upper)
+        if problem.linear is None:
+            self._solver.update(Px=P_values, Ax=A_values, l=lower, u=upper)
+        else:
+            self._solver.update(q=problem.linear, Px=P_values, Ax=A_values, l=lower, u=upper)
 
     def _run(self) -> tuple[bool, np.ndarray | None]:
         result = self._solver.solve(raise_error=False)

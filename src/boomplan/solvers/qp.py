@@ -1,6 +1,6 @@
 """The step problem as a quadratic program, solved through qpsolvers.
 
-    minimise ½ Δθᵀ W Δθ   subject to   J Δθ = e,   lb ≤ Δθ ≤ ub   (,  G Δθ ≤ h)
+    minimise ½ Δθᵀ W Δθ (+ cᵀΔθ)   subject to   J Δθ = e,   lb ≤ Δθ ≤ ub   (,  G Δθ ≤ h)
 
 The box bounds carry the joint-limit room, the fixed direction of each working
 joint and the mask of non-working joints (lb = ub = 0). Any backend qpsolvers
@@ -158,7 +158,8 @@ class QPStepSolver:
         if self.name in _SPARSE_BACKENDS:
             P, A = sparse.csc_matrix(P), sparse.csc_matrix(A)
             G = None if G is None else sparse.csc_matrix(G)
-        return qpsolvers.Problem(P, np.zeros(step.n), G, h, A, step.error, step.lower, step.upper)
+        q = np.zeros(step.n) if step.linear is None else step.linear
+        return qpsolvers.Problem(P, q, G, h, A, step.error, step.lower, step.upper)
 
     def solve(self, problem: StepProblem) -> StepSolution:
         """Solve ``problem`` with the backend and check the answer."""

@@ -132,6 +132,8 @@ class SNSStepSolver:
         start = time.perf_counter()
         if problem.weights.ndim != 1:
             raise InvalidInputError("SNS takes diagonal weights only")
+        if problem.linear is not None:
+            raise InvalidInputError("SNS cannot solve a step problem with a linear cost term")
         J, e, w = problem.jacobian, problem.error, problem.weights
         lower, upper = problem.lower, problem.upper
         n = problem.n

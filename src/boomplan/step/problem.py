@@ -3,7 +3,7 @@
 For one Newton iteration at configuration Θ, with tip error e = P_goal − P
 (the paper's ΔP, eq. (7)) and position Jacobian J (3 × n):
 
-    minimise   ½ Δθᵀ W Δθ          (Q of eq. (10) when W is diagonal)
+    minimise   ½ Δθᵀ W Δθ (+ cᵀ Δθ)   (Q of eq. (10) when W is diagonal and c absent)
     subject to J Δθ = e
                lb ≤ Δθ ≤ ub
                G Δθ ≤ h          (optional: obstacle clearance rows)
@@ -15,7 +15,9 @@ form (:mod:`boomplan.solvers.closed_form`) and a QP (:mod:`boomplan.solvers.qp`)
 :class:`StepSolution` that has been checked here: a step is used only if its
 equality residual and bound violation are within tolerance. The inequality rows
 G Δθ ≤ h (:mod:`boomplan.obstacles.clearance`) are taken by the QP backends only;
-the checks hold a step to them too.
+the checks hold a step to them too. So is the optional linear term c (beyond the
+paper: awni-smooth's inertia-weighted smoothness term, :mod:`boomplan.methods.smooth`);
+the closed form refuses a problem that has one.
 """
 
 from __future__ import annotations
@@ -85,6 +87,8 @@ class StepProblem:
         inequality_matrix: G, shape (m, n), of the rows G Δθ ≤ h (None: no rows).
             Obstacle rows are in m/rad.
         inequality_bound: h, shape (m,) (m for obstacle rows); None with G None.
+        linear: c, shape (n,), the linear cost term (in the units of W Δθ), or None
+            (the default: no term, the paper's problem). QP backends only.
     """
 
     jacobian: np.ndarray
@@ -94,6 +98,7 @@ class StepProblem:
     upper: np.ndarray
     inequality_matrix: np.ndarray | None = None
     inequality_bound: np.ndarray | None = None
+    linear: np.ndarray | None = None
 
     @property
     def n_inequalities(self) -> int:
@@ -114,6 +119,22 @@ class StepProblem:
     def n(self) -> int:
         """Number of joints (variables)."""
         return self.jacobian.shape[1]
+
+    def gradient(self, dtheta: np.ndarray) -> np.ndarray:
+        """∇(½ΔθᵀWΔθ + cᵀΔθ) = WΔθ + c at a step."""
+        gradient = self.weights * dtheta if self.weights.ndim == 1 else self.weights @ dtheta
+        return gradient if self.linear is None else gradient + self.linear
+
+    def gradient_scale(self, dtheta: np.ndarray, gradient: np.ndarray) -> float:
+        """The norm stationarity is measured against: ‖WΔθ‖ without c, ‖WΔθ‖ + ‖c‖ with c.
+
+        With c the two terms can cancel (the step the term pulls towards may meet the
+        task), so the sum of their norms, not the norm of their sum, sets the scale.
+        """
+        if self.linear is None:
+            return math.sqrt(gradient @ gradient)
+        quadratic = gradient - self.linear
+        return math.sqrt(quadratic @ quadratic) + math.sqrt(self.linear @ self.linear)
 
     @property
     def weight_matrix(self) -> np.ndarray:
@@ -140,15 +161,15 @@ class StepProblem:
         """How far a step is from optimal on its free joints, relative to ‖WΔθ‖.
 
         At the minimiser, on the joints strictly inside their bounds (set F),
-        the gradient of ½ΔθᵀWΔθ is a combination of the rows of J: (WΔθ)_F +
-        J_Fᵀλ = 0 for some multipliers λ (the KKT stationarity condition; with
-        the bounds' multipliers zero on F). Returns min over λ of
-        ‖(WΔθ)_F + J_Fᵀλ‖ / ‖WΔθ‖, 0 for a zero step. The closed form's
-        saturation rule satisfies it too: its free joints solve the problem
-        with the saturated ones held.
+        the gradient of ½ΔθᵀWΔθ (+ cᵀΔθ) is a combination of the rows of J:
+        (WΔθ + c)_F + J_Fᵀλ = 0 for some multipliers λ (the KKT stationarity
+        condition; with the bounds' multipliers zero on F). Returns min over λ of
+        ‖(WΔθ + c)_F + J_Fᵀλ‖ / scale (:meth:`gradient_scale`), 0 for a zero
+        gradient. The closed form's saturation rule satisfies it too: its free
+        joints solve the problem with the saturated ones held.
         """
-        gradient = self.weights * dtheta if self.weights.ndim == 1 else self.weights @ dtheta
-        scale = math.sqrt(gradient @ gradient)
+        gradient = self.gradient(dtheta)
+        scale = self.gradient_scale(dtheta, gradient)
         inside = (dtheta > self.lower + ACTIVE_BOUND_TOLERANCE) & (
             dtheta < self.upper - ACTIVE_BOUND_TOLERANCE
         )
@@ -178,8 +199,9 @@ class StepProblem:
         return math.sqrt(remainder @ remainder) / scale
 
     def cost(self, dtheta: np.ndarray) -> float:
-        """Q = Δθᵀ W Δθ (eq. (10))."""
-        return float(dtheta @ (self.weight_matrix @ dtheta))
+        """Q = Δθᵀ W Δθ (eq. (10)), + 2cᵀΔθ with a linear term (twice the minimised loss)."""
+        quadratic = float(dtheta @ (self.weight_matrix @ dtheta))
+        return quadratic if self.linear is None else quadratic + 2.0 * float(self.linear @ dtheta)
 
     def conditioning(self, free: np.ndarray | None = None) -> float:
         """Condition number of J restricted to the free joints (inf if rank deficient)."""
@@ -379,6 +401,8 @@ def _stationary_with(
     """
     if problem.weights.ndim != 1 or problem.n_inequalities or multipliers.shape != (3,):
         return False
+    if problem.linear is not None:
+        return False  # the full check decides (awni-smooth's problems only)
     gradient = problem.weights * dtheta
     remainder = gradient + problem.jacobian.T @ multipliers
     inside = (dtheta > problem.lower + ACTIVE_BOUND_TOLERANCE) & (
@@ -401,7 +425,7 @@ def _stationary_by_multiplier(problem: StepProblem, dtheta: np.ndarray, toleranc
     "not shown", never "not stationary": the caller then runs the full check.
     Diagonal W only; O(n) work and a dozen small array operations.
     """
-    if problem.weights.ndim != 1:
+    if problem.weights.ndim != 1 or problem.linear is not None:
         return False
     gradient = problem.weights * dtheta
     # The free set exactly as stationarity_residual draws it.
