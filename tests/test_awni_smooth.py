@@ -15,6 +15,7 @@ import boomplan
 from boomplan.errors import InvalidInputError
 from boomplan.paper.cases import paper_case
 from boomplan.result import EventKind
+from boomplan.switches import ramp_windows
 
 #: Unseen moves: (case whose start pose is used, tip displacement in m).
 UNSEEN = {"up-back": (3, (-6.0, 0.0, 3.0)), "forward-down": (5, (4.0, 0.0, -4.0))}
@@ -81,6 +82,42 @@ def test_no_working_joint_stalls_beyond_the_rule(plans, boom):
                 still = joint in step.working and motion[k, i] <= 1e-9
                 run[joint] = run[joint] + 1 if still else 0
                 assert run[joint] <= allowed, f"{name}: {joint} still at sub-trajectory {k + 1}"
+
+
+def test_no_working_joint_stands_still_outside_a_switch_window(plans, boom):
+    """Issue 11's target: a working boom joint that does not move (from plan.q) is inside
+    one of its own switch windows (ramp up, ramp down, the stall rule's window before a
+    stall switch-off), or has stood still for at most stall_steps sub-trajectories (the
+    rule's detection window: it is switched off at the next)."""
+    for name, plan in plans.items():
+        windows = ramp_windows(plan)
+        rule = plan.settings["stall_steps"]
+        motion = np.abs(np.diff(plan.q, axis=0))
+        run = dict.fromkeys(boom.boom_joint_names, 0)
+        for k, step in enumerate(plan.steps, start=1):
+            for joint in boom.boom_joint_names:
+                still = joint in step.working and motion[k - 1, boom.index(joint)] <= 1e-9
+                run[joint] = run[joint] + 1 if still else 0
+                inside = any(w["joint"] == joint and w["first"] <= k <= w["last"] for w in windows)
+                assert inside or run[joint] <= rule, (
+                    f"{name}: {joint} still for {run[joint]} sub-trajectories at {k}, "
+                    "outside its switch windows"
+                )
+
+
+def test_ramp_windows_follow_the_events(plans):
+    """A switch-on opens a ramp-up window of ramp_steps + 1 sub-trajectories that starts
+    where the joint first works; windows lie on the path."""
+    plan = plans["case 4"]
+    ramp = plan.settings["ramp_steps"]
+    ups = [w for w in ramp_windows(plan) if w["kind"] == "up"]
+    ons = [e for e in plan.events if e.kind is EventKind.SWITCH_ON]  # the start's too
+    assert len(ups) == len(ons) > 0
+    for w in ups:
+        assert w["last"] - w["first"] == ramp
+        assert w["joint"] in plan.steps[w["first"] - 1].working
+        assert w["first"] == 1 or w["joint"] not in plan.steps[w["first"] - 2].working
+        assert plan.path.distance[0] <= w["start_m"] < w["end_m"] <= plan.path.distance[-1]
 
 
 def test_task_scaling_is_recorded_when_the_bound_is_widened(boom):

@@ -160,6 +160,7 @@ def test_report_and_figures_are_written(reduced):
     ]
     assert {f"postures_case{c}.png" for c in CASES} <= set(names)
     assert {"fig4_sweep_E1.png", "fig5_sweep_E2.png", "fig7_E1.png", "fig8_E2.png"} <= set(names)
+    assert {f"ramps_case{c}.png" for c in CASES} <= set(names)  # AWNI-smooth's switch windows
     for name in names:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     n_plans = len(CASES) * len(TABLE_METHODS) + len(SWEEP_CASES) * (len(THRESHOLDS_DEG) + 2)

@@ -17,6 +17,9 @@ Files:
 * ``joints_case<N>.png``: joint angles and speeds against path distance, with
   the switching events marked.
 * ``breakdown.png``, ``kinetic_energy.png``: where E1 and E2 accumulate.
+* ``ramps_case<N>.png`` (with an AWNI-smooth row, beyond the paper): the boom
+  joints' speeds of AWNI-QP and AWNI-smooth, with the switch windows shaded
+  (:func:`boomplan.switches.ramp_windows`: ramp up, ramp down, stall rule).
 
 Distances are in metres, angles in degrees, speeds in deg/s.
 """
@@ -34,7 +37,7 @@ from matplotlib.figure import Figure
 from boomplan.metrics import motion_profile
 from boomplan.paper.published import PAPER_E1_J_PER_M, PAPER_E2_RAD_S3, PAPER_TABLE_METHODS
 from boomplan.postures import joint_points
-from boomplan.switches import replacements
+from boomplan.switches import ramp_windows, replacements
 from boomplan.views.figure import new_figure, save_figure
 
 if TYPE_CHECKING:
@@ -142,6 +145,58 @@ def _joints(case: int, runs: dict[str, CaseRun], out: Path) -> str:
         ax.set_xlabel("path distance (m)")
     fig.tight_layout()
     return _save(fig, out, f"joints_case{case}.png")
+
+
+#: Shading of the switch windows by kind (:func:`boomplan.switches.ramp_windows`).
+_WINDOW_COLOURS = {"up": "tab:green", "down": "tab:orange", "stall": "tab:gray"}
+
+#: The rows of the switch-window figure, when the reproduction has them.
+_RAMP_ROWS = ("AWNI-QP", "AWNI-smooth")
+
+
+def _ramps(case: int, runs: dict[str, CaseRun], out: Path) -> str:
+    """Boom joint speeds with the switch windows shaded, AWNI-QP above AWNI-smooth."""
+    keys = [key for key in _RAMP_ROWS if key in runs]
+    fig = new_figure(figsize=(11, 2.9 * len(keys)))
+    axes = fig.subplots(len(keys), 1, squeeze=False)[:, 0]
+    for ax, key in zip(axes, keys, strict=True):
+        result = runs[key].result
+        boom, m = result.boom, result.completed_steps
+        distance = result.path.distance[: m + 1]
+        if m:
+            _, omega, _, _ = motion_profile(result.q, result.path.step_lengths[:m])
+            for i in boom.boom_indices:
+                ax.step(distance[1:], np.degrees(omega[:, i]), where="pre",
+                        label=boom.joint_names[i])  # fmt: skip
+        shaded: set[tuple[str, int, int]] = set()
+        for window in ramp_windows(result):
+            span = (window["kind"], window["first"], window["last"])
+            if span not in shaded:  # joints sharing a window (the start) shade it once
+                shaded.add(span)
+                ax.axvspan(window["start_m"], window["end_m"], alpha=0.18, lw=0,
+                           color=_WINDOW_COLOURS[window["kind"]])  # fmt: skip
+            if window["first"] == 1:
+                continue  # the start from rest: every initial joint ramps up, unlabelled
+            ax.annotate(
+                f"{window['joint']} {window['kind']}",
+                (window["start_m"], 0.02),
+                xycoords=("data", "axes fraction"),
+                fontsize=7,
+                rotation=90,
+                va="bottom",
+            )
+        _switch_lines(ax, result)
+        ax.set_ylabel(f"{key}\nspeed (deg/s)")
+        ax.grid(alpha=0.3)
+    axes[0].set_title(
+        f"Case {case}: boom joint speeds (tip at 1 m/s, from rest); shaded: ramp up "
+        "(green; at the start, from rest), ramp down (orange), stall rule (grey)",
+        fontsize=10,
+    )
+    axes[0].legend(fontsize=7, ncol=6, loc="best")
+    axes[-1].set_xlabel("path distance (m)")
+    fig.tight_layout()
+    return _save(fig, out, f"ramps_case{case}.png")
 
 
 def _bars(ax: Axes, values: dict[int, dict[str, float]], methods: list[str]) -> None:
@@ -260,6 +315,8 @@ def write_figures(repro: Reproduction, out: str | Path) -> dict[str, list[str]]:
     for case, runs in repro.table.items():
         files["postures"].append(_postures(case, runs, out))
         files["joints"].append(_joints(case, runs, out))
+        if "AWNI-smooth" in runs:
+            files.setdefault("ramps", []).append(_ramps(case, runs, out))
     if repro.table:
         files["energy"].append(_energy(repro, "E1", "J/m", PAPER_E1_J_PER_M, out, "fig7_E1.png"))
         files["energy"].append(_energy(repro, "E2", "rad/s³", PAPER_E2_RAD_S3, out, "fig8_E2.png"))

@@ -13,6 +13,10 @@ CAPTIONS = {
     "energy": "E1 and E2 per case and method, ours beside the paper's (Figs. 7, 8).",
     "sweep": "E1 and E2 against Δθ_threshold (Figs. 4, 5).",
     "breakdown": "Where E1 and E2 accumulate; the kinetic energy E1 counts, along the path.",
+    "ramps": (
+        "AWNI-smooth (beyond the paper) beside AWNI-QP: boom joint speeds with the switch "
+        "windows shaded (ramp up, ramp down, the stall rule's window)."
+    ),
 }
 
 
