@@ -105,6 +105,19 @@ def test_no_working_joint_stands_still_outside_a_switch_window(plans, boom):
                 )
 
 
+@pytest.mark.parametrize("name", [f"case {c}" for c in (3, 4, 5, 6)] + list(UNSEEN))
+def test_peak_jerk_after_the_start_transient_is_not_above_it(plans, name):
+    """Issue 11's jerk target at equal tip speed (1 m/s, from rest), the jerk by hand:
+    ω = Δθ/Δt, α and j by backward differences with ω_0 = α_0 = 0."""
+    plan = plans[name]
+    dt = plan.path.step_lengths[: len(plan.q) - 1][:, None]  # s at 1 m/s
+    omega = np.diff(plan.q, axis=0) / dt
+    alpha = np.diff(np.vstack([np.zeros((1, plan.boom.nq)), omega]), axis=0) / dt
+    jerk = np.abs(np.diff(np.vstack([np.zeros((1, plan.boom.nq)), alpha]), axis=0) / dt)
+    start, after = jerk[:3].max(), jerk[3:].max()
+    assert after <= start, f"{name}: peak jerk {after:.3g} after the start's {start:.3g}"
+
+
 def test_ramp_windows_follow_the_events(plans):
     """A switch-on opens a ramp-up window of ramp_steps + 1 sub-trajectories that starts
     where the joint first works; windows lie on the path."""

@@ -184,7 +184,7 @@ class PersistentBackend:
 
     def raw_solve(self, problem: StepProblem) -> tuple[bool, np.ndarray | None]:
         """The bare solve, unchecked: (the solver says found, its x). For benchmarks."""
-        shape = (problem.n, problem.weights.ndim == 2, problem.n_inequalities)
+        shape: tuple[int, ...] = (problem.n, problem.weights.ndim == 2, problem.n_inequalities)
         if problem.linear is not None:  # a linear term (awni-smooth) is set up with its data
             shape = (*shape, 1)
         try:
