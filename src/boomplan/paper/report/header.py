@@ -41,7 +41,8 @@ def header(data: ReportData) -> list[str]:
         "same boom, path, timing and metrics; the paper's claims are judged on NI, WNI and AWNI "
         "only.",
         "* ‡ marks boomplan's own extension of AWNI, not part of the paper either "
-        "(AWNI-smooth: rate-limited switches and a stall rule, QP only; issue 11).",
+        "(AWNI-smooth: rate-limited switches, a stall rule and an inertia-weighted "
+        "smoothness term, QP only; issue 11).",
         "",
     ]
 
