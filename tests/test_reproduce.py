@@ -161,6 +161,19 @@ def test_report_and_figures_are_written(reduced):
     assert {f"postures_case{c}.png" for c in CASES} <= set(names)
     assert {"fig4_sweep_E1.png", "fig5_sweep_E2.png", "fig7_E1.png", "fig8_E2.png"} <= set(names)
     assert {f"ramps_case{c}.png" for c in CASES} <= set(names)  # AWNI-smooth's switch windows
+    # AWNI-smooth's orderings (issue 11): counted from the rows, both readings, in the report.
+    smooth = data["awni_smooth"]
+    for reading, source in (("equal_tip_speed", "cases"), ("equal_actuator_limits", "timed")):
+        part = smooth[f"orderings_{reading}"]
+        assert part["of"] == 6 * len(CASES)
+        held = sum(
+            (runs["AWNI-smooth"][k] < runs["WNI"][k]) + (runs["WNI"][k] < runs["NI"][k])
+            for runs in data[source].values()
+            for k in ("E1", "E2", "actuator_work")
+        )
+        assert part["held"] == held
+    assert "## AWNI-smooth ‡ against WNI and NI" in report
+    assert set(smooth["E2_start_bound"]) == {str(c) for c in CASES}
     for name in names:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     n_plans = len(CASES) * len(TABLE_METHODS) + len(SWEEP_CASES) * (len(THRESHOLDS_DEG) + 2)

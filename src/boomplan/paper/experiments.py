@@ -307,6 +307,7 @@ class Reproduction:
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON document of ``boomplan reproduce --json`` (claims included)."""
+        from boomplan.paper.smooth_orderings import smooth_document
         from boomplan.paper.timed import timed_document
 
         data: dict[str, Any] = {
@@ -360,6 +361,8 @@ class Reproduction:
         }
         data["claims"] = check_claims(data)
         data.update(timed_document(self))  # the second reading (boomplan.paper.timed)
+        # AWNI-smooth's orderings under both readings (beyond the paper, issue 11).
+        data["awni_smooth"] = smooth_document(self, data)
         return data
 
 

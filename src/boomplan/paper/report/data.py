@@ -257,6 +257,8 @@ class ReportData:
     #: ``timed_claims`` and the tip-speed ``claims`` it is compared with), as
     #: :func:`boomplan.paper.timed.timed_section` reads it; empty if it was not run.
     timed: dict[str, Any] = field(default_factory=dict)
+    #: AWNI-smooth's orderings (``awni_smooth``, :mod:`boomplan.paper.smooth_orderings`).
+    smooth: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def from_dict(
@@ -280,6 +282,7 @@ class ReportData:
             runtime_s=data["runtime_s"],
             figures=dict(figures or {}),
             timed={k: data[k] for k in _TIMED_KEYS if k in data} if data.get("timed") else {},
+            smooth=dict(data.get("awni_smooth", {})),
         )
 
     def paper_cases(self) -> dict[int, dict[str, Run]]:

@@ -15,6 +15,7 @@ from boomplan.paper.report.physical import physical
 from boomplan.paper.report.setup import differences
 from boomplan.paper.report.sweep import sweep
 from boomplan.paper.report.tables import table2, table3
+from boomplan.paper.smooth_orderings import smooth_section
 from boomplan.paper.timed import timed_section
 
 __all__ = ["SECTIONS", "Section", "render_report", "write_report"]
@@ -28,6 +29,11 @@ def timed(data: ReportData) -> list[str]:
     return timed_section(data.timed)
 
 
+def smooth(data: ReportData) -> list[str]:
+    """AWNI-smooth's orderings (:mod:`boomplan.paper.smooth_orderings`, beyond the paper)."""
+    return smooth_section(data.smooth)
+
+
 #: The sections, in the order they appear in REPORT.md.
 SECTIONS: tuple[Section, ...] = (
     header,
@@ -38,6 +44,7 @@ SECTIONS: tuple[Section, ...] = (
     accumulation,
     sweep,
     timed,
+    smooth,
     differences,
     figures,
 )
