@@ -31,7 +31,10 @@ Prints, and writes to ``benchmarks/results/awni_smooth.md`` (``--output ''``: no
      (``timing.limits.default_jerk_limits``), a jerk-limited time law;
    * for E2, the share of E2 in the eight largest sub-trajectory jerks of the joint
      that sets it (without a jerk limit the time-optimal law's acceleration jumps at
-     grid points: those jumps, not the plan, make most of E2).
+     grid points: those jumps, not the plan, make most of E2);
+   * for E1, E1 over its rest-to-rest floor (1/Z) Σ_i (2 max_t KE_i − KE_i,last),
+     KE_i = ½ J_i ω_i² (each joint's kinetic energy rises from rest to its peak and
+     falls back): near 1, E1 compares the joints' peak speeds, which the time law sets.
 """
 
 from __future__ import annotations
@@ -168,6 +171,14 @@ def _top_share(ev, timed) -> float:
     return float(np.sort(j)[-8:].sum() / j.sum())
 
 
+def _e1_floor_ratio(ev, timed, boom) -> float:
+    """E1 over (1/Z) Σ_i (2 max_t KE_i − KE_i at the last sub-trajectory), KE_i = ½ J_i ω_i²."""
+    dt = np.maximum(np.diff(timed.waypoint_times), 1e-12)
+    kinetic = 0.5 * boom.axis_inertias * (np.diff(timed.waypoints, axis=0) / dt[:, None]) ** 2
+    floor = float((2 * kinetic.max(axis=0) - kinetic[-1]).sum()) / ev.path_length
+    return ev.E1 / floor
+
+
 def _orderings(figures: dict[int, dict[str, tuple[float, ...]]], smooth: str) -> list[str]:
     """The orderings that fail, as 'case N METRIC: A<B'."""
     failed = []
@@ -190,8 +201,9 @@ READINGS = (
 def timed(boom, out: list[str]) -> None:
     out += ["## Equal actuator limits (time_parameterize, URDF speeds, common acceleration)", ""]
     out.append("| case | planner | E1 (J/m) | E2 (rad/s³) | work (J/m) | duration (s) "
-               "| E2 top-8 share | E1 with j_max | E2 with j_max | work with j_max |")  # fmt: skip
-    out.append("|---" * 10 + "|")
+               "| E2 top-8 share | E1 / floor | E1 with j_max | E2 with j_max "
+               "| work with j_max |")  # fmt: skip
+    out.append("|---" * 11 + "|")
     jm = default_jerk_limits(boom.velocity_limits)
     plain: dict[int, dict[str, tuple[float, ...]]] = {}
     jerk_limited: dict[int, dict[str, tuple[float, ...]]] = {}
@@ -208,7 +220,8 @@ def timed(boom, out: list[str]) -> None:
             jerk_limited[case][label] = (evj.E1, evj.E2, evj.actuator_work)
             out.append(
                 f"| {case} | {label} | {ev.E1:.4g} | {ev.E2:.4g} | {ev.actuator_work:.4g} "
-                f"| {ev.duration:.2f} | {_top_share(ev, timing):.2f} | {evj.E1:.4g} "
+                f"| {ev.duration:.2f} | {_top_share(ev, timing):.2f} "
+                f"| {_e1_floor_ratio(ev, timing, boom):.3f} | {evj.E1:.4g} "
                 f"| {evj.E2:.4g} | {evj.actuator_work:.4g} |"
             )
     out += ["", "Orderings awni-smooth < WNI < NI (24 = 4 cases × 3 figures × 2):", ""]
