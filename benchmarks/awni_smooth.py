@@ -27,6 +27,8 @@ Prints, and writes to ``benchmarks/results/awni_smooth.md`` (``--output ''``: no
    * ``smoothness=0``: without the inertia-weighted smoothness term;
    * ``max_working=6``: every boom joint may work (not AWNI any more: it tests
      whether the four-joint working set is what costs the ordering);
+   * ``physical_weights`` ``"inertia"`` (M_ii) and ``"gravity"`` (|g_i|) in place of
+     [6, 5, 4, 3, 2, 1];
    * ``j_max``: the same plans timed with the library's default jerk limit
      (``timing.limits.default_jerk_limits``), a jerk-limited time law;
    * for E2, the share of E2 in the eight largest sub-trajectory jerks of the joint
@@ -195,6 +197,8 @@ READINGS = (
     ("AWNI-smooth", {}, False),
     ("smoothness=0", {"smoothness": 0.0}, False),
     ("max_working=6", {"max_working": 6}, False),
+    ("inertia weights", {"physical_weights": "inertia"}, False),
+    ("gravity weights", {"physical_weights": "gravity"}, False),
 )
 
 

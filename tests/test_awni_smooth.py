@@ -133,6 +133,21 @@ def test_ramp_windows_follow_the_events(plans):
         assert plan.path.distance[0] <= w["start_m"] < w["end_m"] <= plan.path.distance[-1]
 
 
+def test_ramp_down_windows_run_from_the_threshold_to_the_switch_off(boom):
+    """Case 1 (boom6 reaches its threshold): a ramp-down window opens at the joint's
+    threshold event and closes at its switch-off, and the joint slows down across it."""
+    plan = _plan(boom, 1)
+    downs = [w for w in ramp_windows(plan) if w["kind"] == "down"]
+    assert downs, "the test needs a joint past its threshold"
+    motion = np.abs(np.diff(plan.q, axis=0))
+    for w in downs:
+        events = {(e.kind, e.step) for e in plan.events if e.joint == w["joint"]}
+        assert (EventKind.THRESHOLD, w["first"]) in events
+        assert (EventKind.SWITCH_OFF, w["last"]) in events or w["last"] == plan.completed_steps
+        i = boom.index(w["joint"])
+        assert motion[w["last"] - 1, i] < motion[w["first"] - 1, i], w
+
+
 def test_task_scaling_is_recorded_when_the_bound_is_widened(boom):
     """With a tiny ā the rate box cannot hold: the plan completes, and the sub-trajectories
     whose speed change exceeds ā Δt are exactly those with a task-scaling event."""
@@ -163,6 +178,33 @@ def test_physical_weights_plan(boom):
     plan = _plan(boom, 4, physical_weights="inertia")
     assert plan.ok, plan.message
     assert_plan_invariants(plan, tolerance=1e-4, max_boom_moving=4, no_reversal=True)
+
+
+@pytest.mark.parametrize("kind", ["inertia", "gravity"])
+def test_physical_weights_enter_eq_18(boom, kind):
+    """T_i = 6 · x_i / max_j x_j with x = M_ii(θ) (CRBA) or |g_i(θ)| (RNEA, zero speed) at
+    the start of the sub-trajectory, then eq. (18) (nearest boundary, S_i = 0) by hand."""
+    case = paper_case(3)
+    plan = boomplan.plan(boom, case.start(boom), case.path(boom), method="awni-smooth",
+                         physical_weights=kind, boundary_rule="nearest")  # fmt: skip
+    assert plan.completed_steps > 10, plan.message  # (it need not complete: only the weights)
+    idx = list(boom.boom_indices)
+    k = 10  # past the first ramp window, no joint past its threshold
+    q = plan.q[k]
+    if kind == "inertia":
+        raw = np.diag(boom.mass_matrix(q))[idx]
+    else:
+        raw = np.abs(boom.joint_torques(q, np.zeros(boom.nq), np.zeros(boom.nq)))[idx]
+    T = dict(zip(idx, 6.0 * raw / raw.max(), strict=True))
+    threshold = np.radians(5.0)
+    for joint in plan.steps[k].working:
+        i = boom.index(joint)
+        if i not in T:
+            continue
+        lower, upper = boom.lower[i], boom.upper[i]
+        bound = upper if upper - q[i] <= q[i] - lower else lower
+        expected = T[i] * threshold / abs(bound - q[i])
+        assert plan.steps[k].weights[i] == pytest.approx(expected, rel=1e-9), joint
 
 
 def test_unlocked_directions_still_switch(boom):

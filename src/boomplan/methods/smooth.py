@@ -199,6 +199,8 @@ class SmoothPolicy(WorkingSetPolicy):
         self.T[idx] = raw / float(raw.max()) * float(max(_default_max(len(idx)), 1.0))
         if self.settings.state_weights is None:
             self.S[idx] = self.T[idx]
+        # eq. (18) in begin_target reads these plain-float copies, not T and S.
+        self._T_list, self._S_list = self.T.tolist(), self.S.tolist()
 
     def build_problem(self, q: np.ndarray, jacobian: np.ndarray, error: np.ndarray) -> StepProblem:
         """AWNI's bounds intersected with the rate box (widened where it must be), and the
