@@ -124,37 +124,52 @@ def invariants(plan) -> dict[str, Any]:
     }
 
 
+def _row(name: str, label: str, plan) -> tuple[str, tuple[bool, bool, bool]]:
+    """A table row of one plan, and its three targets (stalls, jerk, invariants)."""
+    outside, inside = stalls(plan)
+    start, after = jerk(plan)
+    inv = invariants(plan)
+    row = (
+        f"| {name} | {label} | {plan.status} | {outside} | {inside} | {start:.3g} "
+        f"| {after:.3g} | {inv['moving']} | {inv['rev']} | {inv['crossed']} "
+        f"| {inv['err']:.3f} | {inv['scaled']} |"
+    )
+    return row, (outside == 0, after <= start, bool(inv["ok"]))
+
+
+#: awni-smooth readings whose targets are counted too (rows shown for the default only).
+TARGET_READINGS = (
+    ("awni-smooth", {}),
+    ("inertia weights", {"physical_weights": "inertia"}),
+    ("gravity weights", {"physical_weights": "gravity"}),
+)
+
+
 def geometry(boom, out: list[str]) -> None:
     out += ["## Equal tip speed (1 m/s, from rest)", ""]
     out.append("| move | method | status | stalled | in rule window | jerk start | jerk after "
                "| moving ≤ | reversals | crossed | max err (mm) | task scaling |")  # fmt: skip
     out.append("|---" * 12 + "|")
-    targets = {"stalls": [], "jerk": [], "invariants": []}
+    targets: dict[str, list[tuple[bool, bool, bool]]] = {k: [] for k, _ in TARGET_READINGS}
     for name, (case, move) in MOVES.items():
         q0, path = path_of(boom, case, move)
-        for method in ("awni", "awni-smooth"):
-            plan = boomplan.plan(boom, q0, path, method=method, formulation="qp")
-            outside, inside = stalls(plan)
-            start, after = jerk(plan)
-            inv = invariants(plan)
-            out.append(
-                f"| {name} | {method} | {plan.status} | {outside} | {inside} | {start:.3g} "
-                f"| {after:.3g} | {inv['moving']} | {inv['rev']} | {inv['crossed']} "
-                f"| {inv['err']:.3f} | {inv['scaled']} |"
-            )
-            if method == "awni-smooth":
-                targets["stalls"].append(outside == 0)
-                targets["jerk"].append(after <= start)
-                targets["invariants"].append(inv["ok"])
+        awni = boomplan.plan(boom, q0, path, method="awni", formulation="qp")
+        out.append(_row(name, "awni", awni)[0])
+        for label, options in TARGET_READINGS:
+            plan = boomplan.plan(boom, q0, path, method="awni-smooth", **options)
+            row, met = _row(name, label, plan)
+            targets[label].append(met)
+            if label == "awni-smooth":
+                out.append(row)
     n = len(MOVES)
-    out += ["", "Targets (awni-smooth, cases 3–6 and the unseen moves):", ""]
-    out.append(
-        f"* 0 stalled working joints outside a switch window: {sum(targets['stalls'])} of {n}"
-    )
-    out.append(
-        f"* peak jerk after the start transient ≤ the start's: {sum(targets['jerk'])} of {n}"
-    )
-    out.append(f"* every invariant: {sum(targets['invariants'])} of {n}")
+    out += ["", "Targets (cases 3–6 and the unseen moves):", ""]
+    for label, met in targets.items():
+        stalled, jerks, kept = (sum(m[i] for m in met) for i in range(3))
+        out.append(
+            f"* {label}: 0 stalled working joints outside a switch window {stalled} of {n}; "
+            f"peak jerk after the start transient ≤ the start's {jerks} of {n}; "
+            f"every invariant {kept} of {n}"
+        )
     out.append("")
 
 
