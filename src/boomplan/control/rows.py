@@ -21,6 +21,8 @@ Units: m, rad; h in m (the controller scales it by ξ / dt).
 
 from __future__ import annotations
 
+import math
+
 import coal
 import numpy as np
 import pinocchio as pin
@@ -79,6 +81,7 @@ class DamperRows:
         )
         self._sections: np.ndarray = np.zeros(0, dtype=int)
         self._covered = np.zeros(self._distance_ref.shape, dtype=bool)
+        self._watch: list[int] = []  # end points of the rows' sections
         self._room_others = -np.inf
         # lever_i: no point of the boom is farther than this from joint i's axis, m
         # (the sections beyond it stretched end to end, the largest radius, and for the
@@ -96,9 +99,10 @@ class DamperRows:
             shift = q - self._q_ref
             # First the joint-space bound: no point moves more than Σ|Δq_i| · lever_i.
             rough = float(np.abs(shift) @ self._lever)
-            if rough <= REUSE_MOTION and rough < self._room_others:
+            if rough < self._room_others:  # no pair beyond the band can have reached it
                 G, h, pairs = self._rows
-                return G, h - G @ shift, pairs
+                if rough <= REUSE_MOTION or self._rows_still_valid(data, shift):
+                    return G, h - G @ shift, pairs
         points = self._points
         for k, j in enumerate(self._joints):
             points[k] = data.oMi[j].translation
@@ -110,6 +114,17 @@ class DamperRows:
             if moved <= REUSE_MOTION and self._others_clear(motion):
                 return G, h - G @ shift, pairs
         return self._measure(q, data)
+
+    def _rows_still_valid(self, data: pin.Data, shift: np.ndarray) -> bool:
+        """Whether the rows' own sections moved at most REUSE_MOTION (their end points only)."""
+        points, ref = self._points, self._points_ref
+        moved = 0.0
+        for k in self._watch:
+            M = data.oMf[self._tip] if k == len(self._joints) else data.oMi[self._joints[k]]
+            points[k] = M.translation
+            d = points[k] - ref[k]
+            moved = max(moved, float(d @ d))
+        return math.sqrt(moved) + self._radius * float(np.abs(shift).sum()) <= REUSE_MOTION
 
     def _section_motion(self, rotation: float) -> np.ndarray:
         """Most any point of each section has moved since the last measurement, m."""
@@ -165,6 +180,7 @@ class DamperRows:
         for p in pairs:
             self._covered[p.section, p.obstacle] = True
         self._sections = np.array(sorted({p.section for p in pairs}), dtype=int)
+        self._watch = sorted({int(k) + e for k in self._sections for e in (0, 1)})
         # How far the pairs beyond the band are from it (their lower bounds), m.
         others = self._distance_ref[~self._covered]
         self._room_others = float(others.min(initial=np.inf)) - self._within
