@@ -78,6 +78,8 @@ class _Workspace:
         self.model: daqp.Model | None = None
         #: The last solve failed: check the next answers (see :meth:`solve`).
         self.failed = True
+        #: f was changed since the last solve.
+        self.f_changed = True
 
     def solve(self) -> tuple[bool, np.ndarray]:
         """Solve from the buffers, warm-started from the last solve.
@@ -123,9 +125,9 @@ class _Workspace:
             flag = self.model.setup(self.H, self.f, self.A, self.upper, self.lower, self.sense)[0]
             self.model.settings = SETTINGS
         else:
-            flag = self.model.update(
-                H=self.H, f=self.f, A=self.A, bupper=self.upper, blower=self.lower
-            )
+            f = self.f if self.f_changed else None  # only what changed is passed
+            flag = self.model.update(H=self.H, f=f, A=self.A, bupper=self.upper, blower=self.lower)
+        self.f_changed = False
         if flag < 0:
             return False, self.f
         x, _, exitflag, _ = self.model.solve()
@@ -202,7 +204,10 @@ class CycleQP:
             self._load(w)
             self._slack_stale = False
         w.H.flat[self._diagonal[slack]] = weights
-        w.f[n] = -SCALE_PRICE if maximise else SCALE_PRICE
+        price = -SCALE_PRICE if maximise else SCALE_PRICE
+        if w.f[n] != price:
+            w.f[n] = price
+            w.f_changed = True
         w.A[:3, :n] = J
         np.negative(u, out=w.A[:3, n])
         w.lower[:n] = lo
