@@ -435,11 +435,21 @@ class TipController:
         ``wake``: the dormant joints are free (either sign) instead of held.
         """
         boom, lo, hi, qd, a_dt, q = self.boom, self._lo, self._hi, self._qd, self._a_dt, self._q
-        if (q > self._free_lo).all() and (q < self._free_hi).all():
+        if self.rules.version != self._rules_version:
+            self._masks = {False: self._lock_masks(False), True: self._lock_masks(True)}
+            self._rules_version = self.rules.version
+        masks = self._masks[wake]
+        dir_lo, dir_hi, held, self._pending, self._any_held, self._any_pending = masks[:6]
+        self._c_held, self._c_pending, self._budget_row = masks[6:9]
+        self._wake = wake
+        if accelerate and (q > self._free_lo).all() and (q < self._free_hi).all():
             # Every joint farther from its limits than it travels braking from v_max:
-            # the viable bound is above v_max (viable_speed is monotone in the room).
-            hi[:] = self.v_max
-            lo[:] = self._minus_v_max
+            # the viable bound is above v_max (viable_speed is monotone in the room), so
+            # the bounds are the acceleration step within ±v_max and the direction locks.
+            np.add(qd, a_dt, out=hi)
+            np.minimum(hi, masks[9], out=hi)
+            np.subtract(qd, a_dt, out=lo)
+            np.maximum(lo, masks[10], out=lo)
         else:
             n, room, viable = boom.nq, self._room, self._viable
             np.subtract(boom.upper, q, out=room[:n])
@@ -447,27 +457,20 @@ class TipController:
             viable_speed(room, self._a_dt2, self.dt, viable)
             np.minimum(self.v_max, viable[:n], out=hi)
             np.maximum(self._minus_v_max, np.negative(viable[n:], out=viable[n:]), out=lo)
-        if accelerate:
-            np.minimum(hi, qd + a_dt, out=hi)
-            np.maximum(lo, qd - a_dt, out=lo)
-        if self.rules.version != self._rules_version:
-            self._masks = {False: self._lock_masks(False), True: self._lock_masks(True)}
-            self._rules_version = self.rules.version
-        masks = self._masks[wake]
-        dir_lo, dir_hi, held, self._pending, self._any_held, self._any_pending = masks[:6]
-        self._c_held, self._c_pending, self._budget_row = masks[6:]
-        self._wake = wake
-        np.maximum(lo, dir_lo, out=lo)
-        np.minimum(hi, dir_hi, out=hi)
+            if accelerate:
+                np.minimum(hi, qd + a_dt, out=hi)
+                np.maximum(lo, qd - a_dt, out=lo)
+            np.maximum(lo, dir_lo, out=lo)
+            np.minimum(hi, dir_hi, out=hi)
         if self._any_held:
             # A held joint stops as fast as its acceleration limit allows (0 once at rest).
             if accelerate:
                 value = np.minimum(np.maximum(0.0, qd - a_dt), qd + a_dt)
-                lo[held] = value[held]
-                hi[held] = value[held]
+                np.copyto(lo, value, where=held)
+                np.copyto(hi, value, where=held)
             else:
-                lo[held] = 0.0
-                hi[held] = 0.0
+                np.copyto(lo, 0.0, where=held)
+                np.copyto(hi, 0.0, where=held)
         cap, slew = self.tip_speed_cap, boom.slew_index
         if cap is not None and slew is not None and not held[slew]:
             reach = float(np.sqrt(self._J[:, slew] @ self._J[:, slew]))
@@ -498,6 +501,8 @@ class TipController:
             np.where(held, c, 0.0),
             np.where(open_sign, c, 0.0),
             row,
+            np.minimum(self.v_max, np.where(direction < 0, 0.0, np.inf)),
+            np.maximum(-self.v_max, np.where(direction > 0, 0.0, -np.inf)),
         )
 
     def _rows_and_budget(self, fresh: bool = True) -> None:

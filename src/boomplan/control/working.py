@@ -128,6 +128,7 @@ class MoveRules:
         self._S = np.zeros(nq)
         self._ramping = np.zeros(nq, dtype=bool)
         self._span = np.zeros(nq)
+        self._ramp_end = np.inf
         self._margin = np.zeros(nq)
         self._watch_at = np.full(nq, np.inf)
         self._watch_sign = np.ones(nq)
@@ -152,6 +153,8 @@ class MoveRules:
             self._q_ref, boom.lower, boom.upper, sign, self.threshold
         )
         self._span = np.abs(self.boundary - self.threshold_at)
+        # After this, no joint is within ramp_time of its switch-on (eq. (18)'s S_i).
+        self._ramp_end = float(self.switched_on.max()) + self.ramp_time
         # Switching watches the active boom joints: (q − θ_threshold)·d ≥ 0 is past it.
         active = self.working & self.is_boom & (self.direction != 0)
         self._watch_at = np.where(active, self.threshold_at, np.inf)
@@ -282,11 +285,14 @@ class MoveRules:
         if not self.adaptive:
             return self.weights
         w, S = self.weights, self._S
-        np.subtract(t, self.switched_on, out=S)
-        np.less(S, self.ramp_time, out=self._ramping)
-        np.logical_or(self._ramping, self.decelerating, out=self._ramping)
-        np.multiply(self._ramping, self.T, out=S)
-        S += self.T  # T_i + S_i, with S_i = T_i while ramping or decelerating
+        if t < self._ramp_end or self.decelerating.any():
+            np.subtract(t, self.switched_on, out=S)
+            np.less(S, self.ramp_time, out=self._ramping)
+            np.logical_or(self._ramping, self.decelerating, out=self._ramping)
+            np.multiply(self._ramping, self.T, out=S)
+            S += self.T  # T_i + S_i, with S_i = T_i while ramping or decelerating
+        else:
+            S = self.T  # no joint ramping or decelerating: S_i = 0
         np.subtract(self.boundary, q, out=w)
         np.abs(w, out=w)
         np.maximum(w, ON_BOUNDARY, out=w)
