@@ -404,3 +404,30 @@ def test_slack_form_only_where_no_velocity_is_on_the_line(boom, q_paper):
         assert result.status == 2  # infeasible
         checked += 1
     assert checked > 10
+
+
+def test_cycle_bounds_equal_the_viable_speed_rule(boom, q_paper):
+    """White box: lo/hi of a cycle (with the shortcut far from the limits) equal the rule
+    recomputed directly: min(v_max, viable(room), q̇ + a dt) and the direction locks."""
+    rng = np.random.default_rng(11)
+    controller = boomplan.TipController(boom, q_paper)
+    controller.step([0.0, 0.0, 0.3])  # a move: directions locked
+    dt, a_dt = controller.dt, controller.a_max * controller.dt
+    for k in range(200):
+        margin = 0.5 if k % 2 else 0.0  # half the poses far from every limit
+        controller._q = rng.uniform(boom.lower + margin, boom.upper - margin)
+        controller._qd = rng.uniform(-1, 1, boom.nq) * controller.v_max
+        controller._bounds()
+        qd = controller._qd
+        up = viable_speed(boom.upper - controller._q, a_dt, dt, np.empty(boom.nq))
+        down = viable_speed(controller._q - boom.lower, a_dt, dt, np.empty(boom.nq))
+        hi = np.minimum.reduce([controller.v_max, up, qd + a_dt])
+        lo = np.maximum.reduce([-controller.v_max, -down, qd - a_dt])
+        free = ~controller._held
+        d = controller.rules.direction
+        locked = free & ~controller._pending
+        hi = np.where(locked & (d < 0), np.minimum(hi, 0.0), hi)
+        lo = np.where(locked & (d > 0), np.maximum(lo, 0.0), lo)
+        lo = np.minimum(lo, hi)
+        assert np.allclose(controller._hi[free], hi[free], rtol=0, atol=1e-15)
+        assert np.allclose(controller._lo[free], lo[free], rtol=0, atol=1e-15)
