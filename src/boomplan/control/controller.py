@@ -12,7 +12,8 @@ DAQP called directly, warm-started) under
 * the hydraulic budget Σ c_i |q̇_i| ≤ Q_pump (:mod:`boomplan.control.budget`);
 * obstacle rows in velocity-damper form (Faverjon & Tournassoud 1987):
   n·J_p q̇ ≥ −ξ (d − d_safe)/dt for every section–obstacle pair near the
-  clearance, with coal's distances (:class:`boomplan.obstacles.ClearanceField`);
+  clearance, with coal's distances (:mod:`boomplan.control.rows`: the field's rows on
+  this cycle's kinematics, coal called only for pairs that can be within the band);
 * a slow-down near singularities and an optional tip-speed cap (:mod:`boomplan.control.caps`).
 
 The tip velocity is a task with a scale: J q̇ = s·u with s ∈ [0, 1] as large as
