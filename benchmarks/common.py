@@ -22,6 +22,7 @@ import numpy as np
 
 import boomplan
 import boomplan.planning.planner
+from boomplan.io import atomic_write_text
 
 #: The folder of the benchmark scripts, and where their tables go by default.
 HERE = Path(__file__).resolve().parent
@@ -101,6 +102,36 @@ def header(title: str, command: str, settings: dict[str, object]) -> str:
     return "\n".join(lines)
 
 
+def load_now() -> str:
+    """The 1/5/15-minute load averages to one decimal ("1.9, 3.1, 4.0")."""
+    return ", ".join(f"{v:.1f}" for v in os.getloadavg())
+
+
+def utc_now() -> str:
+    """The time a run starts, for its results file ("2026-12-16 08:15 UTC")."""
+    return time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+
+
+def run_settings_table(started: str, load_before: str, rows: Sequence[tuple[str, str]]) -> str:
+    """The settings table that opens a timed results file (speed.md, timing.md).
+
+    Date, cores and the load average at the start and at the end of the run
+    (``load_before`` from :func:`load_now` at the start; the end is read now),
+    then the script's own ``rows`` (setting, value). benchmarks/readme_figures.py
+    reads these rows by name.
+    """
+    lines = [
+        "| setting | value |",
+        "| --- | --- |",
+        f"| date | {started} |",
+        f"| cores available | {len(os.sched_getaffinity(0))} |",
+        f"| load average (1, 5, 15 min) at start | {load_before} |",
+        f"| load average (1, 5, 15 min) at end | {load_now()} |",
+        *(f"| {name} | {value} |" for name, value in rows),
+    ]
+    return "\n".join(lines)
+
+
 def command_line(script: str, argv: Sequence[str] | None) -> str:
     """How the benchmark was run, for its header."""
     args = list(argv) if argv is not None else sys.argv[1:]
@@ -144,7 +175,7 @@ def write_report(lines: Sequence[str], out: str | Path) -> str:
     report = "\n".join(lines)
     print(report)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
-    Path(out).write_text(report, encoding="utf-8")
+    atomic_write_text(Path(out), report)
     print(f"wrote {out}")
     return report
 

@@ -1,6 +1,6 @@
 """Hand-made single-line mutants of the rules the tests must pin, and which test kills each.
 
-    python benchmarks/mutants.py [--only NAME,...] [--timeout 600] [--list]
+    python benchmarks/mutants.py [--only NAME,...] [--timeout 600] [--list] [--out FILE]
 
 Each mutant replaces one line of boomplan's source by a wrong one (a reversed
 comparison, a dropped term, the other limit). The repository is copied to a
@@ -14,6 +14,10 @@ named is only where the line was when the mutant was written), so that code
 moved between modules is still found; a line that is no longer there is
 reported as "not found" and one that is there more than once as "ambiguous",
 rather than mutated at a guess.
+
+The table (mutant, outcome, killing test, seconds) is printed and written to
+``results/mutants.md`` (through ``boomplan.io``, with the machine and versions in
+its header); ``--only`` runs leave the file alone unless ``--out`` is given.
 """
 
 from __future__ import annotations
@@ -29,6 +33,10 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from common import RESULTS, command_line, header, markdown_table
+
+from boomplan.io import atomic_write_text
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -39,61 +47,108 @@ class Mutant:
     original: str  # the line's code, stripped
     mutated: str  # the replacement, stripped (indentation is kept)
     tests: tuple[str, ...]  # test files (or node ids) to run
+    #: When the line occurs more than once: take the first occurrence after the line
+    #: whose code is ``after`` (in the same file).
+    after: str | None = None
 
 
 #: Test files per rule, the most specific first (a survivor runs them all).
 AWNI_TESTS = ("tests/test_awni_rules.py", "tests/test_planner.py")
 CLAIM_TESTS = ("tests/test_claim_verdicts.py", "tests/test_reproduce.py")
+DIRECTION_TESTS = ("tests/test_limits.py", *AWNI_TESTS)
+WEIGHT_TESTS = ("tests/test_weights.py", "tests/test_lean_policy.py", "tests/test_metrics.py")
+PLANNER_TESTS = ("tests/test_planner.py", "tests/test_awni_rules.py")
 SOLVER_TESTS = ("tests/test_solver_faults.py", "tests/test_backends.py", "tests/test_step.py")
 
 MUTANTS = (
-    # ---------------------------------------------------------------- eq. (18)
+    # ---------------------------------------------------------------- eq. (18), the planner's
+    # One joint in plain floats (weights.adaptive.adaptive_weight): what AWNI plans with.
     Mutant(
         "eq18 sum: T − S",
         "weights/adaptive.py",
-        "return (np.asarray(T, dtype=float) + np.asarray(S, dtype=float)) * factor",
-        "return (np.asarray(T, dtype=float) - np.asarray(S, dtype=float)) * factor",
+        "return (T + S) * factor",
+        "return (T - S) * factor",
         AWNI_TESTS,
     ),
     Mutant(
         "eq18 sum: S dropped",
         "weights/adaptive.py",
-        "return (np.asarray(T, dtype=float) + np.asarray(S, dtype=float)) * factor",
-        "return np.asarray(T, dtype=float) * factor",
+        "return (T + S) * factor",
+        "return T * factor",
         AWNI_TESTS,
     ),
     Mutant(
         "eq18 factor inverted",
         "weights/adaptive.py",
-        "factor = np.where(away, span / np.where(away, distance, 1.0), np.inf)",
-        "factor = np.where(away, distance / span, np.inf)",
+        "factor = span / distance if distance > ON_BOUNDARY else math.inf",
+        "factor = distance / span if distance > ON_BOUNDARY else math.inf",
         AWNI_TESTS,
     ),
     Mutant(
         "eq18 factor squared",
         "weights/adaptive.py",
-        "factor = np.where(away, span / np.where(away, distance, 1.0), np.inf)",
-        "factor = np.where(away, (span / np.where(away, distance, 1.0)) ** 2, np.inf)",
+        "factor = span / distance if distance > ON_BOUNDARY else math.inf",
+        "factor = (span / distance) ** 2 if distance > ON_BOUNDARY else math.inf",
         AWNI_TESTS,
     ),
     Mutant(
-        "eq18 boundary: limit against the direction",
+        "eq18 boundary: lower limit for a joint moving up",
         "weights/adaptive.py",
-        "return np.where(direction > 0, upper, np.where(direction < 0, lower, nearer))",
-        "return np.where(direction > 0, lower, np.where(direction < 0, upper, nearer))",
+        "boundary = upper",
+        "boundary = lower",
+        AWNI_TESTS,
+    ),
+    Mutant(
+        "eq18 boundary: upper limit for a joint moving down",
+        "weights/adaptive.py",
+        "boundary = lower",
+        "boundary = upper",
         AWNI_TESTS,
     ),
     Mutant(
         "eq18 boundary: farther limit when free",
         "weights/adaptive.py",
-        "nearer = np.where(upper - q <= q - lower, upper, lower)",
-        "nearer = np.where(upper - q <= q - lower, lower, upper)",
+        "boundary = upper if upper - q_original <= q_original - lower else lower",
+        "boundary = lower if upper - q_original <= q_original - lower else upper",
         AWNI_TESTS,
     ),
+    # (Not a mutant: the threshold's side, ``threshold = boundary ± margin``, is
+    # equivalent for the weight, where only span = |θ_boundary − θ_threshold| enters; it
+    # matters for switching, below.)
+    # ---------------------------------------------------------------- eq. (18), vectorised
+    # The array form (weights.adaptive.adaptive_weights): the tip controller's, and the
+    # reference the planner's float form must equal.
     Mutant(
-        # The array form's sign is equivalent for eq. (18) (only |θ_b − θ_th| enters); the
-        # scalar form decides when a joint is past its threshold.
-        "threshold on the outside of the boundary",
+        "eq18 (arrays) sum: T − S",
+        "weights/adaptive.py",
+        "return (np.asarray(T, dtype=float) + np.asarray(S, dtype=float)) * factor",
+        "return (np.asarray(T, dtype=float) - np.asarray(S, dtype=float)) * factor",
+        WEIGHT_TESTS,
+    ),
+    Mutant(
+        "eq18 (arrays) factor inverted",
+        "weights/adaptive.py",
+        "factor = np.where(away, span / np.where(away, distance, 1.0), np.inf)",
+        "factor = np.where(away, distance / span, np.inf)",
+        WEIGHT_TESTS,
+    ),
+    Mutant(
+        "eq18 (arrays) boundary: limit against the direction",
+        "weights/adaptive.py",
+        "return np.where(direction > 0, upper, np.where(direction < 0, lower, nearer))",
+        "return np.where(direction > 0, lower, np.where(direction < 0, upper, nearer))",
+        WEIGHT_TESTS,
+    ),
+    Mutant(
+        "eq18 (arrays) boundary: farther limit when free",
+        "weights/adaptive.py",
+        "nearer = np.where(upper - q <= q - lower, upper, lower)",
+        "nearer = np.where(upper - q <= q - lower, lower, upper)",
+        WEIGHT_TESTS,
+    ),
+    Mutant(
+        # The scalar form decides when a joint is past its threshold (switching).
+        "switching threshold on the outside of the boundary",
         "weights/adaptive.py",
         "return boundary + (-1.0 if boundary == upper else 1.0) * margin",
         "return boundary + (1.0 if boundary == upper else -1.0) * margin",
@@ -138,24 +193,31 @@ MUTANTS = (
     # ---------------------------------------------------------------- direction bounds
     Mutant(
         "direction bound: forward joints may go back",
-        "methods/paper.py",
-        "lower[setup.forward_only] = np.minimum(back_to_start[setup.forward_only], 0.0)",
-        "lower[setup.forward_only] = np.minimum(lower[setup.forward_only], 0.0)",
-        AWNI_TESTS,
+        "limits/direction.py",
+        "self._lower_free = np.where(self.forward_only, 0.0, -np.inf)",
+        "self._lower_free = np.where(self.forward_only, -np.inf, -np.inf)",
+        DIRECTION_TESTS,
     ),
     Mutant(
         "direction bound: backward joints may go forward",
-        "methods/paper.py",
-        "upper[setup.backward_only] = np.maximum(back_to_start[setup.backward_only], 0.0)",
-        "upper[setup.backward_only] = np.maximum(upper[setup.backward_only], 0.0)",
-        AWNI_TESTS,
+        "limits/direction.py",
+        "self._upper_free = np.where(self.backward_only, 0.0, np.inf)",
+        "self._upper_free = np.where(self.backward_only, np.inf, np.inf)",
+        DIRECTION_TESTS,
     ),
     Mutant(
         "direction bound: signs swapped",
+        "limits/direction.py",
+        "self.forward_only = direction > 0",
+        "self.forward_only = direction < 0",
+        DIRECTION_TESTS,
+    ),
+    Mutant(
+        "direction bound: per Newton iteration instead of the net motion",
         "methods/paper.py",
-        "forward_only=state.direction > 0,",
-        "forward_only=state.direction < 0,",
-        AWNI_TESTS,
+        "back = np.subtract(setup.q_start, q)  # DirectionLimit",
+        "back = np.zeros_like(q)  # DirectionLimit",
+        DIRECTION_TESTS,
     ),
     # ---------------------------------------------------------------- saturation
     Mutant(
@@ -176,44 +238,51 @@ MUTANTS = (
     Mutant(
         "stop rule reversed",
         "methods/paper.py",
-        "stopped = abs(motion[i]) <= self.settings.stop_fraction * state.crossing_motion[i]",
-        "stopped = abs(motion[i]) >= self.settings.stop_fraction * state.crossing_motion[i]",
+        "return abs(motion) <= self.settings.stop_fraction * crossing_motion",
+        "return abs(motion) >= self.settings.stop_fraction * crossing_motion",
         AWNI_TESTS,
     ),
     Mutant(
         "stop rule: fraction ignored",
         "methods/paper.py",
-        "stopped = abs(motion[i]) <= self.settings.stop_fraction * state.crossing_motion[i]",
-        "stopped = abs(motion[i]) <= 0.1 * state.crossing_motion[i]",
+        "return abs(motion) <= self.settings.stop_fraction * crossing_motion",
+        "return abs(motion) <= 0.1 * crossing_motion",
         AWNI_TESTS,
     ),
     Mutant(
         "stop rule: never stops by motion",
         "methods/paper.py",
-        "stopped = abs(motion[i]) <= self.settings.stop_fraction * state.crossing_motion[i]",
-        "stopped = False",
+        "return abs(motion) <= self.settings.stop_fraction * crossing_motion",
+        "return False",
+        AWNI_TESTS,
+    ),
+    Mutant(
+        "stop rule: crossing motion not recorded",
+        "methods/paper.py",
+        "state.crossing_motion[i] = abs(motion[i])",
+        "state.crossing_motion[i] = 0.0",
         AWNI_TESTS,
     ),
     # ---------------------------------------------------------------- ramp
     Mutant(
         "ramp one sub-trajectory short",
         "methods/paper.py",
-        "ramping = (k - state.activated_at[idx]) <= s.ramp_steps",
-        "ramping = (k - state.activated_at[idx]) < s.ramp_steps",
+        "active = k - activated[i] <= s.ramp_steps or crossing[i] > 0.0",
+        "active = k - activated[i] < s.ramp_steps or crossing[i] > 0.0",
         AWNI_TESTS,
     ),
     Mutant(
         "ramp: S_i also when neither ramping nor decelerating",
         "methods/paper.py",
-        "S = np.where(ramping | state.decelerating[idx], self.S[idx], 0.0)",
-        "S = self.S[idx]",
+        "active = k - activated[i] <= s.ramp_steps or crossing[i] > 0.0",
+        "active = True",
         AWNI_TESTS,
     ),
     Mutant(
         "ramp: no S_i while decelerating",
         "methods/paper.py",
-        "S = np.where(ramping | state.decelerating[idx], self.S[idx], 0.0)",
-        "S = np.where(ramping, self.S[idx], 0.0)",
+        "active = k - activated[i] <= s.ramp_steps or crossing[i] > 0.0",
+        "active = k - activated[i] <= s.ramp_steps",
         AWNI_TESTS,
     ),
     # ---------------------------------------------------------------- claim comparisons
@@ -284,46 +353,49 @@ MUTANTS = (
     Mutant(
         "cold retry without a fresh workspace",
         "solvers/persistent.py",
-        "self.reset()",  # the first reset() in solve(), before the retry
+        "self.reset()",
         "pass",
         SOLVER_TESTS,
+        after="warm = self._warm",  # the reset() in _solve() before the retry
     ),
     # ---------------------------------------------------------------- target loop
     Mutant(
         "target loop stops one short",
         "planning/planner.py",
-        "for k in range(1, path.n_steps + 1):",
-        "for k in range(1, path.n_steps):",
-        ("tests/test_planner.py", "tests/test_awni_rules.py"),
+        "for k in range(1, self.path.n_steps + 1):",
+        "for k in range(1, self.path.n_steps):",
+        PLANNER_TESTS,
+    ),
+    Mutant(
+        "target loop: aims at the previous target",
+        "planning/planner.py",
+        "target = self.path.points[k]",
+        "target = self.path.points[k - 1]",
+        PLANNER_TESTS,
     ),
     Mutant(
         "target loop: next target is the current one",
         "planning/planner.py",
-        "next_target = path.points[k + 1] if k < path.n_steps else None",
-        "next_target = path.points[k] if k < path.n_steps else None",
-        ("tests/test_planner.py", "tests/test_awni_rules.py", "tests/test_reproduce.py"),
+        "next_target = self.path.points[k + 1] if k < self.path.n_steps else None",
+        "next_target = self.path.points[k] if k < self.path.n_steps else None",
+        PLANNER_TESTS,
     ),
     Mutant(
         "target loop: weights from the previous sub-trajectory's index",
         "planning/planner.py",
         "policy.begin_target(k, q)",
         "policy.begin_target(k - 1, q)",
-        ("tests/test_planner.py", "tests/test_awni_rules.py"),
+        PLANNER_TESTS,
+        after="events: list[Event] = []",  # plan_target's first call, not the alternatives'
     ),
     Mutant(
         "target loop: pose not carried forward",
         "planning/planner.py",
-        "q = outcome.q",
-        "q = q",
-        ("tests/test_planner.py", "tests/test_awni_rules.py"),
+        "self.q = outcome.q",
+        "self.q = self.q",
+        PLANNER_TESTS,
     ),
 )
-
-#: Mutants whose original line occurs more than once: which occurrence (0-based) to take.
-OCCURRENCE = {
-    "cold retry without a fresh workspace": 0,
-    "target loop: weights from the previous sub-trajectory's index": 0,  # not the retry's
-}
 
 
 def locate(src: Path, mutant: Mutant) -> tuple[Path, int] | str:
@@ -335,11 +407,16 @@ def locate(src: Path, mutant: Mutant) -> tuple[Path, int] | str:
     for path in files:
         lines = path.read_text(encoding="utf-8").splitlines()
         hits = [i for i, line in enumerate(lines) if line.strip() == mutant.original]
+        if hits and mutant.after is not None:
+            anchors = [i for i, line in enumerate(lines) if line.strip() == mutant.after]
+            if len(anchors) != 1:
+                return f"anchor {mutant.after!r} found {len(anchors)} times in {path.name}"
+            hits = [i for i in hits if i > anchors[0]][:1]
         if not hits:
             continue
-        if len(hits) > 1 and mutant.name not in OCCURRENCE:
+        if len(hits) > 1:
             return f"ambiguous ({len(hits)} lines in {path.relative_to(src)})"
-        return path, hits[OCCURRENCE.get(mutant.name, 0)]
+        return path, hits[0]
     return "not found"
 
 
@@ -403,6 +480,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", help="comma-separated mutant names (substrings)")
     parser.add_argument("--timeout", type=float, default=600.0, help="per mutant, s")
     parser.add_argument("--list", action="store_true", help="list the mutants and exit")
+    parser.add_argument("--out", help="results file (default: results/mutants.md, full runs)")
     args = parser.parse_args(argv)
     chosen = list(MUTANTS)
     if args.only:
@@ -420,17 +498,27 @@ def main(argv: list[str] | None = None) -> int:
             outcome, detail, seconds = run_mutant(root, m, args.timeout)
             rows.append((m.name, outcome, detail, seconds))
             print(f"{outcome:9s} {m.name}: {detail} ({seconds:.0f} s)", flush=True)
-    print()
-    print("| mutant | outcome | killed by |")
-    print("| --- | --- | --- |")
-    for name, outcome, detail, _ in rows:
-        print(f"| {name} | {outcome} | {detail} |")
     survivors = [r for r in rows if r[1] == "SURVIVED"]
     missing = [r for r in rows if r[1] not in ("killed", "SURVIVED")]
-    print(
-        f"\n{len(rows) - len(survivors) - len(missing)} killed, {len(survivors)} survived, "
+    summary = (
+        f"{len(rows) - len(survivors) - len(missing)} killed, {len(survivors)} survived, "
         f"{len(missing)} not applied"
     )
+    table = markdown_table(
+        ["mutant", "file", "outcome", "killed by", "s"],
+        [[name, m.file, outcome, detail, round(sec)] for (name, outcome, detail, sec), m in
+         zip(rows, chosen, strict=True)],
+    )  # fmt: skip
+    print()
+    print(table)
+    print(f"\n{summary}")
+    out = args.out or (None if args.only else str(RESULTS / "mutants.md"))
+    if out:
+        settings = {"mutants": len(rows), "timeout per mutant (s)": args.timeout}
+        text = header("Hand-made mutants and the tests that kill them", command_line(
+            "mutants", argv), settings)  # fmt: skip
+        atomic_write_text(Path(out), f"{text}\n## Mutants\n\n{table}\n\n{summary}.\n")
+        print(f"wrote {out}")
     return 1 if survivors else 0
 
 

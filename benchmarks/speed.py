@@ -44,6 +44,7 @@ from types import ModuleType
 
 import numpy as np
 import pinocchio as pin
+from common import load_now, run_settings_table, utc_now
 
 import boomplan
 from boomplan.io import atomic_write_text
@@ -233,10 +234,6 @@ def profile_one_path() -> str:
     return summary + "\n\n```\n" + "\n".join(listing).strip("\n") + "\n```"
 
 
-def load() -> str:
-    return ", ".join(f"{v:.1f}" for v in os.getloadavg())
-
-
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=7, help="rounds; medians are quoted")
@@ -257,7 +254,7 @@ def main() -> int:
         )
         return 0
     bare = import_by_path(found)
-    started, load_before = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), load()
+    started, load_before = utc_now(), load_now()
     header = (
         f"floors from {found}; boomplan {boomplan.__version__}, pin {pin.__version__}, "
         f"{args.rounds} rounds"
@@ -273,24 +270,22 @@ def main() -> int:
     if not args.no_profile:
         parts.append("## Profile\n\n" + profile_one_path())
         print(parts[-1])
-    settings = [
-        "| setting | value |",
-        "| --- | --- |",
-        f"| date | {started} |",
-        f"| cores available | {len(os.sched_getaffinity(0))} |",
-        f"| load average (1, 5, 15 min) at start | {load_before} |",
-        f"| load average (1, 5, 15 min) at end | {load()} |",
-        f"| rounds | {args.rounds} (medians per path; contenders interleaved in each round) |",
-        f"| versions | boomplan {boomplan.__version__}, pin {pin.__version__} |",
-        "| command | `python benchmarks/speed.py"
-        + (f" --rounds {args.rounds}" if args.rounds != 7 else "")
-        + " --bare-loops .../shared/bench/bare_loops.py` |",
-    ]
+    rounds = f" --rounds {args.rounds}" if args.rounds != 7 else ""
+    floors = ".../shared/bench/bare_loops.py"
+    settings = run_settings_table(
+        started,
+        load_before,
+        [
+            ("rounds", f"{args.rounds} (medians per path; contenders interleaved in each round)"),
+            ("versions", f"boomplan {boomplan.__version__}, pin {pin.__version__}"),
+            ("command", f"`python benchmarks/speed.py{rounds} --bare-loops {floors}`"),
+        ],
+    )
     text = (
         "# Speed against pink and the shared floors (benchmarks/speed.py)\n\n"
         "Written by benchmarks/speed.py; do not edit. Wall times on a shared machine: "
         "the load average says how shared.\n\n"
-        + "\n".join(settings)
+        + settings
         + "\n\n## Medians per 10 m path, ms, and ratios\n\n"
         + "\n\n".join(parts)
         + "\n"

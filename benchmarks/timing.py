@@ -22,7 +22,6 @@ machine's load average in its header; benchmarks/readme_figures.py quotes it.
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
 import sys
 import time
@@ -30,6 +29,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from common import load_now, run_settings_table, utc_now
 
 import boomplan
 from boomplan.io import atomic_write_text
@@ -112,7 +112,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="results file to write ('' to write none)",
     )
     args = parser.parse_args(argv)
-    started, load_before = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), _load()
+    started, load_before = utc_now(), load_now()
     boom = boomplan.paper_boom()
     rows = []
     table = [
@@ -165,21 +165,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     print()
     print("\n".join(summary))
     if args.output:
-        settings = [
-            "| setting | value |",
-            "| --- | --- |",
-            f"| date | {started} |",
-            f"| cores available | {len(os.sched_getaffinity(0))} |",
-            f"| load average (1, 5, 15 min) at start | {load_before} |",
-            f"| load average (1, 5, 15 min) at end | {_load()} |",
-            f"| repeats | {args.repeats} (CPU time, medians) |",
-            f"| command | `python benchmarks/timing.py --repeats {args.repeats}` |",
-        ]
+        settings = run_settings_table(
+            started,
+            load_before,
+            [
+                ("repeats", f"{args.repeats} (CPU time, medians)"),
+                ("command", f"`python benchmarks/timing.py --repeats {args.repeats}`"),
+            ],
+        )
         text = (
             "# Time parameterisation (benchmarks/timing.py)\n\n"
             "Written by benchmarks/timing.py; do not edit. CPU times (process time) on a "
             "shared machine: the load average says how shared.\n\n"
-            + "\n".join(settings)
+            + settings
             + "\n\n## Per plan\n\n"
             + "\n".join(table)
             + "\n\n## Summary\n\n"
@@ -189,10 +187,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         atomic_write_text(Path(args.output), text)
         print(f"wrote {args.output}")
     return 0
-
-
-def _load() -> str:
-    return ", ".join(f"{v:.1f}" for v in os.getloadavg())
 
 
 if __name__ == "__main__":

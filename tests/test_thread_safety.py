@@ -136,3 +136,47 @@ def test_each_thread_gets_its_own_workspace(boom):
     # The workspaces themselves are returned (not their ids) so none is freed and reused.
     seen = _in_threads([lambda: boom._data for _ in range(THREADS)])
     assert len({id(data) for data in seen}) == THREADS
+
+
+def test_qp_plans_in_threads_leave_the_warning_filters_alone(boom):
+    """The warning filters are process-wide: a plan must not swap or edit them.
+
+    ``warnings.catch_warnings`` replaces ``warnings.filters`` by a copy for its
+    duration, so that every other thread's warnings are filtered by the plan's
+    rules meanwhile. A watcher thread samples the list (identity and content)
+    while several threads plan with qpsolvers backends.
+    """
+    import warnings
+
+    original, snapshot = warnings.filters, list(warnings.filters)
+    changed: list[str] = []
+    planning = threading.Event()
+    done = threading.Event()
+
+    def watch() -> None:
+        planning.wait(timeout=10)
+        while not done.is_set():
+            if warnings.filters is not original or list(warnings.filters) != snapshot:
+                changed.append("warnings.filters changed while plans ran")
+                return
+
+    q0 = boom.q_from_degrees(slew=0, boom=[75, 140, 150, 150, 130, 90])
+    path = boomplan.line(boom.tip_position(q0), delta=[1.0, 0, 0], step=0.1)
+
+    def job(solver: str) -> Callable[[], object]:
+        def run() -> object:
+            planning.set()
+            return boomplan.plan(boom, q0, path, method="awni", formulation="qp", solver=solver)
+
+        return run
+
+    watcher = threading.Thread(target=watch)
+    watcher.start()
+    try:
+        plans = _in_threads([job(("daqp", "proxqp")[i % 2]) for i in range(THREADS)])
+    finally:
+        done.set()
+        watcher.join()
+    assert all(p.status is boomplan.PlanStatus.COMPLETED for p in plans)  # type: ignore[attr-defined]
+    assert changed == []
+    assert warnings.filters is original and list(warnings.filters) == snapshot

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from boomplan.errors import InvalidInputError
+from boomplan.tolerances import MIN_SEGMENT, PATH_CUT_ROUNDING, PATH_REMAINDER
 from boomplan.validation import finite_array, integer, positive_number
 
 __all__ = ["DEFAULT_STEP", "TipPath", "line", "polyline"]
@@ -22,10 +23,8 @@ __all__ = ["DEFAULT_STEP", "TipPath", "line", "polyline"]
 #: Default sub-trajectory length, m (the paper's 100 mm).
 DEFAULT_STEP = 0.1
 
-#: Shortest polyline segment accepted, m. Below it a segment cannot be cut into a
-#: target (the end-on-vertex rule merges pieces shorter than 1e-9 m), and a
-#: nanometre is far below any boom's precision: such a segment is refused.
-MIN_SEGMENT = 1e-9
+# MIN_SEGMENT (the shortest segment accepted, m), PATH_CUT_ROUNDING and
+# PATH_REMAINDER: boomplan.tolerances.
 
 #: Most sub-trajectories of a path (1 km at 10 mm): bounds memory and planning time.
 MAX_SUB_TRAJECTORIES = 100_000
@@ -145,9 +144,9 @@ def polyline(points: Sequence[Sequence[float]] | np.ndarray, step: float = DEFAU
                 f"path segment {i} (point {i} to {i + 1}) has {size}, below the shortest "
                 f"segment of {MIN_SEGMENT:g} m; drop the repeated point"
             )
-        pieces = int(np.floor(length / step + 1e-9))
+        pieces = int(np.floor(length / step + PATH_CUT_ROUNDING))
         distances = [step * k for k in range(1, pieces + 1)]
-        if length - pieces * step > 1e-9 * max(1.0, length):
+        if length - pieces * step > PATH_REMAINDER * max(1.0, length):
             distances.append(length)
         distances[-1] = length  # end exactly on the vertex
         direction = (b - a) / length

@@ -22,17 +22,26 @@ __all__ = [
     "LOCK_EPSILON",
     "MAX_CONDITION",
     "MAX_WEIGHT_FACTOR",
+    "MIN_AXIS_NORM",
+    "MIN_SEGMENT",
     "MIN_TASK_SCALE",
     "MOTION_EPSILON",
+    "NEAR_AXIS_RADIUS",
+    "NEAR_SINGULAR_CONDITION",
     "NORMAL_EQUATIONS_STATIONARITY",
     "ON_BOUNDARY",
     "ON_LIMIT",
     "OPTIMALITY_TOLERANCE",
+    "PATH_CUT_ROUNDING",
+    "PATH_REMAINDER",
+    "PRINCIPAL_MOMENT_ROUNDING",
     "PROXQP_MULTIPLIER_SCALE",
+    "SLEW_VERTICAL_TOLERANCE",
     "SNS_INSIDE",
     "SNS_NO_TASK",
     "STALLED_MOTION",
     "START_TOLERANCE",
+    "UNIT_AXIS_TOLERANCE",
 ]
 
 # ----------------------------------------------------------------- configurations
@@ -132,5 +141,47 @@ STALLED_MOTION = 1e-9
 #: A joint "moves" in a sub-trajectory when |Δθ| exceeds this, rad (metrics).
 MOTION_EPSILON = 1e-9
 
+# ----------------------------------------------------------------- diagnostics
 #: Distance (rad) from a limit within which the diagnostics call a joint on it.
 ON_LIMIT = 1e-6
+
+#: Horizontal distance from the slew axis (m) within which slewing hardly moves the tip.
+NEAR_AXIS_RADIUS = 1.0
+
+#: Condition number of the tip Jacobian beyond which a pose is called near-singular
+#: (a hundredth of MAX_CONDITION, where the step is refused: the hint comes first).
+NEAR_SINGULAR_CONDITION = 1e6
+
+# ----------------------------------------------------------------- paths
+#: Shortest polyline segment accepted, m. Below it a segment cannot be cut into a
+#: target (the end-on-vertex rule merges pieces shorter than PATH_REMAINDER), and a
+#: nanometre is far below any boom's precision: such a segment is refused.
+MIN_SEGMENT = 1e-9
+
+#: Cutting a segment into steps: length / step within this (dimensionless, a count
+#: of steps) below a whole number counts as that number, so that 0.3 m / 0.1 m,
+#: which rounds to 2.9999999999999996, gives 3 pieces and not 2 and a sliver.
+PATH_CUT_ROUNDING = 1e-9
+
+#: A segment's remainder after its whole steps becomes a target of its own only
+#: when longer than this times max(1 m, segment length), m: a shorter one is
+#: rounding, and the last whole step is moved onto the vertex instead.
+PATH_REMAINDER = 1e-9
+
+# ----------------------------------------------------------------- boom models
+#: Shortest joint axis accepted in a URDF (urdfdom normalises it, but not a
+#: vanishing one), in the file's unit (a direction: dimensionless).
+MIN_AXIS_NORM = 1e-6
+
+#: A joint axis counts as a unit vector after Pinocchio parses it within this
+#: (dimensionless): float rounding of a normalised axis is ~1e-16.
+UNIT_AXIS_TOLERANCE = 1e-6
+
+#: The triangle inequality of principal moments, I1 + I2 ≥ I3 (kg·m²), is
+#: checked relative to I3 within this (dimensionless): a flat plate, which meets
+#: it with equality, passes through the rounding of the eigenvalue solve.
+PRINCIPAL_MOMENT_ROUNDING = 1e-9
+
+#: The slew joint counts as vertical when |axis_z| ≥ 1 − this (dimensionless;
+#: about 4.5e-5 rad, 0.0026°, of tilt): exact axes from a URDF pass, a tilted one not.
+SLEW_VERTICAL_TOLERANCE = 1e-9

@@ -26,6 +26,12 @@ import numpy as np
 import pinocchio as pin
 
 from boomplan.errors import BoomFileError, BoomModelError, UnknownFrameError, UnknownJointError
+from boomplan.tolerances import (
+    MIN_AXIS_NORM,
+    PRINCIPAL_MOMENT_ROUNDING,
+    SLEW_VERTICAL_TOLERANCE,
+    UNIT_AXIS_TOLERANCE,
+)
 
 __all__ = [
     "MAX_ELEMENT_DEPTH",
@@ -58,8 +64,8 @@ MAX_ELEMENT_DEPTH = 32
 #: A boom's are below 1e7; beyond this, products in the dynamics overflow.
 MAX_MAGNITUDE = 1e9
 
-#: Shortest joint axis accepted (urdfdom normalises it, but not a vanishing one).
-MIN_AXIS_NORM = 1e-6
+# MIN_AXIS_NORM (the shortest joint axis accepted) and the other tolerances of the
+# model checks: boomplan.tolerances.
 
 #: Joint types the planner can drive: a revolute joint with finite limits, or fixed.
 _PLANNABLE_JOINT_TYPES = {"revolute", "fixed"}
@@ -477,7 +483,7 @@ def _check_link(link: dict, source: Path | None) -> None:
                 line,
             )
         # A real body's principal moments obey I1 + I2 >= I3 (equality: a flat plate).
-        if principal[0] + principal[1] < principal[2] * (1.0 - 1e-9):
+        if principal[0] + principal[1] < principal[2] * (1.0 - PRINCIPAL_MOMENT_ROUNDING):
             raise BoomFileError(
                 f"link {name!r}: inertia tensor (ixx={ixx}, iyy={iyy}, izz={izz}, ...) breaks "
                 f"the triangle inequality of principal moments ({principal[0]:.6g} + "
@@ -604,7 +610,7 @@ def check_model(model: pin.Model, tip: str, slew: str | None, source: Path | Non
                 f"{where}joint {name!r} carries no mass; every actuated joint must move a "
                 "link with a positive mass (needed for energy metrics and dynamics)"
             )
-        if abs(np.linalg.norm(_world_axis(data, joint)) - 1.0) > 1e-6:
+        if abs(np.linalg.norm(_world_axis(data, joint)) - 1.0) > UNIT_AXIS_TOLERANCE:
             raise BoomModelError(f"{where}joint {name!r} has no unit axis of rotation")
     if model.nq < 3:
         raise BoomModelError(
@@ -659,7 +665,7 @@ def _check_slew(model: pin.Model, data: pin.Data, slew: str, where: str) -> None
             "chain (or pass slew=None)"
         )
     axis = _world_axis(data, model.joints[joint_id])
-    if abs(axis[2]) < 1.0 - 1e-9:
+    if abs(axis[2]) < 1.0 - SLEW_VERTICAL_TOLERANCE:
         raise BoomModelError(
             f"{where}joint {slew!r}, given as the slew, turns about "
             f"({axis[0]:.3g}, {axis[1]:.3g}, {axis[2]:.3g}) in the world frame, not the vertical "

@@ -13,15 +13,11 @@ import numpy as np
 import pinocchio as pin
 
 from boomplan.methods.paper import WorkingSetPolicy
-from boomplan.tolerances import ON_LIMIT
+from boomplan.tolerances import NEAR_AXIS_RADIUS, NEAR_SINGULAR_CONDITION, ON_LIMIT
 
 __all__ = ["NEAR_AXIS_RADIUS", "NEAR_SINGULAR_CONDITION", "explain_stop", "reach_bound"]
 
-#: Horizontal distance from the slew axis (m) within which slewing hardly moves the tip.
-NEAR_AXIS_RADIUS = 1.0
-
-#: Condition number of the tip Jacobian beyond which a pose is called near-singular.
-NEAR_SINGULAR_CONDITION = 1e6
+# NEAR_AXIS_RADIUS (m) and NEAR_SINGULAR_CONDITION: boomplan.tolerances.
 
 
 def reach_bound(boom) -> tuple[np.ndarray, float]:

@@ -13,7 +13,6 @@ it is used: a solver that says "found" but returns a wrong step is a failure.
 from __future__ import annotations
 
 import time
-import warnings
 from collections.abc import Callable, Mapping
 from typing import Any, ClassVar
 
@@ -106,6 +105,13 @@ class QPStepSolver:
     Δθ_threshold = 7°: 4.4e-7 rad past a direction bound) and when starting on a
     joint limit.
 
+    Warnings: qpsolvers' wrappers of some backends (OSQP, Clarabel, ECOS, SCS, …)
+    warn when a step is not solved. boomplan leaves them alone, because the
+    warning filters are process-wide and ``warnings.catch_warnings`` is not
+    thread-safe (plans run in many threads at once); the step's status says the
+    same. An application that wants them silent filters them itself, e.g.
+    ``warnings.filterwarnings("ignore", module="qpsolvers")``.
+
     Args:
         solver: qpsolvers backend name (default :data:`DEFAULT_QPSOLVERS_BACKEND`).
         settings: Backend settings overriding :attr:`default_settings`.
@@ -162,7 +168,7 @@ class QPStepSolver:
 
     def solve(self, problem: StepProblem) -> StepSolution:
         """Solve ``problem`` with the backend and check the answer."""
-        return checked_qp_solve(problem, self.name, self._solve, self.max_condition, quiet=True)
+        return checked_qp_solve(problem, self.name, self._solve, self.max_condition)
 
     def _solve(self, problem: StepProblem) -> tuple[bool, np.ndarray | None]:
         solution = qpsolvers.solve_problem(self.problem(problem), solver=self.name, **self.settings)
@@ -178,7 +184,6 @@ def checked_qp_solve(
     solver: str,
     raw_solve: RawSolve,
     max_condition: float = MAX_CONDITION,
-    quiet: bool = False,
     multipliers: Callable[[], np.ndarray | None] | None = None,
 ) -> StepSolution:
     """Run a QP backend on ``problem`` and check its answer: the one path of every QP backend.
@@ -194,8 +199,6 @@ def checked_qp_solve(
         solver: Backend name, for the solution and messages.
         raw_solve: The backend's bare solve, ``problem -> (found, x)``.
         max_condition: Condition number above which the step is singular.
-        quiet: Silence the warnings the backend emits (qpsolvers warns on
-            infeasible problems; the status says it).
         multipliers: The backend's λ of J Δθ = e after the solve (or None), tried
             first by the stationarity check (:func:`~boomplan.step.problem.check_solution`).
     """
@@ -209,12 +212,7 @@ def checked_qp_solve(
             f"the working joints' Jacobian is singular (condition number {condition:.3g})",
         )
     try:
-        if quiet:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                found, x = raw_solve(problem)
-        else:
-            found, x = raw_solve(problem)
+        found, x = raw_solve(problem)
     except Exception as error:  # a backend fault must not crash the host
         return StepSolution.failed(
             StepStatus.SOLVER_FAILED,
