@@ -249,25 +249,87 @@ def test_at_most_four_boom_joints_work_and_only_working_joints_move(boom, runs, 
         assert np.all(plan.q[k, still] == plan.q[k - 1, still]), (name, k)
 
 
-@pytest.mark.parametrize("name", ["case 3", "case 4", "case 5", "case 6"])
+#: Plans in which Algorithm 2 switches a joint on after a joint stopped (cases 3–6 switch
+#: only by trying another working set for a target out of reach, "swapped out").
+SWITCHING_PLANS = ["case 1, 8 deg", "case 2, 5 deg", "case 1, stop 0.5"]
+
+
+@pytest.mark.parametrize("name", SWITCHING_PLANS)
 def test_a_joint_switched_on_takes_its_direction_from_the_next_target(boom, runs, name):
     """Algorithm 1's direction rule for a joint that starts working after sub-trajectory k:
     its direction is that of its weighted least-norm step towards target k + 1, fixed at
     once (a lock event at k), not left free until it happens to move."""
     plan = runs[name].plan
+    swapped = {
+        e.step for e in plan.events if e.kind is EventKind.SWITCH_OFF and "swapped" in e.detail
+    }
     switched = [e for e in plan.events if e.kind is EventKind.SWITCH_ON and e.step > 0]
     checked = 0
     for on in switched:
+        if on.step in swapped:
+            continue  # another working set for target k itself, not a switch after k
         earlier = [e for e in events(plan, "direction_lock", on.joint) if e.step < on.step]
         if earlier or on.step >= plan.completed_steps:
             continue  # kept from before (directions last the whole move), or the last step
         locks = [e.step for e in events(plan, "direction_lock", on.joint)]
         assert locks and locks[0] == on.step, (name, on.joint, on.step, locks)
-        # ... and it is the direction of its first motion after the switch.
+        # ... and it is the sign of the weighted least-norm step W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e towards
+        # target k + 1 from the pose after k, over the joints working from then on
+        # (recomputed here from the boom's public Jacobian and the paper's T_i). A lock
+        # from any other target (the one just reached, say) has no reason to agree.
         i = boom.index(on.joint)
+        q, working = plan.q[on.step], plan.steps[on.step].working
+        columns = [boom.index(j) for j in working]
+        J = boom.position_jacobian(q)[:, columns]
+        w_inv = np.diag([1.0 / T_PAPER[j] for j in working])
+        e = plan.steps[on.step].target - boom.tip_position(q)
+        step = w_inv @ J.T @ np.linalg.solve(J @ w_inv @ J.T, e)
+        preferred = step[working.index(on.joint)]
+        assert abs(preferred) > 1e-6, (name, on.joint, preferred)  # a clear direction
+        assert np.sign(preferred) == lock_of(plan, on.joint)[1], (name, on.joint, on.step)
+        # ... which is the direction of its first motion after the switch.
         motion = np.diff(plan.q[on.step :, i])
         first = motion[np.flatnonzero(np.abs(motion) > 1e-9)[0]]
         assert np.sign(first) == lock_of(plan, on.joint)[1], (name, on.joint)
         checked += 1
-    if name == "case 3":
-        assert checked >= 1  # boom2 replaces boom6 near the end of case 3
+    assert checked >= 1  # boom2 replaces boom6 once it has stopped
+
+
+def test_a_joint_switched_on_at_a_corner_takes_the_direction_of_the_next_segment(boom, runs):
+    """The same rule where it matters: the path turns back at the point where boom6 stops.
+
+    Along a straight path the step towards target k + 1 and the little that is left
+    of target k point the same way; at a corner they need not. The plan of case 1
+    (Δθ_threshold = 8°, eq. (18) on boom6) is replanned on a polyline that follows
+    the straight path to the switch and then turns back along −X: boom2, switched
+    on there, must take the sign of its weighted least-norm step towards the first
+    target of the new segment (recomputed here), which is the opposite of its
+    direction on the straight path.
+    """
+    straight = runs["case 1, 8 deg"]
+    k = next(e.step for e in straight.plan.events if e.kind is EventKind.SWITCH_ON and e.step > 0)
+    c = CASES[1]
+    points = c.path(boom).points
+    corner = boomplan.polyline([points[0], points[k], points[k] + [-1.0, 0.0, 0.0]], step=0.1)
+    options = {"adaptive_joints": ("boom6",), "threshold": np.radians(8.0)}
+    plan = boomplan.plan(boom, c.start(boom), corner, method="awni", **options)
+    on = [e for e in plan.events if e.kind is EventKind.SWITCH_ON and e.step == k]
+    off = [e for e in plan.events if e.kind is EventKind.SWITCH_OFF and e.step == k]
+    assert len(on) == 1 and len(off) == 1  # the same switch as on the straight path
+    joint = on[0].joint
+    working = [
+        n
+        for n in boom.joint_names
+        if n == joint or (n in plan.steps[k - 1].working and n != off[0].joint)
+    ]
+    q = plan.q[k]
+    J = boom.position_jacobian(q)[:, [boom.index(n) for n in working]]
+    w_inv = np.diag([1.0 / T_PAPER[n] for n in working])
+    e = corner.points[k + 1] - boom.tip_position(q)
+    preferred = (w_inv @ J.T @ np.linalg.solve(J @ w_inv @ J.T, e))[working.index(joint)]
+    assert abs(preferred) > 1e-6
+    lock = [e for e in events(plan, "direction_lock", joint) if e.step == k]
+    assert lock, (joint, k)
+    sign = 1 if "increasing" in lock[0].detail else -1
+    assert sign == np.sign(preferred)
+    assert sign == -lock_of(straight.plan, joint)[1]  # the corner turned it round

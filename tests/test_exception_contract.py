@@ -14,8 +14,10 @@ used (``plan``, ``evaluate``, the step solvers), which this table covers.
 
 from __future__ import annotations
 
+import functools
 import inspect
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -43,33 +45,18 @@ BAD_VALUES: list[Any] = [
     1 + 2j,
 ]
 
-#: Public callables merged from main after this table was written (timing, batch
-#: planning): not yet in the table; listed so that any further addition fails the
-#: coverage test until it is covered.
-NOT_YET_COVERED = {
-    # Merged from the planning core, the views and the model intake at the end of
-    # the same round: the views draw with matplotlib or meshcat (slow to run 17 bad
-    # inputs per argument through), plan_target takes a policy and solvers built
-    # by plan(); the registries take factories. Each checks its arguments, but is
-    # not in this table yet.
-    "animate",
-    "export_html",
-    "plan_target",
-    "plot_plan",
-    "register_method",
-    "register_solver",
-    "view",
+#: Public callables not yet in the table (each addition to boomplan.__all__ must
+#: either be covered below or listed here, with the reason).
+NOT_YET_COVERED: set[str] = set()
+
+#: Names of boomplan.__all__ that are records or enums (see the module docstring);
+#: Obstacle is the abstract base of the shapes; BatchResults, TimedTrajectory and
+#: TimedEvaluation are what plan_many, time_parameterize and evaluate_timed return
+#: (the trajectory's methods that take arguments are in the table).
+RECORDS = {
     "BatchResults",
     "TimedEvaluation",
     "TimedTrajectory",
-    "evaluate_timed",
-    "plan_many",
-    "time_parameterize",
-}
-
-#: Names of boomplan.__all__ that are records or enums (see the module docstring);
-#: Obstacle is the abstract base of the shapes.
-RECORDS = {
     "Obstacle",
     "ControlStatus",
     "ControlStep",
@@ -91,16 +78,99 @@ RECORDS = {
 
 
 @pytest.fixture(scope="module")
+def registries() -> Iterator[None]:
+    """The method and solver registries as they were: valid calls register entries."""
+    from boomplan.methods.registry import METHOD_SPECS
+    from boomplan.solvers.registry import SOLVERS
+
+    methods, solvers = dict(METHOD_SPECS), dict(SOLVERS)
+    yield
+    METHOD_SPECS.clear()
+    METHOD_SPECS.update(methods)
+    SOLVERS.clear()
+    SOLVERS.update(solvers)
+
+
+def _target_calls(boom, q_paper, path) -> dict[str, tuple[Callable[..., Any], list[Any], dict]]:
+    """plan_target, with the policy and solvers plan() would make."""
+    from boomplan.methods.registry import make_policy
+    from boomplan.planning.planner import NewtonSettings, StepSolvers
+
+    policy = make_policy(boom, "wni")
+    policy.start(q_paper, path.points[1])
+    solvers = StepSolvers(boomplan.make_step_solver("qp", "daqp-native"))
+    return {
+        "plan_target": (
+            boomplan.plan_target,
+            [boom, policy, q_paper, path.points[1], 1, solvers, NewtonSettings(), None],
+            {},
+        )
+    }
+
+
+def _view_calls(result, folder) -> dict[str, tuple[Callable[..., Any], list[Any], dict]]:
+    """The views: matplotlib's and Meshcat's (a recording window: no server, no browser)."""
+    calls: dict[str, tuple[Callable[..., Any], list[Any], dict]] = {
+        "plot_plan": (boomplan.plot_plan, [result, None], {"every": 1.0, "tip_speed": 1.0}),
+        "animate": (boomplan.animate, [result, folder / "move.gif"], {"fps": 10, "stride": 1}),
+        "export_html": (boomplan.export_html, [result, folder / "page.html", 25.0], {}),
+    }
+    try:
+        import meshcat
+
+        from boomplan.views.meshcat import _RecordingWindow
+    except ImportError:  # view() then says what to install: a BoomplanError
+        recording = None
+    else:
+        recording = meshcat.Visualizer(window=_RecordingWindow())
+    # ``viewer`` and ``open_browser`` stay fixed: None starts a Meshcat server and True
+    # opens a browser (valid values with side effects); the checks of both are below.
+    view = functools.partial(boomplan.view, viewer=recording, open_browser=False)
+    calls["view"] = (view, [result, folder / "view.html"], {"fps": 25.0})
+    return calls
+
+
+@pytest.fixture(scope="module")
 def valid_calls(
-    boom, q_paper, tmp_path_factory
+    boom, q_paper, tmp_path_factory, registries
 ) -> dict[str, tuple[Callable[..., Any], list[Any], dict[str, Any]]]:
     """A valid call of every public callable: (function, positional args, keyword args)."""
     path = boomplan.line(boom.tip_position(q_paper), [0.2, 0.0, 0.0])
     result = boomplan.plan(boom, q_paper, path, method="wni", formulation="closed-form")
+    timed = boomplan.time_parameterize(result)
     zeros = np.zeros(boom.nq)
+    folder = tmp_path_factory.mktemp("outputs")
     obstacles = tmp_path_factory.mktemp("obstacles") / "obstacles.json"
     obstacles.write_text('[{"type": "box", "lower": [40, -15, 0], "upper": [60, 15, 30]}]')
+    from boomplan.methods.registry import method_spec
+
+    wni = method_spec("wni")  # registered again as it is
+    threads = ThreadPoolExecutor(1)
     return {
+        **_target_calls(boom, q_paper, path),
+        **_view_calls(result, folder),
+        "register_method": (boomplan.register_method, [wni], {}),
+        "register_solver": (
+            boomplan.register_solver,
+            ["contract-test", "qp", lambda settings: None, "a test entry"],
+            {},
+        ),
+        "time_parameterize": (
+            boomplan.time_parameterize,
+            [result],
+            {"v_max": None, "a_max": None, "j_max": None, "tip_speed_max": None},
+        ),
+        "time_parameterize (engine)": (boomplan.time_parameterize, [result], {"engine": "toppra"}),
+        "evaluate_timed": (boomplan.evaluate_timed, [timed, 100.0], {}),
+        "TimedTrajectory.at": (timed.at, [[0.0, 0.1]], {}),
+        "TimedTrajectory.sample": (timed.sample, [100.0], {}),
+        "TimedTrajectory.to_joint_trajectory": (timed.to_joint_trajectory, [10.0], {}),
+        "TimedTrajectory.to_csv": (timed.to_csv, [folder / "q.csv", 10.0], {}),
+        "plan_many": (
+            boomplan.plan_many,
+            [boom, q_paper, [path]],
+            {"executor": threads, "progress": False, "method": "wni"},
+        ),
         "bundled_urdf": (boomplan.bundled_urdf, ["pump_boom_6"], {}),
         "evaluate": (boomplan.evaluate, [result, 1.0], {}),
         "line": (boomplan.line, [[1.0, 2.0, 3.0], [0.2, 0.0, 0.0], 0.1], {}),
@@ -189,18 +259,59 @@ def _calls(valid_calls):
                 yield name, key, function, args, {**kwargs, key: bad}
 
 
+def _parameter(function: Callable[..., Any], where: str) -> str:
+    """The name of the argument ``where`` ("arg i" or a keyword) of ``function``."""
+    if not where.startswith("arg "):
+        return where
+    target = function.func if isinstance(function, functools.partial) else function
+    try:
+        names = list(inspect.signature(target).parameters)
+    except (TypeError, ValueError):  # a builtin without a signature
+        return where
+    return names[int(where.split()[1])]
+
+
+def _names_the_fault(message: str, parameter: str, bad: Any) -> bool:
+    """The message names the argument, or shows what it was given (its value or type, the
+    file it names, the key or entry at fault), or says what it got."""
+    shown = [parameter, parameter.replace("_", " "), type(bad).__name__, repr(bad)[:12], "got "]
+    if isinstance(bad, str):
+        shown.append(bad)
+    elif isinstance(bad, dict):
+        shown += [repr(key) for key in bad]
+    elif isinstance(bad, list | np.ndarray) and not isinstance(bad, str):
+        shown += [str(item) for item in np.ravel(np.asarray(bad, dtype=object))[:3]]
+    return any(text in message for text in shown)
+
+
 def test_bad_inputs_raise_only_boomplan_errors(valid_calls):
-    leaks = []
+    leaks, unnamed = [], []
     for name, where, function, args, kwargs in _calls(valid_calls):
         try:
             function(*args, **kwargs)
-        except boomplan.BoomplanError:
-            pass
+        except boomplan.BoomplanError as error:
+            bad = args[int(where.split()[1])] if where.startswith("arg") else kwargs[where]
+            if not _names_the_fault(str(error), _parameter(function, where), bad):
+                unnamed.append(f"{name}({where}={_short(args, kwargs, where)}): {error}")
         except Exception as error:  # anything else is a leak: the point of the test
             leaks.append(
                 f"{name}({where}={_short(args, kwargs, where)}): {type(error).__name__}: {error}"
             )
     assert not leaks, "\n".join(leaks[:40]) + f"\n({len(leaks)} in all)"
+    assert not unnamed, "\n".join(unnamed[:40]) + f"\n({len(unnamed)} in all)"
+
+
+def test_the_arguments_kept_fixed_in_the_table_are_checked_too(boom, q_paper, tmp_path):
+    """view()'s viewer and open_browser (a valid value starts a server or a browser)."""
+    path = boomplan.line(boom.tip_position(q_paper), [0.2, 0.0, 0.0])
+    result = boomplan.plan(boom, q_paper, path, method="wni", formulation="closed-form")
+    pytest.importorskip("meshcat")
+    for bad in ("x", 3, object()):
+        with pytest.raises(boomplan.InvalidInputError, match="viewer must be"):
+            boomplan.view(result, viewer=bad)
+    for bad in ("x", 2, None):
+        with pytest.raises(boomplan.InvalidInputError, match="open_browser"):
+            boomplan.view(result, viewer=None, open_browser=bad)
 
 
 def _short(args, kwargs, where) -> str:

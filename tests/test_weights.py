@@ -14,6 +14,7 @@ from boomplan.methods.paper import WorkingSetPolicy, method_settings
 from boomplan.tolerances import MAX_WEIGHT_FACTOR, ON_BOUNDARY
 from boomplan.weights import (
     adaptive_weights,
+    boundary_towards,
     check_boom_weights,
     constant_weights,
     default_weights,
@@ -171,3 +172,14 @@ def test_wln_qp_plans_from_a_hair_before_a_limit(boom, q_paper, distance, delta)
     assert np.all(plan.q <= boom.upper + 1e-12) and np.all(plan.q >= boom.lower - 1e-12)
     # The joint did approach its limit (it is not a plan that just moved away).
     assert np.min(boom.upper[i] - plan.q[:, i]) < distance + 1e-12
+
+
+def test_boundary_towards_is_the_limit_in_the_direction_of_motion_by_hand():
+    """θ_boundary of eq. (18): the upper limit moving up, the lower moving down, and the
+    nearer one while the direction is not known (limits ±1 rad, by hand)."""
+    q = np.array([0.0, 0.0, 0.9, -0.9, 0.5, -0.5])
+    direction = np.array([1, -1, 0, 0, -1, 1])
+    expected = [1.0, -1.0, 1.0, -1.0, -1.0, 1.0]
+    np.testing.assert_array_equal(boundary_towards(q, -1.0, 1.0, direction), expected)
+    for qi, di, bi in zip(q, direction, expected, strict=True):  # the one-joint form
+        assert boundary_towards(float(qi), -1.0, 1.0, int(di)) == bi

@@ -8,7 +8,9 @@ wrong; these helpers convert and check in one step and name the argument.
 from __future__ import annotations
 
 import numbers
+import os
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -51,6 +53,21 @@ def positive_number(name: str, value: Any, unit: str = "") -> float:
             f"{name} must be a positive number{f' in {unit}' if unit else ''}, got {value!r}"
         )
     return number
+
+
+def file_path(name: str, value: Any) -> Path:
+    """``value`` as a Path: a non-empty str or ``os.PathLike`` of str (not bytes)."""
+    path = None
+    if isinstance(value, str | os.PathLike) and not isinstance(value, bytes):
+        try:
+            path = Path(value)
+        except TypeError:  # an os.PathLike that gives bytes
+            path = None
+    if path is None or str(value) == "":
+        raise InvalidInputError(
+            f"{name} must be a file path (str or os.PathLike), got {value!r:.80}"
+        )
+    return path
 
 
 def integer(name: str, value: Any, minimum: int, maximum: int | None = None) -> int:

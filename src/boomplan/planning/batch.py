@@ -38,6 +38,7 @@ from boomplan.model.boom import BoomModel
 from boomplan.paths import TipPath
 from boomplan.planning.planner import plan
 from boomplan.result import PlanResult
+from boomplan.validation import boolean
 
 __all__ = ["BatchResults", "plan_many"]
 
@@ -152,7 +153,16 @@ def plan_many(
         InvalidInputError: mismatched lengths or wrong types; the first plan to raise
             (bad input) stops the batch and its error propagates.
     """
+    if not isinstance(paths, Sequence) or isinstance(paths, str | bytes):
+        raise InvalidInputError(
+            f"paths must be a sequence of TipPath (see boomplan.line), got {type(paths).__name__}"
+        )
     paths = list(paths)
+    progress = boolean("progress", progress)
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise InvalidInputError(
+            f"executor must be a concurrent.futures.Executor or None, got {type(executor).__name__}"
+        )
     booms = _per_plan("boom", boom, len(paths), BoomModel)
     starts_list = [
         b.check_configuration(q, f"starts[{k}]")

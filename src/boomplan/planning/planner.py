@@ -44,7 +44,7 @@ from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTraject
 from boomplan.solvers.registry import as_step_solver, make_step_solver
 from boomplan.step.problem import StepSolver, StepStatus
 from boomplan.tolerances import START_TOLERANCE
-from boomplan.validation import integer, optional_name, positive_number
+from boomplan.validation import finite_array, integer, optional_name, positive_number
 
 __all__ = [
     "MAX_ITERATIONS_CAP",
@@ -143,6 +143,10 @@ class PlanProgress:
 PlanCallback = Callable[[PlanProgress, PlanResult], "bool | None"]
 
 
+#: What plan_target calls on its policy (the planner's Policy protocol).
+_POLICY_METHODS = ("begin_target", "build_problem", "alternatives", "try_alternative")
+
+
 def plan_target(
     boom: BoomModel,
     policy: Policy,
@@ -161,7 +165,42 @@ def plan_target(
     and keeps the first that reaches it. The policy's switching after the target
     (:meth:`Policy.end_target`) is left to the caller. ``build`` poses the step
     problems (None: ``policy.build_problem``; the obstacle field wraps it).
+
+    Raises:
+        InvalidInputError: an argument of the wrong kind, naming it (``q`` must be
+            within the joint limits, ``target`` a finite point, k ≥ 1).
     """
+    if not isinstance(boom, BoomModel):
+        raise InvalidInputError(f"boom must be a BoomModel, got {type(boom).__name__}")
+    missing = [m for m in _POLICY_METHODS if not callable(getattr(policy, m, None))]
+    if missing:
+        raise InvalidInputError(
+            f"policy must be a planner policy (boomplan.methods.registry.Policy), got "
+            f"{type(policy).__name__} without {', '.join(missing)}"
+        )
+    q = boom.check_configuration(q)
+    target = finite_array("target", target, (3,))
+    k = integer("k", k, 1)
+    if not isinstance(solvers, StepSolvers):
+        raise InvalidInputError(f"solvers must be a StepSolvers, got {type(solvers).__name__}")
+    if not isinstance(newton, NewtonSettings):
+        raise InvalidInputError(f"newton must be a NewtonSettings, got {type(newton).__name__}")
+    if build is not None and not callable(build):
+        raise InvalidInputError(f"build must be callable or None, got {type(build).__name__}")
+    return _plan_target(boom, policy, q, target, k, solvers, newton, build)
+
+
+def _plan_target(
+    boom: BoomModel,
+    policy: Policy,
+    q: np.ndarray,
+    target: np.ndarray,
+    k: int,
+    solvers: StepSolvers,
+    newton: NewtonSettings = NewtonSettings(),
+    build: ProblemBuilder | None = None,
+) -> TargetPlan:
+    """:func:`plan_target` without the argument checks (plan() has made its arguments)."""
     build = policy.build_problem if build is None else build
     events: list[Event] = []
     policy.begin_target(k, q)
@@ -419,7 +458,7 @@ class _PlanRun:
     def plan_one(self, k: int) -> bool:
         """Plan sub-trajectory k and record it; False (with the status set) if out of reach."""
         target = self.path.points[k]
-        planned = plan_target(
+        planned = _plan_target(
             self.boom, self.policy, self.q, target, k, self.solvers, self.newton, self.build
         )
         outcome, step_events = planned.outcome, planned.events

@@ -100,6 +100,13 @@ def register_solver(
             f"unknown formulation {formulation!r} for solver {name!r}; "
             "choose 'qp', 'closed-form' or 'sns'"
         )
+    if not callable(factory):
+        raise InvalidInputError(
+            f"the factory of solver {name!r} must be callable (settings -> solver), got "
+            f"{type(factory).__name__}"
+        )
+    if not isinstance(summary, str):
+        raise InvalidInputError(f"summary of solver {name!r} must be a str, got {summary!r:.80}")
     entry = SolverEntry(name, key, factory, summary)
     SOLVERS[name] = entry
     return entry
@@ -111,13 +118,21 @@ def _names(formulation: str) -> list[str]:
 
 def _build(entry: SolverEntry, settings: Mapping[str, Any] | None) -> StepSolver:
     try:
-        return entry.factory(settings)
+        made = entry.factory(settings)
     except ImportError as error:
         package = getattr(entry.factory, "package", "") or "its package"
         raise SolverUnavailableError(
             f"QP backend {entry.name!r} needs the {package} package: "
             f"pip install {package} ({error})"
         ) from None
+    if not callable(getattr(made, "solve", None)) or not isinstance(
+        getattr(made, "formulation", None), str
+    ):
+        raise InvalidInputError(
+            f"the factory of step solver {entry.name!r} returned {type(made).__name__}, not a "
+            "step solver (an object with formulation and solve(problem))"
+        )
+    return made
 
 
 def make_step_solver(

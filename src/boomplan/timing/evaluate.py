@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from boomplan.errors import InvalidInputError
 from boomplan.timing.trajectory import TimedTrajectory
 
 __all__ = ["EVALUATION_RATE_HZ", "TimedEvaluation", "evaluate_timed"]
@@ -92,6 +93,11 @@ def evaluate_timed(timed: TimedTrajectory, rate_hz: float = EVALUATION_RATE_HZ) 
         timed: From :func:`boomplan.time_parameterize`.
         rate_hz: Sampling rate of the work, power and peak figures, Hz.
     """
+    if not isinstance(timed, TimedTrajectory):
+        raise InvalidInputError(
+            f"timed must be a TimedTrajectory (boomplan.time_parameterize), got "
+            f"{type(timed).__name__}"
+        )
     boom = timed.boom
     limits = timed.limits
     q_way = timed.waypoints

@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from boomplan.errors import BoomplanError, InvalidInputError
+from boomplan.validation import file_path
 
 if TYPE_CHECKING:
     from boomplan.timing.trajectory import Samples, TimedTrajectory
@@ -135,6 +136,7 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
 
 def write_csv(trajectory: TimedTrajectory, path: str | Path, rate_hz: float | None = None) -> Path:
     """CSV: ``t`` (s), then ``<joint>`` (rad), ``<joint>_vel`` (rad/s), ``<joint>_acc`` (rad/s²)."""
+    path = file_path("path", path)
     samples = _points(trajectory, rate_hz)
     names = trajectory.joint_names
     buffer = io.StringIO()

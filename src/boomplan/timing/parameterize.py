@@ -86,7 +86,7 @@ def time_parameterize(
     if not isinstance(plan, PlanResult):
         raise InvalidInputError(f"time_parameterize needs a PlanResult, got {type(plan).__name__}")
     limits = resolve_limits(plan.boom, v_max, a_max, j_max)
-    if engine not in ("reachability", "toppra"):
+    if not isinstance(engine, str) or engine not in ("reachability", "toppra"):
         raise InvalidInputError(f"engine must be 'reachability' or 'toppra', got {engine!r}")
     tip_cap = None if tip_speed_max is None else positive_number("tip_speed_max", tip_speed_max)
     m = plan.completed_steps

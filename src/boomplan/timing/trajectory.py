@@ -20,7 +20,7 @@ import numpy as np
 from boomplan.timing.limits import JointLimits
 from boomplan.timing.path import BlendedPath
 from boomplan.timing.profile import PathProfile
-from boomplan.validation import positive_number
+from boomplan.validation import finite_array, positive_number
 
 if TYPE_CHECKING:
     from boomplan.model.boom import BoomModel
@@ -136,7 +136,7 @@ class TimedTrajectory:
     # ------------------------------------------------------------- evaluation
     def at(self, times: np.ndarray | list[float]) -> Samples:
         """The trajectory at ``times`` (s from the start; clipped to [0, duration])."""
-        tt = np.clip(np.asarray(times, dtype=float).reshape(-1), 0.0, self.duration)
+        tt = np.clip(finite_array("times", times).reshape(-1), 0.0, self.duration)
         n = self.boom.nq
         out = [np.empty((len(tt), n)) for _ in range(4)]
         s_out = np.empty(len(tt))

@@ -17,7 +17,7 @@ from matplotlib.axes import Axes
 from boomplan.errors import BoomplanError, InvalidInputError
 from boomplan.io import atomic_path
 from boomplan.result import PlanResult
-from boomplan.validation import integer
+from boomplan.validation import file_path, integer
 from boomplan.views.figure import DPI, new_figure
 from boomplan.views.side_view import SideView, side_view
 
@@ -99,7 +99,9 @@ def animate(
         InvalidInputError: another suffix, or a bad ``fps``/``stride``.
         BoomplanError: an .mp4 without ffmpeg.
     """
-    target = Path(path)
+    if not isinstance(plan, PlanResult):
+        raise InvalidInputError(f"plan must be a PlanResult, got {type(plan).__name__}")
+    target = file_path("path", path)
     fps = integer("fps", fps, 1)
     stride = integer("stride", stride, 1)
     writer = movie_writer(target, fps)

@@ -31,6 +31,7 @@ import pinocchio as pin
 from boomplan.errors import InvalidInputError
 from boomplan.model.boom import BoomModel
 from boomplan.result import PlanResult
+from boomplan.validation import boolean, file_path
 
 __all__ = ["export_html", "fit_transform", "section_geometry", "view", "visual_geometry"]
 
@@ -221,7 +222,7 @@ def export_html(plan: PlanResult, path: str | os.PathLike[str], fps: float = DEF
     meshcat = _meshcat()
     window = _RecordingWindow()
     _load_scene(meshcat, meshcat.Visualizer(window=window), plan, fps)
-    target = Path(path)
+    target = file_path("path", path)
     handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.")
     try:
         os.chmod(temporary, 0o644)  # mkstemp makes it private; a page is for sharing
@@ -255,7 +256,14 @@ def view(
         Pinocchio's ``MeshcatVisualizer`` (``.viewer`` is the Meshcat visualizer).
     """
     fps = _check_plan(plan, fps)
+    if html is not None:
+        file_path("html", html)
+    open_browser = boolean("open_browser", open_browser)
     meshcat = _meshcat()
+    if viewer is not None and not isinstance(viewer, meshcat.Visualizer):
+        raise InvalidInputError(
+            f"viewer must be a meshcat.Visualizer or None, got {type(viewer).__name__}"
+        )
     viz = _load_scene(meshcat, meshcat.Visualizer() if viewer is None else viewer, plan, fps)
     if open_browser:
         viz.viewer.open()

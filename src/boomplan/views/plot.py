@@ -19,6 +19,7 @@ from boomplan.errors import InvalidInputError
 from boomplan.metrics import DEFAULT_TIP_SPEED, motion_profile
 from boomplan.result import PlanResult
 from boomplan.switches import replacements
+from boomplan.validation import positive_number
 from boomplan.views.figure import new_figure
 from boomplan.views.side_view import SideView, posture_steps, side_view
 
@@ -79,6 +80,18 @@ def _speeds(ax: Axes, plan: PlanResult, tip_speed: float) -> None:
     ax.grid(alpha=0.3)
 
 
+def _caller_axes(ax: object) -> list[Axes]:
+    """``ax`` as a list of one or two Axes (postures; speeds), or InvalidInputError."""
+    if isinstance(ax, Axes):
+        return [ax]
+    items = list(ax) if isinstance(ax, Sequence) and not isinstance(ax, str | bytes) else None
+    if not items or len(items) > 2 or not all(isinstance(a, Axes) for a in items):
+        raise InvalidInputError(
+            f"ax must be None, one matplotlib Axes or a sequence of two, got {ax!r:.80}"
+        )
+    return items
+
+
 def plot_plan(
     plan: PlanResult,
     ax: Axes | Sequence[Axes] | None = None,
@@ -98,19 +111,19 @@ def plot_plan(
     Returns:
         The figure drawn into (save it with :func:`boomplan.views.figure.save_figure`).
     """
-    if not (np.isfinite(every) and every > 0):
-        raise InvalidInputError(f"every must be a positive distance in m, got {every!r}")
+    every = positive_number("every", every, "m")
+    tip_speed = positive_number("tip_speed", tip_speed, "m/s")
+    view = side_view(plan)  # checks the plan before anything is drawn
     if ax is None:
         fig = new_figure(figsize=(12, 4.8), layout="constrained")
         axes: list[Axes] = list(fig.subplots(1, 2, width_ratios=(1.25, 1)))
     else:
-        axes = [ax] if isinstance(ax, Axes) else list(ax)
+        axes = _caller_axes(ax)
         owner = axes[0].get_figure()
         root = owner.figure if owner is not None else None  # a subfigure's root figure
         if not isinstance(root, Figure):
             raise InvalidInputError("ax must be matplotlib Axes placed in a Figure")
         fig = root
-    view = side_view(plan)
     _postures(axes[0], plan, view, every)
     if len(axes) > 1:
         _speeds(axes[1], plan, tip_speed)

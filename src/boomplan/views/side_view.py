@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from boomplan.errors import InvalidInputError
 from boomplan.postures import joint_points
 from boomplan.result import PlanResult
 
@@ -49,6 +50,8 @@ def _plane_direction(points: np.ndarray, axis: np.ndarray) -> np.ndarray:
 
 def side_view(plan: PlanResult) -> SideView:
     """Every planned posture of ``plan`` (a partial plan too) in the boom's vertical plane."""
+    if not isinstance(plan, PlanResult):
+        raise InvalidInputError(f"plan must be a PlanResult, got {type(plan).__name__}")
     boom = plan.boom
     m = plan.completed_steps
     first = joint_points(boom, plan.q[0])
