@@ -1,9 +1,9 @@
-"""The figures of benchmarks/README.md, generated from the committed results files.
+"""The figures of benchmarks/README.md and README.md, generated from the committed results files.
 
     python benchmarks/readme_figures.py          # rewrite the generated blocks
     python benchmarks/readme_figures.py --check  # exit 1 if a block is out of date
 
-Every measured figure in the README sits between ``<!-- figures:NAME -->`` and
+Every measured figure in the READMEs sits between ``<!-- figures:NAME -->`` and
 ``<!-- /figures:NAME -->`` and is produced here from ``results/*.md`` (the
 benchmark scripts' own output); ``tests/test_benchmark_readme.py`` fails when a
 block differs from what the results files give, so that a rerun of a benchmark
@@ -13,16 +13,18 @@ without this script, or a hand edit of a figure, cannot go unnoticed.
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
+
+from boomplan.io import atomic_write_text
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 README = HERE / "README.md"
+#: The READMEs whose figures blocks are generated here (benchmarks' first).
+READMES = (README, HERE.parent / "README.md")
 
 BLOCK = re.compile(
     r"(<!-- figures:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /figures:(?P=name) -->)", re.S
@@ -347,6 +349,54 @@ def block_timing_summary() -> str:
     )
 
 
+# ----------------------------------------------------------------------------- README.md
+def block_timing_jerk() -> str:
+    """The jerk-limited motion's slow-down, from timing.md's summary (README.md)."""
+    summary = sections(timing_md())["Summary"]
+    m = re.search(
+        r"jerk-limited / unlimited duration: median ([\d.]+) \(range ([\d.]+)-([\d.]+)\)", summary
+    )
+    median, lo, hi = m.groups()
+    return (
+        f"{lo}–{hi}× slower than the unlimited motion on the paper's cases, median {median}×, "
+        "`benchmarks/results/timing.md`"
+    )
+
+
+def _verbatim(path: Path) -> str:
+    """The script output a results file quotes between ``` fences."""
+    return path.read_text(encoding="utf-8").split("```")[1]
+
+
+def block_obstacles_cost() -> str:
+    """The clearance rows' cost with 10 obstacles, from obstacles.md (README.md)."""
+    for line in _verbatim(RESULTS / "obstacles.md").splitlines():
+        cells = line.split()
+        if cells and cells[0] == "10":
+            wall, cpu = float(cells[3]), float(cells[5])
+            return (
+                f"{cpu:.1f}× (CPU time) to {wall:.1f}× (wall time) the obstacle-free plan per "
+                "sub-trajectory with 10 obstacles (`benchmarks/results/obstacles.md`)"
+            )
+    raise KeyError("obstacles.md: no row for 10 obstacles")
+
+
+def block_teleop_fallback() -> str:
+    """The share of moving cycles that fall back to accel_limited, from teleop.md (README.md)."""
+    m = re.search(r"fallback \(accel_limited\): ([\d.]+)% of moving cycles", _verbatim(
+        RESULTS / "teleop.md"))  # fmt: skip
+    return f"{float(m.group(1)):.0f} % of the moving cycles (`benchmarks/results/teleop.md`)"
+
+
+def block_reproduction_time() -> str:
+    """The whole reproduction's planning time, from planning.md's targets (README.md)."""
+    m = re.search(
+        r"whole reproduction .*?: ([\d.]+) s CPU, ([\d.]+) s wall", block_planning_targets()
+    )
+    cpu, wall = m.groups()
+    return f"{wall} s wall, {cpu} s CPU for the plans alone in `benchmarks/results/planning.md`"
+
+
 BLOCKS: dict[str, Callable[[], str]] = {
     "test-set": block_test_set,
     "solvers-tight": block_solvers_tight,
@@ -366,6 +416,10 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "speed-throughput": block_speed_throughput,
     "speed-profile": block_speed_profile,
     "timing-summary": block_timing_summary,
+    "timing-jerk": block_timing_jerk,
+    "obstacles-cost": block_obstacles_cost,
+    "teleop-fallback": block_teleop_fallback,
+    "reproduction-time": block_reproduction_time,
 }
 
 
@@ -389,18 +443,18 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="only check, exit 1 if stale")
     args = parser.parse_args(argv)
-    text = README.read_text(encoding="utf-8")
-    rendered = render(text)
-    if args.check:
-        stale = rendered != text
-        print("benchmarks/README.md figures are " + ("out of date" if stale else "up to date"))
-        return 1 if stale else 0
-    fd, tmp = tempfile.mkstemp(dir=README.parent, prefix=".README.", suffix=".md")
-    with os.fdopen(fd, "w", encoding="utf-8") as f:
-        f.write(rendered)
-    os.replace(tmp, README)
-    print(f"wrote {README} ({len(block_names(text))} blocks)")
-    return 0
+    stale = False
+    for readme in READMES:
+        text = readme.read_text(encoding="utf-8")
+        rendered = render(text)
+        shown = readme.relative_to(HERE.parent)
+        if args.check:
+            stale |= rendered != text
+            print(f"{shown} figures are " + ("out of date" if rendered != text else "up to date"))
+            continue
+        atomic_write_text(readme, rendered)
+        print(f"wrote {shown} ({len(block_names(text))} blocks)")
+    return 1 if stale else 0
 
 
 if __name__ == "__main__":
