@@ -491,6 +491,11 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{m.name}: {m.file}: {m.original!r} -> {m.mutated!r}")
         return 0
     rows = []
+    settings = {"mutants": len(chosen), "timeout per mutant (s)": args.timeout}
+    # The header at the start: its date and load average are those of the run's start.
+    opening = header("Hand-made mutants and the tests that kill them", command_line(
+        "mutants", argv), settings)  # fmt: skip
+    started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="boomplan-mutants-") as tmp:
         root = Path(tmp)
         copy_repository(root)
@@ -502,7 +507,7 @@ def main(argv: list[str] | None = None) -> int:
     missing = [r for r in rows if r[1] not in ("killed", "SURVIVED")]
     summary = (
         f"{len(rows) - len(survivors) - len(missing)} killed, {len(survivors)} survived, "
-        f"{len(missing)} not applied"
+        f"{len(missing)} not applied, in {time.perf_counter() - started:.0f} s"
     )
     table = markdown_table(
         ["mutant", "file", "outcome", "killed by", "s"],
@@ -514,10 +519,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\n{summary}")
     out = args.out or (None if args.only else str(RESULTS / "mutants.md"))
     if out:
-        settings = {"mutants": len(rows), "timeout per mutant (s)": args.timeout}
-        text = header("Hand-made mutants and the tests that kill them", command_line(
-            "mutants", argv), settings)  # fmt: skip
-        atomic_write_text(Path(out), f"{text}\n## Mutants\n\n{table}\n\n{summary}.\n")
+        atomic_write_text(Path(out), f"{opening}\n## Mutants\n\n{table}\n\n{summary}.\n")
         print(f"wrote {out}")
     return 1 if survivors else 0
 

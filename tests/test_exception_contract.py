@@ -284,7 +284,8 @@ def _names_the_fault(message: str, parameter: str, bad: Any) -> bool:
     return any(text in message for text in shown)
 
 
-def test_bad_inputs_raise_only_boomplan_errors(valid_calls):
+def test_bad_inputs_raise_only_boomplan_errors(valid_calls, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # a bad value such as "x" is a valid output file name
     leaks, unnamed = [], []
     for name, where, function, args, kwargs in _calls(valid_calls):
         try:
