@@ -169,15 +169,21 @@ def main(argv: list[str] | None = None) -> int:
     summary = [
         f"median ratio ours / pink: {ratio:.2f} (wall), {ratio_cpu:.2f} (CPU)",
         f"statuses: {dict(statuses)}",
-        f"slack form (accel_limited): {statuses['accel_limited'] / moving:.1%} of moving cycles",
+        # The wording readme_figures.py reads (block teleop-fallback).
+        f"fallback (accel_limited): {statuses['accel_limited'] / moving:.1%} of moving cycles"
+        " (the QP's slack form)",
         f"load average at the end: {load_average()} on {os.cpu_count()} CPUs",
     ]
     n = len(best["ours"])
-    print(
-        f"{n} cycles at 100 Hz ({args.duration:g} s session), fastest of {len(runs)} replays, ms:"
+    output = "\n".join(
+        [
+            f"{n} cycles at 100 Hz ({args.duration:g} s session), "
+            f"fastest of {len(runs)} replays, ms:",
+            markdown_table(["", "clock", "median", "p99", "max"], rows),
+            *summary,
+        ]
     )
-    print(markdown_table(["", "clock", "median", "p99", "max"], rows))
-    print("\n".join(summary))
+    print(output)
     if args.output:
         text = header(
             "Tip controller cycle time beside pink (benchmarks/teleop.py)",
@@ -189,12 +195,10 @@ def main(argv: list[str] | None = None) -> int:
             },
         )
         text += (
-            "\nPer cycle, ms (both include the kinematics; pink enforces no acceleration"
-            " limits, working set, budget or obstacles):\n\n"
-            + markdown_table(["", "clock", "median", "p99", "max"], rows)
-            + "\n\n"
-            + "\n".join(f"* {line}" for line in summary)
-            + f"\n* load average at start: {load_start}\n"
+            "\nThe script's output, verbatim (both timings include the kinematics; pink"
+            " enforces no acceleration limits, working set, budget or obstacles):\n\n```\n"
+            + output
+            + f"\n```\n\nLoad average at start: {load_start}.\n"
         )
         atomic_write_text(Path(args.output), text)
         print(f"wrote {args.output}")
