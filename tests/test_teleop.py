@@ -50,16 +50,45 @@ def run(bench, own_boom):
     return controller, q_start, steps
 
 
-#: KNOWN FAULT (issue 15, open): run after
-#: tests/test_obstacles.py::test_coal_distances_match_brute_force_sampling in the same
-#: process, the session below comes out different (the boom barely moves, and a joint
-#: reverses within a move); alone, or after any other test file, it passes. Some state
-#: that coal distance queries leave behind reaches the controller's obstacle rows; not
-#: found yet. Until it is, these three are expected failures that still run (not strict:
-#: they pass when run alone, as they should).
-ORDER_DEPENDENT = pytest.mark.xfail(
-    reason="issue 15: fails after test_coal_distances_match_brute_force_sampling", strict=False
-)
+def test_move_start_does_not_depend_on_the_last_bits_of_q(boom, q_paper):
+    """Regression (issue 15, the order-dependent session): at a move start the working set
+    is chosen from the shares of trial sets as small as the slew and one section, whose
+    J W⁻¹ Jᵀ is singular. Solved directly, rounding decided whether a section joined (and
+    its direction): 1e-10 rad of difference in q, e.g. from coal distances that differ in
+    their last bits after other queries in the process, gave six different working sets.
+    The choice must be the same for every such q."""
+    from boomplan.control.working import MoveRules
+
+    rng = np.random.default_rng(0)
+    outcomes = set()
+    for _ in range(40):
+        q = q_paper + rng.normal(size=boom.nq) * 1e-10
+        rules = MoveRules(boom, True, 4, math.radians(5.0), 0.3)
+        rules.start_move(0.0, q, boom.position_jacobian(q), np.array([0.0, 0.0, 0.4]))
+        outcomes.add((rules.working_names, tuple(rules.direction)))
+    assert len(outcomes) == 1, outcomes
+
+
+def test_shares_of_a_rank_deficient_set_are_its_weighted_least_squares(boom, q_paper):
+    """The shares of too few columns: least squares (the residual orthogonal to the columns'
+    range) and, among those, least T-weighted norm (orthogonal to their null space in W)."""
+    from scipy.linalg import null_space
+
+    from boomplan.control.working import MoveRules
+
+    rules = MoveRules(boom, True, 4, math.radians(5.0), 0.3)
+    J = boom.position_jacobian(q_paper)
+    v = np.array([0.1, 0.3, -0.2])
+    for cols in ([0, 6], [3, 4], [0, 5, 6], [1, 2, 3, 4, 5, 6]):
+        working = np.zeros(boom.nq, dtype=bool)
+        working[cols] = True
+        x = rules._shares(J, v, working)
+        assert np.all(x[~working] == 0.0)
+        Jc = J[:, cols]
+        assert np.allclose(Jc.T @ (Jc @ x[cols] - v), 0.0, atol=1e-9 * np.abs(Jc).max() ** 2)
+        N = null_space(Jc)
+        if N.size:
+            assert np.allclose(N.T @ (rules.T[cols] * x[cols]), 0.0, atol=1e-9)
 
 
 def _previous(run):
@@ -83,7 +112,6 @@ def test_every_cycle_within_position_speed_and_acceleration_limits(run, own_boom
     assert relaxed.sum() <= len(steps) // 1000  # flagged, and rare
 
 
-@ORDER_DEPENDENT
 def test_pump_budget_and_at_most_four_sections(run, own_boom):
     boom = own_boom
     controller, _, steps = run
@@ -114,12 +142,12 @@ def test_awni_switching_into_a_joint_limit(boom, q_paper):
     assert steps[-1].status is boomplan.ControlStatus.TRACKING  # boom2 carries the command on
 
 
-@ORDER_DEPENDENT
 def test_no_reversal_within_a_move(run):
     _, _, steps = run
     moves = np.array([s.move for s in steps])
     qd = np.array([s.velocity for s in steps])
-    assert moves.max() >= 6
+    # One move per segment of the session's first 40 s: the tremor starts none.
+    assert moves.max() == 6
     for m in np.unique(moves[moves > 0]):
         signs = np.sign(np.where(np.abs(qd[moves == m]) > 1e-12, qd[moves == m], 0.0))
         assert not np.any((signs.max(axis=0) > 0) & (signs.min(axis=0) < 0)), f"move {m}"
@@ -148,30 +176,37 @@ def test_clearance_kept_by_sampling_the_sections(run, own_boom, bench):
     assert least < 0.6  # the +X command did drive the boom up to the wall
 
 
-@ORDER_DEPENDENT
 def test_tip_velocity_meets_the_command_or_stays_parallel(run, own_boom):
+    """The tip velocity (recomputed) meets the move's target within 1 % where the limits
+    allow (tracking), is parallel to it otherwise (limited), and the target is the command
+    up to the tremor across the move's line, within the direction tolerance."""
     boom = own_boom
-    _, _, steps = run
+    controller, _, steps = run
     q_prev, _ = _previous(run)
-    worst_angle, worst_error, tracked = 0.0, 0.0, 0
+    worst_angle, worst_error, tracked, moving, turned = 0.0, 0.0, 0, 0, 0.0
     for q, st in zip(q_prev, steps, strict=True):
         tip = boom.position_jacobian(q) @ st.velocity  # recomputed
-        v = st.command
+        u, v = st.target, st.command
         if st.status is boomplan.ControlStatus.TRACKING:
-            worst_error = max(worst_error, np.linalg.norm(tip - v) / np.linalg.norm(v))
+            worst_error = max(worst_error, np.linalg.norm(tip - u) / np.linalg.norm(u))
             tracked += 1
         if st.status in (boomplan.ControlStatus.TRACKING, boomplan.ControlStatus.LIMITED):
+            moving += 1
+            cos = u @ v / (np.linalg.norm(u) * np.linalg.norm(v))
+            turned = max(turned, math.acos(min(1.0, cos)))
             if np.linalg.norm(tip) > 1e-6:
-                cos = tip @ v / (np.linalg.norm(tip) * np.linalg.norm(v))
+                cos = tip @ u / (np.linalg.norm(tip) * np.linalg.norm(u))
                 worst_angle = max(worst_angle, math.acos(min(1.0, cos)))
                 assert cos > 0
             if st.status is boomplan.ControlStatus.LIMITED:
                 assert st.reason and st.scale < 1.0
-    # Tremor across an axis no working joint can serve (the held slew in an in-plane
-    # move) sends many cycles to the fallback (accel_limited): see the README.
-    assert tracked > len(steps) / 10
+    statuses = [s.status for s in steps]
+    # The tremor is followed along the line, not across it: no cycle needs the slack form.
+    assert statuses.count(boomplan.ControlStatus.ACCEL_LIMITED) <= len(steps) // 200
+    assert tracked > 0.6 * moving
     assert worst_error <= 0.01
     assert worst_angle <= 1e-6
+    assert turned <= controller.direction_tolerance
 
 
 def test_braking_stays_on_the_last_line(run, own_boom):
@@ -302,7 +337,7 @@ def test_limited_scale_is_the_largest_the_constraints_allow(bench, boom):
         c = np.zeros(n + 1)
         c[n] = -1.0
         A_ub = [np.r_[controller._budget_row, 0.0]]
-        b_ub = [controller._qp.fallback.upper[n]]
+        b_ub = [controller._qp.budget]
         G, h, _ = controller._rows
         for g, bound in zip(G, h, strict=True):
             A_ub.append(np.r_[g, 0.0])
@@ -311,7 +346,7 @@ def test_limited_scale_is_the_largest_the_constraints_allow(bench, boom):
             c,
             A_ub=np.array(A_ub),
             b_ub=np.array(b_ub),
-            A_eq=np.hstack([J, -v[:, None]]),
+            A_eq=np.hstack([J, -st.target[:, None]]),
             b_eq=np.zeros(3),
             bounds=[*zip(controller._lo, controller._hi, strict=True), (0.0, controller._s_hi)],
             method="highs",
@@ -320,3 +355,79 @@ def test_limited_scale_is_the_largest_the_constraints_allow(bench, boom):
         assert st.scale >= -result.fun - 1e-6, k
         checked += 1
     assert checked > 20
+
+
+def test_a_straight_sideways_line_is_tracked_not_stalled(boom, q_paper):
+    """A slew alone moves the tip on a circle: on a straight sideways line the sections
+    (no share in the command at the start, dormant) are woken to keep it straight."""
+    controller = boomplan.TipController(boom, q_paper, pump_flow=math.inf)
+    v = np.array([0.0, 2.0, 0.0])
+    q_prev, steps = controller.q, []
+    for _ in range(600):
+        steps.append((q_prev, controller.step(v)))
+        q_prev = controller.q
+    tracking = [st for _, st in steps if st.status is boomplan.ControlStatus.TRACKING]
+    assert len(tracking) > 0.8 * len(steps)
+    for q, st in steps:
+        tip = boom.position_jacobian(q) @ st.velocity
+        if st.status in (boomplan.ControlStatus.TRACKING, boomplan.ControlStatus.LIMITED):
+            assert np.linalg.norm(np.cross(tip, v)) <= 1e-6 * np.linalg.norm(v)
+    woken = {i for _, st in steps for i, w in enumerate(st.velocity) if w != 0.0}
+    assert woken & set(boom.boom_indices)  # sections did move
+    assert abs(steps[-1][1].q[boom.slew_index]) > 0.05  # and the slew turned
+
+
+def test_slack_form_only_where_no_velocity_is_on_the_line(boom, q_paper):
+    """A fast command into the joint limits: at the cycles reported accel_limited, an LP
+    (SciPy HiGHS) finds no velocity on the line within that cycle's bounds (the slack
+    form was needed), and the answer is still within every limit."""
+    from scipy.optimize import linprog
+
+    controller = boomplan.TipController(boom, q_paper, pump_flow=math.inf)
+    v = np.array([2.0, 0.0, 0.0])
+    n, checked = boom.nq, 0
+    for _ in range(800):
+        q, qd_prev = controller.q, controller.velocity
+        st = controller.step(v)
+        assert np.all(np.abs(st.velocity) <= controller.v_max * (1 + 1e-9))
+        assert np.all(np.abs(st.velocity - qd_prev) <= controller.a_max * controller.dt + 1e-9)
+        if st.status is not boomplan.ControlStatus.ACCEL_LIMITED:
+            continue
+        J = boom.position_jacobian(q)
+        result = linprog(  # any s > 0 with J q̇ = s u within the bounds?
+            np.r_[np.zeros(n), -1.0],
+            A_eq=np.hstack([J, -st.target[:, None]]),
+            b_eq=np.zeros(3),
+            bounds=[*zip(controller._lo, controller._hi, strict=True), (1e-6, 1.0)],
+            method="highs",
+        )
+        assert result.status == 2  # infeasible
+        checked += 1
+    assert checked > 10
+
+
+def test_cycle_bounds_equal_the_viable_speed_rule(boom, q_paper):
+    """White box: lo/hi of a cycle (with the shortcut far from the limits) equal the rule
+    recomputed directly: min(v_max, viable(room), q̇ + a dt) and the direction locks."""
+    rng = np.random.default_rng(11)
+    controller = boomplan.TipController(boom, q_paper)
+    controller.step([0.0, 0.0, 0.3])  # a move: directions locked
+    dt, a_dt = controller.dt, controller.a_max * controller.dt
+    for k in range(200):
+        margin = 0.5 if k % 2 else 0.0  # half the poses far from every limit
+        controller._q = rng.uniform(boom.lower + margin, boom.upper - margin)
+        controller._qd = rng.uniform(-1, 1, boom.nq) * controller.v_max
+        controller._bounds()
+        qd = controller._qd
+        up = viable_speed(boom.upper - controller._q, a_dt, dt, np.empty(boom.nq))
+        down = viable_speed(controller._q - boom.lower, a_dt, dt, np.empty(boom.nq))
+        hi = np.minimum.reduce([controller.v_max, up, qd + a_dt])
+        lo = np.maximum.reduce([-controller.v_max, -down, qd - a_dt])
+        free = ~controller._held
+        d = controller.rules.direction
+        locked = free & ~controller._pending
+        hi = np.where(locked & (d < 0), np.minimum(hi, 0.0), hi)
+        lo = np.where(locked & (d > 0), np.maximum(lo, 0.0), lo)
+        lo = np.minimum(lo, hi)
+        assert np.allclose(controller._hi[free], hi[free], rtol=0, atol=1e-15)
+        assert np.allclose(controller._lo[free], lo[free], rtol=0, atol=1e-15)

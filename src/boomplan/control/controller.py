@@ -12,17 +12,22 @@ DAQP called directly, warm-started) under
 * the hydraulic budget Σ c_i |q̇_i| ≤ Q_pump (:mod:`boomplan.control.budget`);
 * obstacle rows in velocity-damper form (Faverjon & Tournassoud 1987):
   n·J_p q̇ ≥ −ξ (d − d_safe)/dt for every section–obstacle pair near the
-  clearance, with coal's distances (:class:`boomplan.obstacles.ClearanceField`);
+  clearance, with coal's distances (:mod:`boomplan.control.rows`: the field's rows on
+  this cycle's kinematics, coal called only for pairs that can be within the band);
 * a slow-down near singularities and an optional tip-speed cap (:mod:`boomplan.control.caps`).
 
-The tip velocity is a task with a scale: J q̇ = s·v with s ∈ [0, 1] as large as
+The tip velocity is a task with a scale: J q̇ = s·u with s ∈ [0, 1] as large as
 the constraints allow, so a command that cannot be met is met as far as the
-limits allow, in its direction, never by leaving them. A stop, or a command
-turned by more than ``direction_tolerance``, brakes the boom to rest along the
-line it was moving on (J q̇ = s·v_last with s as small as the limits allow) and
-then starts a new move. Where the acceleration limits allow no velocity on that
-line, a fallback QP takes the tip velocity closest to it within every limit
-(status ``accel_limited``).
+limits allow, in its direction, never by leaving them. u, the *target*, is the
+command's component along the move's line (a deadband on direction): a move
+keeps one line, fixed at its start, while the command stays within
+``direction_tolerance`` of it, so a hand's tremor across the line is not
+followed and cannot start a new move; it is followed along the line (speed).
+A stop, or a command turned by more than ``direction_tolerance``, brakes the
+boom to rest along the line it was moving on (J q̇ = s·v_last with s as small
+as the limits allow) and then starts a new move. Only where the limits allow
+no velocity on the line at all does the slack form of the QP take the tip
+velocity nearest to it (status ``accel_limited``).
 
 Units: SI and radians; the command in m/s, world frame (z up).
 """
@@ -41,6 +46,7 @@ from boomplan.control.budget import DEFAULT_PUMP_FLOW, default_cylinder_flows
 from boomplan.control.caps import ASME_B30_27, SingularitySlowdown, TipSpeedCap, condition_number
 from boomplan.control.limits import joint_rate_limits, viable_speed
 from boomplan.control.qp import CycleQP
+from boomplan.control.rows import DamperRows
 from boomplan.control.working import MoveRules
 from boomplan.errors import InvalidInputError
 from boomplan.model.boom import BoomModel
@@ -96,6 +102,8 @@ class ControlStep:
         acceleration: (velocity − previous velocity) / dt, rad/s².
         tip_velocity: The tip velocity achieved, J(q) q̇ at the cycle's start, m/s.
         command: The command of this cycle, m/s.
+        target: The tip velocity aimed at, m/s: the command's component along the
+            move's direction while moving (0 otherwise).
         scale: s of J q̇ = s·v (moving), or of the braking line.
         working: Joints free to move in this move, in ``q`` order.
         status: :class:`ControlStatus`.
@@ -111,6 +119,7 @@ class ControlStep:
     acceleration: np.ndarray
     tip_velocity: np.ndarray
     command: np.ndarray
+    target: np.ndarray
     scale: float
     working: tuple[str, ...]
     status: ControlStatus
@@ -132,30 +141,6 @@ def _number(what: str, value: Any, low: float = 0.0, strict: bool = True) -> flo
         sign = ">" if strict else "≥"
         raise InvalidInputError(f"{what} must be a finite number {sign} {low:g}, got {value!r}")
     return float(value)
-
-
-def _distinct_rows(
-    G: np.ndarray, h: np.ndarray, pairs: list
-) -> tuple[np.ndarray, np.ndarray, list]:
-    """Drop a row whose witness point and normal repeat an earlier one's (within 1 mm).
-
-    Two sections meet at a joint: near an obstacle both report that joint as their
-    witness point, and the two rows coincide. DAQP cannot tell such a pair of
-    identical active rows from an infeasible problem.
-    """
-    keep: list[int] = []
-    for k, p in enumerate(pairs):
-        if not any(
-            pairs[j].obstacle == p.obstacle
-            and float(np.abs(pairs[j].point - p.point).max()) < 1e-3
-            and float(pairs[j].normal @ p.normal) > 1.0 - 1e-6
-            for j in keep
-        ):
-            keep.append(k)
-    if len(keep) == len(pairs):
-        return G, h, pairs
-    # The lower section's row moves fewer joints: keep the tightest bound of the duplicates.
-    return G[keep], h[keep], [pairs[k] for k in keep]
 
 
 class TipController:
@@ -319,17 +304,9 @@ class TipController:
         if isinstance(rows, bool) or not isinstance(rows, int) or rows < 1:
             raise InvalidInputError(f"max_obstacle_rows must be a positive integer, got {rows!r}")
         self._m_rows = rows if self.field is not None else 0
-        self._clear_ref: np.ndarray | None = None
-        segments = self.boom.section_segments(self._q)
-        lengths = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
-        # No point of the boom is farther than this from any joint's axis (slew: + the offset).
-        self._reach = float(
-            lengths.sum() + self.boom.section_radii.max() + np.linalg.norm(segments[0, 0])
-        )
-        self._no_rows: tuple[np.ndarray, np.ndarray, list] = (
-            np.empty((0, self.boom.nq)),
-            np.empty(0),
-            [],
+        self._row_scale = self.damper_gain / self.dt
+        self._damper = (
+            DamperRows(self.boom, self.field, self._m_rows) if self.field is not None else None
         )
 
     def _setup_state(self) -> None:
@@ -338,19 +315,37 @@ class TipController:
         self._data = self._model.createData()  # this controller's own
         self._tip_id = self._model.getFrameId(boom.tip_frame)
         self._J = np.zeros((3, n))
+        self._Jw = np.zeros((3, n))
+        self._gram = np.zeros((3, 3))
         self._qd = np.zeros(n)
         self._lo, self._hi = np.empty(n), np.empty(n)
         self._room, self._viable = np.empty(2 * n), np.empty(2 * n)
         self._a_dt2 = np.concatenate((self._a_dt, self._a_dt))
         self._minus_v_max = -self.v_max
         self._rules_version = -1
-        self._held_mask = np.ones(n, dtype=bool)
+        self._held = np.ones(n, dtype=bool)
         self._any_held = True
-        self._loaded: tuple[int, float] | None = None
+        self._pending = np.zeros(n, dtype=bool)
+        self._any_pending = False
+        self._wake = False
+        self._masks: dict[bool, tuple] = {}
+        self._loaded: tuple[int, float, bool] | None = None
         self._budget_row = np.zeros(n)
+        self._c_held = np.zeros(n)
+        self._c_pending = np.zeros(n)
+        # Farther than this from a limit, a joint braking from v_max at a_max stops
+        # before it (the viable bound exceeds v_max), rad.
+        stop = self.v_max + np.zeros(n)
+        travel = np.zeros(n)
+        while np.any(stop > 0.0):
+            travel += np.maximum(stop, 0.0) * self.dt
+            stop -= self._a_dt
+        self._free_lo = boom.lower + travel * (1.0 + 1e-9)
+        self._free_hi = boom.upper - travel * (1.0 + 1e-9)
         self._v_achieved = np.zeros(3)
         self._brake = np.zeros(3)
         self._move_dir = np.zeros(3)
+        self._target = np.zeros(3)
         self._phase = _Phase.IDLE
         self._move = 0
         self._t = 0.0
@@ -395,10 +390,17 @@ class TipController:
         self._J[:] = pin.getFrameJacobian(model, data, self._tip_id, pin.LOCAL_WORLD_ALIGNED)[:3]
         events = self._advance_phase(v)
         qd_prev = self._qd.copy()
+        target = self._target
+        if self._phase is _Phase.MOVING:
+            # The move's line: the command's component along the move's direction (the
+            # tremor across it, within direction_tolerance, is not followed).
+            np.multiply(self._move_dir, float(v @ self._move_dir), out=target)
+        else:
+            target[:] = 0.0
         if self._phase is _Phase.IDLE:
             qd, s, status, reason = np.zeros(self.boom.nq), 0.0, ControlStatus.IDLE, ""
         else:
-            qd, s, status, reason = self._solve_cycle(v)
+            qd, s, status, reason = self._solve_cycle(target)
         return self._finish(v, qd, qd_prev, s, status, reason, events)
 
     def _at_rest(self) -> bool:
@@ -423,39 +425,53 @@ class TipController:
         if self._phase is _Phase.IDLE and speed > self.deadband and self._at_rest():
             self._phase = _Phase.MOVING
             self._move += 1
-            self._move_dir[:] = v / speed
             self._s = 0.0
             events.extend(self.rules.start_move(self._t, self._q, self._J, v))
+            self._move_dir[:] = self.rules.line
         return events
 
-    def _bounds(self, accelerate: bool = True) -> None:
-        """lo ≤ q̇ ≤ hi: speed, viable position bound, acceleration, direction locks, held joints."""
-        boom, lo, hi, qd, a_dt = self.boom, self._lo, self._hi, self._qd, self._a_dt
-        n, room, viable = boom.nq, self._room, self._viable
-        np.subtract(boom.upper, self._q, out=room[:n])
-        np.subtract(self._q, boom.lower, out=room[n:])
-        viable_speed(room, self._a_dt2, self.dt, viable)
-        np.minimum(self.v_max, viable[:n], out=hi)
-        np.maximum(self._minus_v_max, np.negative(viable[n:], out=viable[n:]), out=lo)
-        if accelerate:
-            np.minimum(hi, qd + a_dt, out=hi)
-            np.maximum(lo, qd - a_dt, out=lo)
-        rules = self.rules
-        if rules.version != self._rules_version:
-            direction = rules.direction
-            self._dir_lo = np.where(direction > 0, 0.0, -np.inf)
-            self._dir_hi = np.where(direction < 0, 0.0, np.inf)
-            self._held_mask = ~rules.working | (direction == 0)
-            self._any_held = bool(self._held_mask.any())
-            self._rules_version = rules.version
-        np.maximum(lo, self._dir_lo, out=lo)
-        np.minimum(hi, self._dir_hi, out=hi)
-        held = self._held_mask
+    def _bounds(self, accelerate: bool = True, wake: bool = False) -> None:
+        """lo ≤ q̇ ≤ hi: speed, viable position bound, acceleration, direction locks, held joints.
+
+        ``wake``: the dormant joints are free (either sign) instead of held.
+        """
+        boom, lo, hi, qd, a_dt, q = self.boom, self._lo, self._hi, self._qd, self._a_dt, self._q
+        if self.rules.version != self._rules_version:
+            self._masks = {False: self._lock_masks(False), True: self._lock_masks(True)}
+            self._rules_version = self.rules.version
+        masks = self._masks[wake]
+        dir_lo, dir_hi, held, self._pending, self._any_held, self._any_pending = masks[:6]
+        self._c_held, self._c_pending, self._budget_row = masks[6:9]
+        self._wake = wake
+        if accelerate and (q > self._free_lo).all() and (q < self._free_hi).all():
+            # Every joint farther from its limits than it travels braking from v_max:
+            # the viable bound is above v_max (viable_speed is monotone in the room), so
+            # the bounds are the acceleration step within ±v_max and the direction locks.
+            np.add(qd, a_dt, out=hi)
+            np.minimum(hi, masks[9], out=hi)
+            np.subtract(qd, a_dt, out=lo)
+            np.maximum(lo, masks[10], out=lo)
+        else:
+            n, room, viable = boom.nq, self._room, self._viable
+            np.subtract(boom.upper, q, out=room[:n])
+            np.subtract(q, boom.lower, out=room[n:])
+            viable_speed(room, self._a_dt2, self.dt, viable)
+            np.minimum(self.v_max, viable[:n], out=hi)
+            np.maximum(self._minus_v_max, np.negative(viable[n:], out=viable[n:]), out=lo)
+            if accelerate:
+                np.minimum(hi, qd + a_dt, out=hi)
+                np.maximum(lo, qd - a_dt, out=lo)
+            np.maximum(lo, dir_lo, out=lo)
+            np.minimum(hi, dir_hi, out=hi)
         if self._any_held:
             # A held joint stops as fast as its acceleration limit allows (0 once at rest).
-            value = np.minimum(np.maximum(0.0, qd - a_dt), qd + a_dt) if accelerate else 0.0 * qd
-            lo[held] = value[held]
-            hi[held] = value[held]
+            if accelerate:
+                value = np.minimum(np.maximum(0.0, qd - a_dt), qd + a_dt)
+                np.copyto(lo, value, where=held)
+                np.copyto(hi, value, where=held)
+            else:
+                np.copyto(lo, 0.0, where=held)
+                np.copyto(hi, 0.0, where=held)
         cap, slew = self.tip_speed_cap, boom.slew_index
         if cap is not None and slew is not None and not held[slew]:
             reach = float(np.sqrt(self._J[:, slew] @ self._J[:, slew]))
@@ -465,47 +481,60 @@ class TipController:
         np.minimum(lo, hi, out=lo)  # rounding only: the bounds are consistent by construction
         self._held = held
 
-    def _rows_and_budget(self) -> None:
-        """The budget row (directions locked) and the obstacle damper rows, into the QP."""
-        held = self._held
+    def _lock_masks(self, wake: bool) -> tuple:
+        """Bounds of the direction locks, and the held and pending joints, of this move."""
+        rules = self.rules
+        open_sign = rules.pending | rules.dormant if wake else rules.pending
+        held = ~rules.working | ((rules.direction == 0) & ~rules.dormant)
+        if not wake:
+            held = held | rules.dormant
+        direction = np.where(open_sign, 0.0, rules.direction)
         c = self.cylinder_flows
-        held_flow = float(c[held] @ np.abs(self._lo[held])) if self._any_held else 0.0
+        # Budget row: c_i d_i for the joints with a locked direction (|q̇_i| = d_i q̇_i).
+        row = np.where(held | open_sign, 0.0, c * rules.direction)
+        return (
+            np.where(direction > 0, 0.0, -np.inf),
+            np.where(direction < 0, 0.0, np.inf),
+            held,
+            open_sign,
+            bool(held.any()),
+            bool(open_sign.any()),
+            np.where(held, c, 0.0),
+            np.where(open_sign, c, 0.0),
+            row,
+            np.minimum(self.v_max, np.where(direction < 0, 0.0, np.inf)),
+            np.maximum(-self.v_max, np.where(direction > 0, 0.0, -np.inf)),
+        )
+
+    def _rows_and_budget(self, fresh: bool = True) -> None:
+        """The budget row (directions locked) and the obstacle damper rows, into the QP.
+
+        ``fresh=False``: the obstacle rows of this cycle are already known (a second solve).
+        """
+        lo, hi = self._lo, self._hi
+        held_flow = float(self._c_held @ np.abs(lo)) if self._any_held else 0.0
+        if self._any_pending:
+            # A pending joint's sign is open: its flow |q̇| is not linear, so its largest
+            # flow this cycle is set aside and it stays out of the row.
+            held_flow += float(self._c_pending @ np.maximum(np.abs(lo), np.abs(hi)))
         budget = min(self.pump_flow - held_flow, 1e30)
-        if self.field is None:
-            if self._loaded == (self.rules.version, budget):
+        if self.field is None or not fresh:
+            key = (self.rules.version, budget, self._wake)
+            if self.field is None and self._loaded == key:
                 return  # nothing changed since the last cycle
-            self._loaded = (self.rules.version, budget)
+            self._loaded = key
             G, h = self._rows[0], self._rows[1]
         else:
             G, h, pairs = self._obstacle_rows()
-            if len(h) > 1:
-                G, h, pairs = _distinct_rows(G, h, pairs)
-            if len(h) > self._m_rows:
-                keep = np.argsort(h)[: self._m_rows]
-                G, h, pairs = G[keep], h[keep], [pairs[i] for i in keep]
-            h = h * (self.damper_gain / self.dt)
             self._rows = (G, h, pairs)
-        np.multiply(c, self.rules.direction, out=self._budget_row)
-        self._budget_row[held] = 0.0
         self._qp.load_rows(self._budget_row, budget, G, h)
 
     def _obstacle_rows(self) -> tuple[np.ndarray, np.ndarray, list]:
-        """The field's rows at q; skipped while no pair can have come within half the band.
-
-        When the field finds no pair within its band (d > d_safe + band for every
-        pair) at q_ref, no pair can come within band / 2 of d_safe before the boom
-        has moved some point by band / 2; Σ|q − q_ref| · reach bounds that motion
-        (reach: the boom's length from the slew axis, an upper bound of every
-        joint's lever), so until then there are no rows and coal is not called.
-        """
-        assert self.field is not None
-        if self._clear_ref is not None:
-            moved = float(np.abs(self._q - self._clear_ref).sum()) * self._reach
-            if moved < 0.5 * OBSTACLE_BAND:
-                return self._no_rows
-        G, h, pairs = self.field.rows(self._q)
-        self._clear_ref = None if pairs else self._q.copy()
-        return G, h, pairs
+        """The damper rows at q, (G, h in m/s, pairs): :class:`~boomplan.control.rows.DamperRows`
+        on this cycle's kinematics, h scaled by ξ / dt."""
+        assert self._damper is not None
+        G, h, pairs = self._damper.rows(self._q, self._data)
+        return G, h * self._row_scale, pairs
 
     def _scale_limit(self, v: np.ndarray) -> float:
         """s_hi of a move: the tip-speed cap and the singularity slow-down, rate-limited."""
@@ -516,25 +545,30 @@ class TipController:
             limit = self.tip_speed_cap.single if moving <= 1 else self.tip_speed_cap.combined
             target = min(target, limit / speed)
         if self.singularity is not None:
-            Jw = self._J[:, self.rules.working]
-            kappa = condition_number(Jw @ Jw.T)
+            # J W Jᵀ over the working columns (the mask zeroes the others).
+            np.multiply(self._J, self.rules.working, out=self._Jw)
+            np.matmul(self._Jw, self._J.T, out=self._gram)
+            kappa = condition_number(self._gram)
             target = min(target, self.singularity.scale(kappa, kappa > self._kappa))
             self._kappa = kappa
         self._cap_target = target
         floor = self._s - self.cap_deceleration * self.dt / speed
         return min(1.0, max(target, floor, 0.0))
 
-    def _solve_cycle(self, v: np.ndarray) -> tuple[np.ndarray, float, ControlStatus, str]:
-        """The task QP; its fallback; then the acceleration relaxed; then held still."""
+    def _solve_cycle(self, u: np.ndarray) -> tuple[np.ndarray, float, ControlStatus, str]:
+        """The task QP for target ``u`` (m/s), waking dormant joints if the line needs them;
+        else its slack form; then with the acceleration relaxed; else held still."""
         moving = self._phase is _Phase.MOVING
         self._bounds()
         self._rows_and_budget()
-        u = v if moving else self._brake
-        s_hi = self._scale_limit(v) if moving else 1.0
+        line = u if moving else self._brake
+        s_hi = self._scale_limit(u) if moving else 1.0
         self._s_hi = s_hi
         weights = self.rules.update_weights(self._t, self._q)
-        ok, x = self._qp.solve_task(self._J, u, weights, self._lo, self._hi, s_hi, moving)
-        n = self.boom.nq
+        qp, n = self._qp, self.boom.nq
+        ok, x = qp.solve_task(self._J, line, weights, self._lo, self._hi, s_hi, moving)
+        if moving and self.rules.dormant.any() and not (ok and x[n] >= s_hi - 1e-9):
+            ok, x = self._wake_dormant(line, weights, s_hi, ok, x)
         if ok:
             qd, s = x[:n], float(x[n])
             if not moving:
@@ -542,23 +576,41 @@ class TipController:
             if s >= 1.0 - 1e-9:
                 return qd, s, ControlStatus.TRACKING, ""
             return qd, s, ControlStatus.LIMITED, self._reason(qd, s, s_hi)
-        norm = float(np.sqrt(u @ u))
-        along = min(self._s, s_hi) * norm if moving else 0.0
-        ok, x = self._qp.solve_fallback(self._J, u, along, weights, self._lo, self._hi)
+        ok, x = qp.solve_task(self._J, line, weights, self._lo, self._hi, s_hi, moving, True)
         status = ControlStatus.ACCEL_LIMITED
-        reason = "the acceleration limits allow no tip velocity on the commanded line"
+        reason = (
+            "the acceleration limits allow no tip velocity on the "
+            f"{'commanded' if moving else 'braking'} line"
+        )
         if not ok:
-            self._bounds(accelerate=False)
-            self._rows_and_budget()
-            ok, x = self._qp.solve_fallback(self._J, u, 0.0, weights, self._lo, self._hi)
+            # Only the budget or obstacle rows make the slack form infeasible: they need
+            # more than the acceleration limits allow.
+            self._bounds(accelerate=False, wake=self._wake)
+            self._rows_and_budget(fresh=False)
+            ok, x = qp.solve_task(self._J, line, weights, self._lo, self._hi, s_hi, moving, True)
             status = ControlStatus.LIMIT_CONFLICT
             reason = "the obstacle rows needed more than the acceleration limits: relaxed"
         if not ok:
             return np.zeros(n), 0.0, ControlStatus.HELD, "no velocity keeps the clearance: held"
-        qd = x[:n]
-        tip = self._J @ qd
-        s = float(tip @ u / (u @ u)) if u @ u > 0 else 0.0
-        return qd, s, status, reason
+        return x[:n], float(x[n]), status, reason
+
+    def _wake_dormant(
+        self, line: np.ndarray, weights: np.ndarray, s_hi: float, ok: bool, x: np.ndarray
+    ) -> tuple[bool, np.ndarray]:
+        """The task QP again with the dormant joints free; kept if it reaches a larger s."""
+        n = self.boom.nq
+        first = x.copy() if ok else x
+        self._bounds(wake=True)
+        self._rows_and_budget(fresh=False)
+        ok_woken, woken = self._qp.solve_task(
+            self._J, line, weights, self._lo, self._hi, s_hi, True
+        )
+        if ok_woken and (not ok or woken[n] > first[n] + 1e-9):
+            return True, woken
+        if ok:
+            self._bounds()
+            self._rows_and_budget(fresh=False)
+        return ok, first
 
     def _reason(self, qd: np.ndarray, s: float, s_hi: float) -> str:
         """Which constraints hold the scale below 1, in words."""
@@ -580,7 +632,7 @@ class TipController:
                 found.append(f"{names[i]} held by its direction")
             else:
                 found.append(f"{names[i]} braking for its position limit")
-        if self._budget_row @ qd >= self._qp.fallback.upper[self.boom.nq] * (1 - 1e-7):
+        if self._budget_row @ qd >= self._qp.budget * (1 - 1e-7):
             found.append("pump flow")
         G, h, pairs = self._rows
         if len(h):
@@ -608,24 +660,26 @@ class TipController:
         np.minimum(q, boom.upper, out=q)
         np.maximum(q, boom.lower, out=q)  # rounding only: the viable bound keeps q inside
         self._q = q
-        self._qd = np.array(qd)
+        self._qd = qd = np.array(qd)
         self._v_achieved[:] = tip
         self._s = s
         self._t += dt
         if self._phase is _Phase.MOVING:
-            events.extend(self.rules.switch(self._t, self._q, self._qd, self._a_dt, self._J, v))
+            self.rules.lock_moved(qd)
+            events.extend(self.rules.switch(self._t, q, qd, self._a_dt, self._J, v))
         return ControlStep(
             time=self._t,
-            q=self._q.copy(),
-            velocity=self._qd.copy(),
-            acceleration=(self._qd - qd_prev) / dt,
+            q=q.copy(),
+            velocity=qd.copy(),
+            acceleration=(qd - qd_prev) / dt,
             tip_velocity=tip,
             command=v,
+            target=self._target.copy(),
             scale=s,
             working=self.rules.working_names,
             status=status,
             reason=reason,
             move=self._move,
-            flow=float(self.cylinder_flows @ np.abs(self._qd)),
+            flow=float(self.cylinder_flows @ np.abs(qd)),
             events=tuple(events),
         )
