@@ -9,9 +9,17 @@ from boomplan.result import PlanResult
 
 
 def assert_plan_invariants(
-    result: PlanResult, tolerance: float = 1e-4, max_boom_moving=None, no_reversal: bool = False
+    result: PlanResult,
+    tolerance: float = 1e-4,
+    max_boom_moving=None,
+    no_reversal: bool = False,
+    move_starts=(),
 ) -> None:
-    """Targets reached within ξ, limits kept, no NaN; optionally AWNI's rules."""
+    """Targets reached within ξ, limits kept, no NaN; optionally AWNI's rules.
+
+    ``move_starts``: path point indices after which a new move starts (a polyline
+    corner, ``corner_new_move``); no reversal is then checked per segment.
+    """
     boom = result.boom
     q = result.q
     assert np.all(np.isfinite(q)) and np.all(np.isfinite(result.tip))
@@ -28,6 +36,10 @@ def assert_plan_invariants(
         moving = (np.abs(dq[:, list(boom.boom_indices)]) > MOTION_EPSILON).sum(axis=1)
         assert moving.max() <= max_boom_moving, f"{moving.max()} boom joints moved at once"
     if no_reversal:
-        for i, name in enumerate(boom.joint_names):
-            column = dq[:, i][np.abs(dq[:, i]) > MOTION_EPSILON]
-            assert np.all(column > 0) or np.all(column < 0), f"joint {name} reverses"
+        bounds = [0, *sorted(c for c in move_starts if 0 < c < len(dq)), len(dq)]
+        for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+            for i, name in enumerate(boom.joint_names):
+                column = dq[a:b, i][np.abs(dq[a:b, i]) > MOTION_EPSILON]
+                assert np.all(column > 0) or np.all(column < 0), (
+                    f"joint {name} reverses within sub-trajectories {a + 1}-{b}"
+                )

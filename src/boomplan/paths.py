@@ -92,6 +92,21 @@ class TipPath:
         """Path distance of every point from the start, m, shape (N+1,)."""
         return np.concatenate([[0.0], np.cumsum(self.step_lengths)])
 
+    def turn_at(self, corner: int) -> float:
+        """Angle (rad, 0…π) by which the path turns at point ``corner``: between the
+        directions of the sub-trajectories into and out of it (0 at the start and end)."""
+        if not 0 < corner < self.n_steps:
+            return 0.0
+        into = self.points[corner] - self.points[corner - 1]
+        out = self.points[corner + 1] - self.points[corner]
+        cosine = float(into @ out) / float(np.linalg.norm(into) * np.linalg.norm(out))
+        return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
+
+    def turning_corners(self, min_turn: float) -> tuple[int, ...]:
+        """The inner vertices (indices into ``points``) where the path turns by more
+        than ``min_turn`` rad; none on a straight line."""
+        return tuple(c for c in self.corners if self.turn_at(c) > min_turn)
+
     def truncated(self, n_steps: int) -> TipPath:
         """The first ``n_steps`` sub-trajectories of this path."""
         n = max(0, min(n_steps, self.n_steps))

@@ -23,7 +23,16 @@ Choices the paper leaves open, and how they are made here:
   whose step is below 1e-9 rad (the slew in an in-plane move) is left free and
   locked to the sign of its first sub-trajectory with motion. Directions are
   kept for the whole move, also when a joint stops working and is later
-  switched on again, so that no joint reverses.
+  switched on again, so that no joint reverses within a move.
+* **Moves of a polyline** (``corner_new_move``, on by default). A vertex where the
+  path turns by more than ``corner_angle`` (30° by default) starts a new move for
+  the direction rule, as the TipController starts one per command: after the
+  corner's target every direction is unlocked, the working joints are locked
+  afresh from their weighted step towards the next target (a reversal at the
+  corner is allowed and recorded as a ``direction_lock`` event), and joints
+  switched off past a threshold may work again. "No reversal" then holds per
+  segment. A straight line has no such vertex, so nothing changes there; nor with
+  ``directions`` given (they hold for the whole path).
 * **S_i of eq. (18).** S_i = T_i (by default) while a joint accelerates (the
   first ``ramp_steps`` sub-trajectories after it starts working) and while it
   decelerates (past its threshold), else 0.
@@ -90,6 +99,11 @@ __all__ = [
 #: Δθ_threshold default, rad (the paper recommends 4°–6°).
 DEFAULT_THRESHOLD = radians(5.0)
 
+#: Least turn of a polyline at a vertex that starts a new move, rad. A corner of 30°
+#: or more changes the tip's direction enough for locked joint directions to stop
+#: fitting (a 90° corner always can); gentler bends keep the move's directions.
+DEFAULT_CORNER_ANGLE = radians(30.0)
+
 
 @dataclass(frozen=True)
 class MethodSettings:
@@ -132,6 +146,9 @@ class MethodSettings:
             the joint's locked direction moves it towards) or ``"nearest"`` (the
             nearer limit).
         directions: Given directions, +1/−1/0 per joint (q order), locked at the start.
+        corner_new_move: A polyline vertex turning by more than ``corner_angle``
+            starts a new move for the direction rule (module docstring).
+        corner_angle: Least turn of the path at a vertex, rad, that starts a new move.
     """
 
     name: str
@@ -152,10 +169,13 @@ class MethodSettings:
     direction_rule: str = "first-step"
     boundary_rule: str = "direction"
     directions: tuple[int, ...] | None = None
+    corner_new_move: bool = True
+    corner_angle: float = DEFAULT_CORNER_ANGLE
 
     def as_dict(self) -> dict:
         out = {k: v for k, v in self.__dict__.items()}
         out["threshold_deg"] = float(np.degrees(out.pop("threshold")))
+        out["corner_angle_deg"] = float(np.degrees(out.pop("corner_angle")))
         return out
 
 
@@ -249,7 +269,7 @@ class _TargetSetup:
 def _check_switching_settings(boom: BoomModel, settings: MethodSettings) -> None:
     """Refuse a threshold, working-set size or switching option that cannot work on ``boom``."""
     boom_idx = list(boom.boom_indices)
-    for flag in ("adaptive", "lock_directions", "unit_weights"):
+    for flag in ("adaptive", "lock_directions", "unit_weights", "corner_new_move"):
         boolean(flag, getattr(settings, flag))  # "False" must not lock
     if settings.adaptive or settings.max_working is not None:
         ranges = boom.upper[boom_idx] - boom.lower[boom_idx]
@@ -259,6 +279,7 @@ def _check_switching_settings(boom: BoomModel, settings: MethodSettings) -> None
     if settings.max_working is not None:
         integer("max_working", settings.max_working, 1, len(boom_idx))
     integer("ramp_steps", settings.ramp_steps, 0)
+    positive_number("corner_angle", settings.corner_angle, "rad")
     if settings.stall_steps is not None:
         integer("stall_steps", settings.stall_steps, 1)
     for key, allowed in (
@@ -438,6 +459,66 @@ class WorkingSetPolicy:
                     state.direction[i] = int(np.sign(steps[i]))
                     events.append(self._lock_event(0, i))
         return events
+
+    def new_move(
+        self, k: int, q: np.ndarray, next_target: np.ndarray, turn: float
+    ) -> list[Event]:
+        """After sub-trajectory k, at a vertex where the path turns by ``turn`` rad: start
+        a new move for the direction rule (``corner_new_move``, module docstring)."""
+        s, state = self.settings, self.state
+        if not (s.lock_directions and s.corner_new_move and s.directions is None):
+            return []
+        if not turn > s.corner_angle:
+            return []
+        before = state.direction.copy()
+        state.direction[:] = 0
+        state.retired[:] = False  # retired in the old direction; may work in the new one
+        state.still_for[:] = 0
+        events = [
+            Event(
+                k, EventKind.DIRECTION_LOCK, None,
+                f"new move: the path turns {np.degrees(turn):.1f} deg at this corner "
+                f"(> {np.degrees(s.corner_angle):.4g} deg); directions unlocked",
+            )
+        ]  # fmt: skip
+        steps = self._preferred_steps(q, next_target, state.working)
+        for i in np.flatnonzero(state.working):
+            if abs(steps[i]) > DIRECTION_EPSILON:
+                state.direction[i] = int(np.sign(steps[i]))
+            if state.direction[i] != before[i]:
+                state.crossing_motion[i] = 0.0  # heading away from the limit it slowed for
+            if state.direction[i] == 0:
+                continue  # locked to its first motion (end_target)
+            event = self._lock_event(k, i)
+            if state.direction[i] == -before[i]:
+                event = replace(event, detail=f"reverses at the corner: {event.detail}")
+            events.append(event)
+        return events
+
+    def direction_conflicts(self, q: np.ndarray, target: np.ndarray) -> str | None:
+        """Which locked working joints the weighted least-norm step over the working joints
+        (eq. (18)'s weights of the sub-trajectory, no bounds) towards ``target`` would move
+        against their direction, or None (no such joint, or directions not locked)."""
+        state = self.state
+        if not self.settings.lock_directions:
+            return None
+        weights = self._setup.weights if self._setup is not None else self.T
+        tip, J = self.boom.tip_kinematics(q)
+        columns = np.flatnonzero(state.working)
+        step = np.zeros(self.boom.nq)
+        with contextlib.suppress(np.linalg.LinAlgError, ValueError):
+            w = np.where(np.isfinite(weights[columns]), weights[columns], 1e12)
+            step[columns] = weighted_least_norm_step(J[:, columns], target - tip, w)
+        against = [
+            f"{self._name(i)} {'increasing' if step[i] > 0 else 'decreasing'}"
+            for i in columns
+            if state.direction[i] != 0 and step[i] * state.direction[i] < -DIRECTION_EPSILON
+        ]
+        if not against:
+            return None
+        return "the unbounded weighted step towards the target needs " + ", ".join(against) + (
+            " against their locked directions"
+        )
 
     def _lock_event(self, k: int, i: int | np.integer) -> Event:
         sign = "increasing" if self.state.direction[i] > 0 else "decreasing"

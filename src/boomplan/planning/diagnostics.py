@@ -86,5 +86,19 @@ def explain_stop(policy, q: np.ndarray, target: np.ndarray) -> list[str]:
             ]
             if locked:
                 hint += f"; each moves one way only: {', '.join(locked)}"
+            conflict = policy.direction_conflicts(q, target)
+            if conflict:
+                idle = [
+                    n
+                    for n, b, w, r in zip(
+                        boom.joint_names, policy.is_boom, state.working, state.retired, strict=True
+                    )
+                    if b and not w and not r
+                ]
+                hint += f"; {conflict}; " + (
+                    f"switching in {', '.join(idle)} did not reach the target either"
+                    if idle
+                    else "no idle joint is left to switch in"
+                )
         hints.append(hint)
     return hints

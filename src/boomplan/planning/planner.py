@@ -425,6 +425,8 @@ class _PlanRun:
         self.status = PlanStatus.COMPLETED
         self.message = f"all {path.n_steps} sub-trajectories planned"
         self.k = 0
+        #: Vertices between two segments (the start and end are no corners to turn at).
+        self.inner_corners = frozenset(c for c in path.corners if 0 < c < path.n_steps)
 
     def where(self, k: int) -> str:
         done = self.path.distance[k - 1]
@@ -481,6 +483,9 @@ class _PlanRun:
         next_target = self.path.points[k + 1] if k < self.path.n_steps else None
         working_during = self.policy.working_names
         switch_events = self.policy.end_target(k, self.q, outcome.q, next_target)
+        if k in self.inner_corners and callable(new_move := getattr(self.policy, "new_move", None)):
+            # A vertex of the polyline: the policy may start a new move (corner_new_move).
+            switch_events.extend(new_move(k, outcome.q, next_target, self.path.turn_at(k)))
         record = SubTrajectory(
             index=k,
             target=target.copy(),
