@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from boomplan.metrics import MOTION_EPSILON
@@ -37,7 +39,7 @@ def assert_plan_invariants(
         assert moving.max() <= max_boom_moving, f"{moving.max()} boom joints moved at once"
     if no_reversal:
         bounds = [0, *sorted(c for c in move_starts if 0 < c < len(dq)), len(dq)]
-        for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+        for a, b in itertools.pairwise(bounds):
             for i, name in enumerate(boom.joint_names):
                 column = dq[a:b, i][np.abs(dq[a:b, i]) > MOTION_EPSILON]
                 assert np.all(column > 0) or np.all(column < 0), (

@@ -460,9 +460,7 @@ class WorkingSetPolicy:
                     events.append(self._lock_event(0, i))
         return events
 
-    def new_move(
-        self, k: int, q: np.ndarray, next_target: np.ndarray, turn: float
-    ) -> list[Event]:
+    def new_move(self, k: int, q: np.ndarray, next_target: np.ndarray, turn: float) -> list[Event]:
         """After sub-trajectory k, at a vertex where the path turns by ``turn`` rad: start
         a new move for the direction rule (``corner_new_move``, module docstring)."""
         s, state = self.settings, self.state
@@ -495,30 +493,29 @@ class WorkingSetPolicy:
             events.append(event)
         return events
 
-    def direction_conflicts(self, q: np.ndarray, target: np.ndarray) -> str | None:
-        """Which locked working joints the weighted least-norm step over the working joints
-        (eq. (18)'s weights of the sub-trajectory, no bounds) towards ``target`` would move
-        against their direction, or None (no such joint, or directions not locked)."""
+    def direction_conflicts(self, q: np.ndarray, target: np.ndarray) -> list[tuple[int, int]]:
+        """(joint, sign) of each locked working joint that the weighted least-norm step
+        over the working joints (the sub-trajectory's eq. (18) weights, no bounds) towards
+        ``target`` would move against its locked direction; [] with directions unlocked."""
         state = self.state
         if not self.settings.lock_directions:
-            return None
+            return []
         weights = self._setup.weights if self._setup is not None else self.T
         tip, J = self.boom.tip_kinematics(q)
         columns = np.flatnonzero(state.working)
         step = np.zeros(self.boom.nq)
         with contextlib.suppress(np.linalg.LinAlgError, ValueError):
-            w = np.where(np.isfinite(weights[columns]), weights[columns], 1e12)
+            w = np.where(np.isfinite(weights[columns]), weights[columns], 1e12)  # on a boundary
             step[columns] = weighted_least_norm_step(J[:, columns], target - tip, w)
-        against = [
-            f"{self._name(i)} {'increasing' if step[i] > 0 else 'decreasing'}"
+        return [
+            (int(i), int(np.sign(step[i])))
             for i in columns
             if state.direction[i] != 0 and step[i] * state.direction[i] < -DIRECTION_EPSILON
         ]
-        if not against:
-            return None
-        return "the unbounded weighted step towards the target needs " + ", ".join(against) + (
-            " against their locked directions"
-        )
+
+    def idle_joints(self) -> list[int]:
+        """Boom joints that could still be switched in (not working, not retired)."""
+        return self._alternates(self.state)
 
     def _lock_event(self, k: int, i: int | np.integer) -> Event:
         sign = "increasing" if self.state.direction[i] > 0 else "decreasing"

@@ -13,9 +13,31 @@ import numpy as np
 import pinocchio as pin
 
 from boomplan.methods.paper import WorkingSetPolicy
+from boomplan.result import Event, EventKind
+from boomplan.step.problem import StepStatus
 from boomplan.tolerances import NEAR_AXIS_RADIUS, NEAR_SINGULAR_CONDITION, ON_LIMIT
 
-__all__ = ["NEAR_AXIS_RADIUS", "NEAR_SINGULAR_CONDITION", "explain_stop", "reach_bound"]
+#: Stops where the bounds (direction locks among them) left no step that reaches the target.
+_BOUND_STOPS = (StepStatus.INFEASIBLE, StepStatus.NOT_CONVERGED, StepStatus.DIVERGED)
+
+__all__ = [
+    "NEAR_AXIS_RADIUS",
+    "NEAR_SINGULAR_CONDITION",
+    "direction_conflict_text",
+    "explain_stop",
+    "lock_conflict_events",
+    "reach_bound",
+]
+
+
+def direction_conflict_text(boom, conflicts: list[tuple[int, int]]) -> str:
+    """The locked joints the step towards the target needs the other way, in words."""
+    needed = ", ".join(
+        f"{boom.joint_names[i]} {'increasing' if sign > 0 else 'decreasing'}"
+        for i, sign in conflicts
+    )
+    return f"the unbounded weighted step towards the target needs {needed}, against the locks"
+
 
 # NEAR_AXIS_RADIUS (m) and NEAR_SINGULAR_CONDITION: boomplan.tolerances.
 
@@ -38,8 +60,32 @@ def reach_bound(boom) -> tuple[np.ndarray, float]:
     return origin, bound + float(np.linalg.norm(tip.placement.translation))
 
 
-def explain_stop(policy, q: np.ndarray, target: np.ndarray) -> list[str]:
-    """Hints about the pose ``q`` (rad) at which the target ``target`` (m) was not reached."""
+def lock_conflict_events(policy, q: np.ndarray, target: np.ndarray, outcome, k: int) -> list:
+    """One ``infeasible_step`` event per locked working joint that the step towards the
+    unreached target ``target`` needs to move the other way (AWNI; [] otherwise)."""
+    if not isinstance(policy, WorkingSetPolicy) or outcome.status not in _BOUND_STOPS:
+        return []
+    names = policy.boom.joint_names
+    return [
+        Event(
+            k, EventKind.INFEASIBLE_STEP, names[i],
+            f"the step towards the target needs it {'increasing' if sign > 0 else 'decreasing'}"
+            f", against its locked direction; idle joints to switch in: "
+            f"{', '.join(names[j] for j in policy.idle_joints()) or 'none'}",
+        )
+        for i, sign in policy.direction_conflicts(q, target)
+    ]  # fmt: skip
+
+
+def explain_stop(
+    policy, q: np.ndarray, target: np.ndarray, status: StepStatus | None = None
+) -> list[str]:
+    """Hints about the pose ``q`` (rad) at which the target ``target`` (m) was not reached.
+
+    With ``status`` infeasible or not converged (the bounds left no step, or only
+    steps that stall), an AWNI hint also names the locked joints the unbounded
+    step needs to move the other way, and whether an idle joint was left.
+    """
     boom = policy.boom
     hints: list[str] = []
     origin, bound = reach_bound(boom)
@@ -86,19 +132,12 @@ def explain_stop(policy, q: np.ndarray, target: np.ndarray) -> list[str]:
             ]
             if locked:
                 hint += f"; each moves one way only: {', '.join(locked)}"
-            conflict = policy.direction_conflicts(q, target)
-            if conflict:
-                idle = [
-                    n
-                    for n, b, w, r in zip(
-                        boom.joint_names, policy.is_boom, state.working, state.retired, strict=True
-                    )
-                    if b and not w and not r
-                ]
-                hint += f"; {conflict}; " + (
-                    f"switching in {', '.join(idle)} did not reach the target either"
-                    if idle
-                    else "no idle joint is left to switch in"
+            conflicts = policy.direction_conflicts(q, target) if status in _BOUND_STOPS else []
+            if conflicts and not policy.idle_joints():
+                # The cause in full when switching could not help (with an idle joint
+                # left, the conflicts are the plan's events: pinned messages stay as they were).
+                hint += (
+                    f"; {direction_conflict_text(boom, conflicts)}; no idle joint left to switch in"
                 )
         hints.append(hint)
     return hints

@@ -31,7 +31,7 @@ from boomplan.model.boom import BoomModel
 from boomplan.obstacles.clearance import DEFAULT_CLEARANCE, ClearanceField
 from boomplan.obstacles.shapes import Obstacle
 from boomplan.paths import TipPath
-from boomplan.planning.diagnostics import explain_stop
+from boomplan.planning.diagnostics import explain_stop, lock_conflict_events
 from boomplan.planning.newton import (
     DEFAULT_MAX_ITERATIONS,
     DEFAULT_MAX_STEP,
@@ -470,9 +470,11 @@ class _PlanRun:
                 self.status, reason = PlanStatus.BLOCKED, blocked
             else:
                 step_events.extend(_scaling_events(k, outcome))
+                step_events.extend(lock_conflict_events(self.policy, self.q, target, outcome, k))
                 self.status = _STATUS_OF_STEP.get(outcome.status, PlanStatus.SOLVER_FAILED)
                 reason = outcome.message + "".join(
-                    f"; {hint}" for hint in explain_stop(self.policy, self.q, target)
+                    f"; {hint}"
+                    for hint in explain_stop(self.policy, self.q, target, outcome.status)
                 )
             self.message = f"stopped at {self.where(k)}: {reason}"
             step_events.append(Event(k, EventKind.STOP, None, self.message))
