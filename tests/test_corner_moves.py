@@ -25,17 +25,19 @@ def boom():
 def corner(boom):
     q0 = boom.q_from_degrees(slew=30, boom=[60, 120, 160, 140, 120, 100])
     p0 = boom.tip_position(q0)
-    return q0, boomplan.polyline([p0, p0 + [5.0, 0, 0], p0 + [5.0, 0, 5.0]])
+    return q0, boomplan.polyline([p0, p0 + np.array([5.0, 0, 0]), p0 + np.array([5.0, 0, 5.0])])
 
 
 def test_turn_angles_of_paths(boom):
     p0 = np.zeros(3)
-    square = boomplan.polyline([p0, p0 + [1.0, 0, 0], p0 + [1.0, 0, 1.0]])
+    square = boomplan.polyline([p0, p0 + np.array([1.0, 0, 0]), p0 + np.array([1.0, 0, 1.0])])
     assert square.corners == (0, 10, 20)
     assert square.turn_at(10) == pytest.approx(np.pi / 2)  # a right angle by construction
     assert square.turn_at(0) == square.turn_at(20) == 0.0
     assert square.turning_corners(np.radians(30)) == (10,)
-    bend = boomplan.polyline([p0, p0 + [1.0, 0, 0], p0 + [2.0, np.tan(np.radians(10)), 0]])
+    bend = boomplan.polyline(
+        [p0, np.array([1.0, 0, 0]), np.array([2.0, np.tan(np.radians(10)), 0])]
+    )
     assert bend.turn_at(10) == pytest.approx(np.radians(10))
     assert bend.turning_corners(np.radians(30)) == ()
     assert boomplan.line(p0, [10.0, 0, 0]).turning_corners(0.0) == ()
@@ -77,15 +79,18 @@ def test_without_new_moves_the_locks_stop_at_the_corner(boom, corner):
     assert conflicts and all("against its locked direction" in e.detail for e in conflicts)
     # Each named joint is working and locked the other way at the stop.
     for event in conflicts:
-        assert f"{event.joint} {'increasing' if 'decreasing' in event.detail else 'decreasing'}" in (
-            plan.message
+        assert (
+            f"{event.joint} {'increasing' if 'decreasing' in event.detail else 'decreasing'}"
+            in (plan.message)
         )
 
 
 def test_a_gentle_bend_keeps_the_move(boom, corner):
     q0, _ = corner
     p0 = boom.tip_position(q0)
-    bend = boomplan.polyline([p0, p0 + [3.0, 0, 0], p0 + [6.0, 0, 3.0 * np.tan(np.radians(10))]])
+    bend = boomplan.polyline(
+        [p0, p0 + np.array([3.0, 0, 0]), p0 + np.array([6.0, 0, 3.0 * np.tan(np.radians(10))])]
+    )
     on = boomplan.plan(boom, q0, bend, method="awni")
     off = boomplan.plan(boom, q0, bend, method="awni", corner_new_move=False)
     np.testing.assert_array_equal(on.q, off.q)
@@ -97,7 +102,8 @@ def test_a_gentle_bend_keeps_the_move(boom, corner):
 )
 def test_long_reach_names_its_cause(boom, method, status):
     q0 = paper_case(3).start(boom)
-    plan = boomplan.plan(boom, q0, boomplan.line(boom.tip_position(q0), [25.0, 0, 0]), method=method)
+    path = boomplan.line(boom.tip_position(q0), [25.0, 0, 0])
+    plan = boomplan.plan(boom, q0, path, method=method)
     if plan.ok:
         assert_plan_invariants(plan, 1e-4, max_boom_moving=4, no_reversal=True)
         return

@@ -72,11 +72,18 @@ def test_target_beyond_the_reach_is_named(straight_boom, method, formulation):
 def test_awni_cannot_go_there_and_back_without_reversing(boom, q_paper, formulation):
     start = boom.tip_position(q_paper)
     path = boomplan.polyline([start, start + np.array([2.0, 0, 0]), start], step=0.1)
-    awni = boomplan.plan(boom, q_paper, path, method="awni", formulation=formulation)
+    # The direction rule held over the whole path (corner_new_move=False): no way back.
+    awni = boomplan.plan(
+        boom, q_paper, path, method="awni", formulation=formulation, corner_new_move=False
+    )
     assert awni.status is PlanStatus.INFEASIBLE
     assert awni.stopped_at == 21  # the first target on the way back
     assert "each moves one way only" in awni.message
     check(awni, "awni")
+    # By default the 180° corner starts a new move: the way back may reverse every joint.
+    back = boomplan.plan(boom, q_paper, path, method="awni", formulation=formulation)
+    assert back.ok, back.message
+    assert_plan_invariants(back, max_boom_moving=4, no_reversal=True, move_starts=(20,))
     for method in ("ni", "wni"):  # without the direction rule the path is easy
         result = boomplan.plan(boom, q_paper, path, method=method, formulation=formulation)
         assert result.ok, result.message
