@@ -57,6 +57,7 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from math import radians
+from typing import NamedTuple
 
 import numpy as np
 
@@ -80,6 +81,7 @@ from boomplan.weights.constant import constant_weights, default_weights
 
 __all__ = [
     "DEFAULT_THRESHOLD",
+    "KernelBox",
     "METHODS",
     "MethodSettings",
     "WorkingSetPolicy",
@@ -244,6 +246,26 @@ class _TargetSetup:
     weights: np.ndarray
     limits: list[Limit]
     blocked: list[int] = field(default_factory=list)
+
+
+class KernelBox(NamedTuple):
+    """The weights and the constant parts of the bounds of one sub-trajectory's step problems.
+
+    :meth:`WorkingSetPolicy.build_problem` at pose q (rad) poses
+    lb = min(room_lower − q, 0), ub = max(room_upper − q, 0); with ``locked``,
+    lb = max(lb, min(q_start − q, 0) + lower_free), ub = min(ub, max(q_start − q, 0)
+    + upper_free); with ``held``, lb = max(lb, mask_lower), ub = min(ub, mask_upper).
+    """
+
+    weights: np.ndarray
+    room_lower: np.ndarray
+    room_upper: np.ndarray
+    lower_free: np.ndarray
+    upper_free: np.ndarray
+    mask_lower: np.ndarray
+    mask_upper: np.ndarray
+    locked: bool
+    held: bool
 
 
 def _check_switching_settings(boom: BoomModel, settings: MethodSettings) -> None:
@@ -533,6 +555,25 @@ class WorkingSetPolicy:
             np.maximum(lower, mask_lower, out=lower)  # WorkingMaskLimit
             np.minimum(upper, mask_upper, out=upper)
         return StepProblem(jacobian, error, setup.weights, lower, upper)
+
+    def kernel_box(self) -> KernelBox | None:
+        """What :meth:`build_problem` poses at this sub-trajectory, for the compiled kernel.
+
+        The kernel (:mod:`boomplan.planning.kernel`) computes the same bounds from
+        these with the same operations. None when a subclass poses its problems otherwise.
+        """
+        setup, fused = self._setup, self._fused
+        if type(self).build_problem is not WorkingSetPolicy.build_problem:
+            return None
+        if setup is None or fused is None or setup.weights.ndim != 1:
+            return None
+        (lower_free, upper_free), (mask_lower, mask_upper) = fused
+        locked, held = self._fused_active
+        room = self._room
+        return KernelBox(
+            setup.weights, room.lower, room.upper, lower_free, upper_free,
+            mask_lower, mask_upper, locked, held,
+        )  # fmt: skip
 
     def end_target(
         self, k: int, q_before: np.ndarray, q_after: np.ndarray, next_target: np.ndarray | None

@@ -32,6 +32,7 @@ from boomplan.obstacles.clearance import DEFAULT_CLEARANCE, ClearanceField
 from boomplan.obstacles.shapes import Obstacle
 from boomplan.paths import TipPath
 from boomplan.planning.diagnostics import explain_stop
+from boomplan.planning.kernel import kernel_reach
 from boomplan.planning.newton import (
     DEFAULT_MAX_ITERATIONS,
     DEFAULT_MAX_STEP,
@@ -165,7 +166,7 @@ def plan_target(
     build = policy.build_problem if build is None else build
     events: list[Event] = []
     policy.begin_target(k, q)
-    outcome = _reach(boom, build, q, target, k, solvers, newton, events)
+    outcome = _reach(boom, policy, build, q, target, k, solvers, newton, events)
     if outcome.reached:
         return TargetPlan(outcome, events)
     detail = f"{outcome.status}: {outcome.message}"
@@ -173,7 +174,7 @@ def plan_target(
     for alternative in policy.alternatives(k, q, target):
         policy.try_alternative(alternative)
         policy.begin_target(k, q)
-        trial = _reach(boom, build, q, target, k, solvers, newton, [])
+        trial = _reach(boom, policy, build, q, target, k, solvers, newton, [])
         if trial.reached:
             policy.keep_alternative()
             events.append(Event(k, EventKind.WORKING_SET_CHANGE, None, alternative.description))
@@ -185,6 +186,7 @@ def plan_target(
 
 def _reach(
     boom: BoomModel,
+    policy: Policy,
     build: ProblemBuilder,
     q: np.ndarray,
     target: np.ndarray,
@@ -193,10 +195,20 @@ def _reach(
     newton: NewtonSettings,
     events: list[Event],
 ) -> TargetOutcome:
-    """Newton iterations with the primary solver, then the fallback if the primary failed."""
+    """Newton iterations with the primary solver, then the fallback if the primary failed.
+
+    The compiled kernel runs them where it applies (:mod:`boomplan.planning.kernel`);
+    where it does not, or defers, the Python path does.
+    """
     primary, fallback = solvers.primary, solvers.fallback
 
     def run(solver: StepSolver) -> TargetOutcome:
+        fast = kernel_reach(
+            boom, policy, build, solver, q, target,
+            newton.tolerance, newton.max_iterations, newton.max_step,
+        )  # fmt: skip
+        if fast is not None:
+            return fast
         return reach_target(
             boom, q, target, build, solver,
             newton.tolerance, newton.max_iterations, newton.max_step,

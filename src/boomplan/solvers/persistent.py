@@ -249,13 +249,38 @@ class DAQPBackend(PersistentBackend):
     package = "daqp"
     default_settings: ClassVar[dict[str, Any]] = {"primal_tol": 1e-10}
 
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, kernel: bool = True, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         import daqp
 
         self._daqp = daqp
         self._model: Any = None
         self._lam: Any = None
+        #: Run whole Newton loops in the compiled kernel where it applies
+        #: (:mod:`boomplan.planning.kernel`); False: always the Python path.
+        self.kernel = boolean("kernel", kernel)
+        self._kernel: tuple[Any, Any] | None = None  # (boom, its kernel workspace)
+
+    def newton_kernel(self, boom: Any) -> Any:
+        """This solver's kernel workspace for ``boom``, or None where the kernel does not apply.
+
+        It applies with boomplan's settings and warm start (the kernel's DAQP is set up
+        as this backend's), and when the kernel is built and not turned off.
+        """
+        from boomplan.planning.kernel import kernel_available, new_kernel
+
+        if not (self.kernel and self.warm_start and kernel_available()):
+            return None
+        if self.settings != self.default_settings:
+            return None
+        if self._kernel is None or self._kernel[0] is not boom:
+            self._kernel = (boom, new_kernel(boom))
+        return self._kernel[1]
+
+    def begin_plan(self) -> None:
+        """Start a new plan cold, the kernel's DAQP workspace too."""
+        super().begin_plan()
+        self._kernel = None
 
     def _data(self, problem: StepProblem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """H, bupper, blower, written into buffers kept from set-up (fewer allocations)."""

@@ -1,0 +1,61 @@
+# boomplan's compiled Newton kernel (boomplan._newton_kernel), built by scikit-build-core.
+# Pinocchio (header-only use: pinocchio::pinocchio_headers) and its Eigen and Boost headers
+# come from the cmeel prefix of the `pin`, `cmeel-eigen` and `cmeel-boost` wheels; DAQP's
+# C sources are vendored in third_party/daqp (MIT licence).
+cmake_minimum_required(VERSION 3.18)
+project(boomplan_kernel LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Python 3.11 COMPONENTS Interpreter Development.Module REQUIRED)
+
+# The cmeel prefix (site-packages/cmeel.prefix) on the build interpreter's path that holds
+# Pinocchio's headers (pip's isolated build environment, or the venv without isolation).
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -c "import os, sys; print(next(os.path.join(p, 'cmeel.prefix') for p in sys.path if os.path.isfile(os.path.join(p, 'cmeel.prefix', 'include', 'pinocchio', 'config.hpp'))))"
+  OUTPUT_VARIABLE CMEEL_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
+message(STATUS "cmeel prefix: ${CMEEL_PREFIX}")
+# Pinocchio is used header-only, so its full CMake config (which wants urdfdom, coal,
+# assimp... configs the wheels do not all ship) is not needed: its headers, Eigen's
+# and Boost's are found in the prefix, with the definitions of pinocchio::pinocchio_headers.
+find_path(PINOCCHIO_INCLUDE_DIR pinocchio/config.hpp PATHS "${CMEEL_PREFIX}/include" NO_DEFAULT_PATH REQUIRED)
+find_path(EIGEN3_INCLUDE_DIR Eigen/Core PATHS "${CMEEL_PREFIX}/include/eigen3" NO_DEFAULT_PATH REQUIRED)
+find_path(BOOST_INCLUDE_DIR boost/variant.hpp PATHS "${CMEEL_PREFIX}/include" NO_DEFAULT_PATH REQUIRED)
+file(STRINGS "${PINOCCHIO_INCLUDE_DIR}/pinocchio/config.hpp" PINOCCHIO_VERSION_LINE
+  REGEX "define PINOCCHIO_VERSION \"")
+string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" PINOCCHIO_FOUND_VERSION "${PINOCCHIO_VERSION_LINE}")
+message(STATUS "Pinocchio ${PINOCCHIO_FOUND_VERSION} headers: ${PINOCCHIO_INCLUDE_DIR}")
+if(NOT PINOCCHIO_FOUND_VERSION MATCHES "^4\\.1\\.")
+  message(FATAL_ERROR "boomplan's kernel is built against Pinocchio 4.1, found ${PINOCCHIO_FOUND_VERSION}")
+endif()
+
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+  OUTPUT_VARIABLE nanobind_ROOT OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
+find_package(nanobind CONFIG REQUIRED)
+
+# DAQP with the flags its own Python wheel is built with (setup.py of daqp 0.11.0), so
+# that the kernel's steps equal those of the daqp-native backend.
+file(GLOB DAQP_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/third_party/daqp/src/*.c")
+add_library(daqp_vendored STATIC ${DAQP_SOURCES})
+target_include_directories(daqp_vendored PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/third_party/daqp/include")
+target_compile_options(daqp_vendored PRIVATE -O3 -fassociative-math -fno-signed-zeros -fno-trapping-math)
+target_compile_definitions(daqp_vendored PRIVATE PROFILING)
+set_target_properties(daqp_vendored PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(daqp_vendored PRIVATE m)
+
+nanobind_add_module(_newton_kernel NB_STATIC kernel/newton_kernel.cpp)
+# Header-only Pinocchio: nothing of a wheel's libraries is linked or loaded at run time.
+target_include_directories(_newton_kernel SYSTEM PRIVATE
+  "${PINOCCHIO_INCLUDE_DIR}" "${EIGEN3_INCLUDE_DIR}" "${BOOST_INCLUDE_DIR}")
+target_compile_definitions(_newton_kernel PRIVATE
+  BOOST_MPL_LIMIT_LIST_SIZE=30 BOOST_MPL_LIMIT_VECTOR_SIZE=30
+  BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS BOOST_FUSION_INVOKE_MAX_ARITY=12)
+target_link_libraries(_newton_kernel PRIVATE daqp_vendored)
+install(TARGETS _newton_kernel LIBRARY DESTINATION boomplan)
+# The bundled booms: the top-level urdf/ folder ships inside the package.
+install(DIRECTORY urdf/ DESTINATION boomplan/urdf)

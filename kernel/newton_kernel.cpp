@@ -1,0 +1,483 @@
+// boomplan's compiled Newton kernel: the per-target Newton loop of
+// boomplan.planning.newton.reach_target with the daqp-native QP step, below Python.
+//
+// For one sub-trajectory target, with the weights W and the constant parts of the
+// policy's box bounds fixed (boomplan.methods.paper.WorkingSetPolicy.build_problem),
+// it repeats: FK + world-aligned tip Jacobian (Pinocchio's C++ API), the step QP
+//     minimise 1/2 dθᵀ W dθ  subject to  J dθ = e,  lb(q) <= dθ <= ub(q)
+// solved exactly by DAQP (vendored C sources, third_party/daqp, MIT licence), kept
+// alive and warm-started like boomplan.solvers.persistent.DAQPBackend, the cheap
+// answer checks of boomplan.step.problem.check_solution (equality residual, bounds,
+// stationarity with DAQP's multipliers), then q <- clip(q + dθ) until |e| <= ξ.
+//
+// It only ever handles the plain case: whenever anything is doubtful (a possibly
+// singular Jacobian, DAQP finding nothing, a check failing, a step too large,
+// divergence, the iteration cap) it answers DEFER and the Python reference path
+// redoes the target from its start, with its full diagnosis. Units: SI, radians.
+//
+// Threads: a KernelModel (a pinocchio::Model) is read only and shared; each
+// NewtonKernel owns its pinocchio::Data and DAQP workspace and is used by one plan
+// (one thread) at a time. The GIL is released during reach().
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/shared_ptr.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/multibody.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+extern "C" {
+#include "api.h"
+#include "constants.h"
+#include "types.h"
+#include "utils.h"
+}
+
+namespace nb = nanobind;
+
+namespace {
+
+using Vector = Eigen::VectorXd;
+using Array1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using Array2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using OutArray = nb::ndarray<nb::numpy, double, nb::ndim<1>>;
+
+// Tolerances of boomplan.tolerances (the Python side checks they match at import).
+constexpr double kEqualityTolerance = 1e-6;      // EQUALITY_TOLERANCE, m
+constexpr double kBoundTolerance = 1e-8;         // BOUND_TOLERANCE, rad
+constexpr double kOptimalityTolerance = 1e-4;    // OPTIMALITY_TOLERANCE
+constexpr double kActiveBoundTolerance = 1e-7;   // ACTIVE_BOUND_TOLERANCE, rad
+constexpr int kDaqpEquality = 5;                 // DAQP's sense of an equality row
+constexpr double kDaqpPrimalTol = 1e-10;         // DAQPBackend.default_settings
+
+Vector to_vector(const Array1& a, const char* what, long n) {
+  if (static_cast<long>(a.shape(0)) != n)
+    throw std::invalid_argument(std::string(what) + ": wrong length");
+  return Eigen::Map<const Vector>(a.data(), n);
+}
+
+OutArray to_numpy(const Vector& v) {
+  auto* data = new double[v.size()];
+  std::copy(v.data(), v.data() + v.size(), data);
+  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<double*>(p); });
+  size_t shape[1] = {static_cast<size_t>(v.size())};
+  return OutArray(data, 1, shape, owner);
+}
+
+// A Pinocchio model of a serial chain of revolute joints, built from its parts.
+struct KernelModel {
+  pinocchio::Model model;
+  pinocchio::FrameIndex tip = 0;
+};
+
+// joint kinds: 0, 1, 2 = revolute about the joint frame's x, y, z (JointModelRX/RY/RZ);
+// 3 = revolute about `axes[i]` (JointModelRevoluteUnaligned).
+std::shared_ptr<KernelModel> build_model(const std::vector<int>& parents,
+                                         const std::vector<int>& kinds, const Array2& axes,
+                                         const Array2& placements, const Array1& lower,
+                                         const Array1& upper, int tip_parent,
+                                         const Array2& tip_placement) {
+  const size_t n = kinds.size();
+  if (parents.size() != n || axes.shape(0) != n || axes.shape(1) != 3 ||
+      placements.shape(0) != 4 * n || placements.shape(1) != 4 || lower.shape(0) != n ||
+      upper.shape(0) != n || tip_placement.shape(0) != 4 || tip_placement.shape(1) != 4)
+    throw std::invalid_argument("build_model: inconsistent shapes");
+  auto out = std::make_shared<KernelModel>();
+  pinocchio::Model& model = out->model;
+  auto se3 = [](const double* m) {
+    Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(m);
+    return pinocchio::SE3(M.topLeftCorner<3, 3>(), M.topRightCorner<3, 1>());
+  };
+  for (size_t i = 0; i < n; ++i) {
+    const pinocchio::SE3 placement = se3(placements.data() + 16 * i);
+    const std::string name = "j" + std::to_string(i + 1);
+    const Eigen::VectorXd effort = Eigen::VectorXd::Constant(1, 1e30);
+    const Eigen::VectorXd lo = Eigen::VectorXd::Constant(1, lower(i));
+    const Eigen::VectorXd up = Eigen::VectorXd::Constant(1, upper(i));
+    const auto parent = static_cast<pinocchio::JointIndex>(parents[i]);
+    switch (kinds[i]) {
+      case 0:
+        model.addJoint(parent, pinocchio::JointModelRX(), placement, name, effort, effort, lo, up);
+        break;
+      case 1:
+        model.addJoint(parent, pinocchio::JointModelRY(), placement, name, effort, effort, lo, up);
+        break;
+      case 2:
+        model.addJoint(parent, pinocchio::JointModelRZ(), placement, name, effort, effort, lo, up);
+        break;
+      case 3: {
+        const Eigen::Vector3d axis(axes(i, 0), axes(i, 1), axes(i, 2));
+        model.addJoint(parent, pinocchio::JointModelRevoluteUnaligned(axis), placement, name,
+                       effort, effort, lo, up);
+        break;
+      }
+      default:
+        throw std::invalid_argument("build_model: unknown joint kind");
+    }
+  }
+  if (tip_parent < 0 || tip_parent > static_cast<int>(n))
+    throw std::invalid_argument("build_model: tip parent out of range");
+  out->tip = model.addFrame(pinocchio::Frame("tip", static_cast<pinocchio::JointIndex>(tip_parent),
+                                             se3(tip_placement.data()), pinocchio::OP_FRAME));
+  return out;
+}
+
+// The constant parts of the box bounds of one sub-trajectory (WorkingSetPolicy):
+//   lb = min(room_lower - q, 0);  ub = max(room_upper - q, 0)            (JointRoomLimit)
+//   locked: lb = max(lb, min(q_start - q, 0) + lower_free),
+//           ub = min(ub, max(q_start - q, 0) + upper_free)            (DirectionLimit)
+//   held:   lb = max(lb, mask_lower);  ub = min(ub, mask_upper)       (WorkingMaskLimit)
+struct Box {
+  Vector room_lower, room_upper, lower_free, upper_free, mask_lower, mask_upper;
+  bool locked = false, held = false;
+};
+
+enum Code { kReached = 0, kDefer = 1 };
+
+struct Outcome {
+  int code = kDefer;
+  std::string reason;
+  Vector q, tip;
+  int iterations = 0;
+  double residual = NAN;
+  double solve_time = 0.0;
+};
+
+class NewtonKernel {
+ public:
+  explicit NewtonKernel(std::shared_ptr<KernelModel> model)
+      : km_(std::move(model)), data_(km_->model), n_(km_->model.nv) {
+    J6_.setZero(6, n_);
+    H_.assign(static_cast<size_t>(n_ * n_), 0.0);
+    f_.assign(static_cast<size_t>(n_), 0.0);
+    A_.assign(static_cast<size_t>(3 * n_), 0.0);
+    bupper_.assign(static_cast<size_t>(n_ + 3), 0.0);
+    blower_.assign(static_cast<size_t>(n_ + 3), 0.0);
+    sense_.assign(static_cast<size_t>(n_ + 3), 0);
+    x_.assign(static_cast<size_t>(n_), 0.0);
+    lam_.assign(static_cast<size_t>(n_ + 3), 0.0);
+  }
+  ~NewtonKernel() { reset(); }
+  NewtonKernel(const NewtonKernel&) = delete;
+  NewtonKernel& operator=(const NewtonKernel&) = delete;
+
+  int nq() const { return n_; }
+
+  // Drop the DAQP workspace: the next solve sets DAQP up again, cold.
+  void reset() {
+    if (work_ != nullptr) {
+      if (has_model_) {
+        free_daqp_workspace(work_);
+        free_daqp_ldp(work_);
+      } else if (work_->settings != nullptr) {
+        free(work_->settings);
+      }
+      free(work_);
+      work_ = nullptr;
+    }
+    has_model_ = has_solved_ = false;
+  }
+
+  // FK and the world-aligned tip Jacobian (3 x n), as BoomModel.tip_kinematics.
+  void kinematics(const Vector& q, Eigen::Vector3d& tip, Eigen::Ref<Eigen::MatrixXd> J) {
+    const pinocchio::Model& model = km_->model;
+    pinocchio::computeJointJacobians(model, data_, q);
+    tip = pinocchio::updateFramePlacement(model, data_, km_->tip).translation();
+    J6_.setZero();
+    pinocchio::getFrameJacobian(model, data_, km_->tip, pinocchio::LOCAL_WORLD_ALIGNED, J6_);
+    J = J6_.topRows<3>();
+  }
+
+  Outcome reach(const Vector& q_start, const Eigen::Vector3d& target, const Vector& weights,
+                const Box& box, const Vector& q_lower, const Vector& q_upper, double tolerance,
+                int max_iterations, double max_step, double max_condition) {
+    Outcome out;
+    Vector q = q_start, lower(n_), upper(n_), step(n_);
+    Eigen::Vector3d tip;
+    Eigen::MatrixXd J(3, n_);
+    double first_residual = -1.0;
+    for (int iteration = 0; iteration <= max_iterations; ++iteration) {
+      kinematics(q, tip, J);
+      const Eigen::Vector3d error = target - tip;
+      const double residual = std::sqrt(error.dot(error));
+      out.iterations = iteration;
+      out.residual = residual;
+      if (residual <= tolerance) {
+        out.code = kReached;
+        out.q = q;
+        out.tip = tip;
+        return out;
+      }
+      if (first_residual < 0.0) {
+        first_residual = residual;
+      } else if (residual > 10.0 * first_residual) {
+        out.reason = "diverging";
+        return out;
+      }
+      if (iteration == max_iterations) {
+        out.reason = "iteration cap";
+        return out;
+      }
+      bounds(q, q_start, box, lower, upper);
+      const auto started = std::chrono::steady_clock::now();
+      const char* why = solve_step(J, error, weights, lower, upper, max_condition, step);
+      out.solve_time +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      if (why != nullptr) {
+        out.reason = why;
+        return out;
+      }
+      if (step.cwiseAbs().maxCoeff() > max_step) {
+        out.reason = "step above max_step";
+        return out;
+      }
+      // The bounds keep q inside the limits; the clip only removes rounding.
+      q = (q + step).cwiseMax(q_lower).cwiseMin(q_upper);
+    }
+    out.reason = "iteration cap";
+    return out;
+  }
+
+ private:
+  void bounds(const Vector& q, const Vector& q_start, const Box& box, Vector& lower,
+              Vector& upper) const {
+    for (int i = 0; i < n_; ++i) {
+      double lo = std::min(box.room_lower[i] - q[i], 0.0);
+      double up = std::max(box.room_upper[i] - q[i], 0.0);
+      if (box.locked) {
+        const double back = q_start[i] - q[i];
+        lo = std::max(lo, std::min(back, 0.0) + box.lower_free[i]);
+        up = std::min(up, std::max(back, 0.0) + box.upper_free[i]);
+      }
+      if (box.held) {
+        lo = std::max(lo, box.mask_lower[i]);
+        up = std::min(up, box.mask_upper[i]);
+      }
+      lower[i] = lo;
+      upper[i] = up;
+    }
+  }
+
+  // StepProblem.condition_above's cheap certificate: true when the free joints'
+  // Jacobian is certainly well conditioned (else the Python path decides by SVD).
+  bool well_conditioned(const Eigen::MatrixXd& J, const Vector& lower, const Vector& upper,
+                        double limit) const {
+    Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
+    int count = 0;
+    for (int i = 0; i < n_; ++i) {
+      if (upper[i] - lower[i] <= 0.0) continue;
+      ++count;
+      G += J.col(i) * J.col(i).transpose();
+    }
+    if (count < 3) return false;
+    const double trace = G.trace();
+    const double det = G.determinant();
+    const double bound = limit / 100.0;
+    return det > 0.0 && trace * trace * trace < det * bound * bound;
+  }
+
+  // One checked step, or the reason to defer (nullptr: `step` holds the clipped step).
+  const char* solve_step(const Eigen::MatrixXd& J, const Eigen::Vector3d& e, const Vector& w,
+                         const Vector& lower, const Vector& upper, double max_condition,
+                         Vector& step) {
+    if (!well_conditioned(J, lower, upper, max_condition)) return "possibly singular";
+    for (int i = 0; i < n_; ++i) H_[static_cast<size_t>(i * (n_ + 1))] = w[i];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < n_; ++c) A_[static_cast<size_t>(r * n_ + c)] = J(r, c);
+    for (int i = 0; i < n_; ++i) {
+      bupper_[i] = upper[i];
+      blower_[i] = lower[i];
+    }
+    for (int r = 0; r < 3; ++r) bupper_[n_ + r] = blower_[n_ + r] = e[r];
+    int flag = has_model_ ? update() : setup();
+    if (flag < 0) {
+      reset();
+      return "DAQP refused the problem";
+    }
+    DAQPResult result{};
+    result.x = x_.data();
+    result.lam = lam_.data();
+    daqp_solve(&result, work_);
+    has_solved_ = true;
+    if (result.exitflag <= 0) {
+      reset();  // a failed solve never warm-starts the next one (DAQPBackend)
+      return "DAQP found no step";
+    }
+    const Eigen::Map<const Vector> x(x_.data(), n_);
+    const Eigen::Vector3d misfit = J * x - e;
+    const double equality = std::sqrt(misfit.dot(misfit));
+    double violation = 0.0;
+    for (int i = 0; i < n_; ++i)
+      violation = std::max({violation, lower[i] - x[i], x[i] - upper[i]});
+    if (!(equality <= kEqualityTolerance && violation <= kBoundTolerance) || !x.allFinite()) {
+      reset();
+      return "step fails the checks";
+    }
+    step = x.cwiseMax(lower).cwiseMin(upper);
+    if (!stationary(J, w, lower, upper, step)) {
+      reset();
+      return "stationarity not shown by DAQP's multipliers";
+    }
+    return nullptr;
+  }
+
+  // check_solution's first stationarity test (_stationary_with): DAQP's λ of J dθ = e
+  // shows |(W dθ + Jᵀλ)_F| <= tol |W dθ| on the joints F strictly inside their bounds.
+  bool stationary(const Eigen::MatrixXd& J, const Vector& w, const Vector& lower,
+                  const Vector& upper, const Vector& step) const {
+    const Eigen::Map<const Eigen::Vector3d> lam(lam_.data() + n_);
+    const Vector gradient = w.cwiseProduct(step);
+    const Vector remainder = gradient + J.transpose() * lam;
+    double inside = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      if (step[i] > lower[i] + kActiveBoundTolerance && step[i] < upper[i] - kActiveBoundTolerance)
+        inside += remainder[i] * remainder[i];
+    }
+    const double tol2 = kOptimalityTolerance * kOptimalityTolerance;
+    return inside <= tol2 * gradient.dot(gradient);  // NaN: false
+  }
+
+  void fill_problem() {
+    qp_.n = n_;
+    qp_.m = n_ + 3;
+    qp_.ms = n_;
+    qp_.H = H_.data();
+    qp_.f = f_.data();
+    qp_.A = A_.data();
+    qp_.bupper = bupper_.data();
+    qp_.blower = blower_.data();
+    qp_.break_points = nullptr;
+    qp_.nh = 0;
+    qp_.problem_type = 0;
+  }
+
+  // daqp.Model.setup on a fresh model, then DAQPBackend's settings (primal_tol).
+  int setup() {
+    reset();
+    work_ = static_cast<DAQPWorkspace*>(calloc(1, sizeof(DAQPWorkspace)));
+    allocate_daqp_settings(work_);
+    std::fill(sense_.begin(), sense_.end(), 0);
+    for (int r = 0; r < 3; ++r) sense_[n_ + r] = kDaqpEquality;
+    fill_problem();
+    qp_.sense = sense_.data();
+    c_float setup_time = 0.0;
+    const int flag = setup_daqp_main(&qp_, work_, &setup_time, 0);
+    if (flag < 0) {
+      // setup_daqp freed the settings on failure
+      free(work_);
+      work_ = nullptr;
+      return flag;
+    }
+    has_model_ = true;
+    has_solved_ = false;
+    work_->settings->primal_tol = kDaqpPrimalTol;
+    return flag;
+  }
+
+  // daqp.Model.update(H, A, bupper, blower) without sense: the working set of the
+  // previous solve is the warm start.
+  int update() {
+    fill_problem();
+    qp_.sense = has_solved_ ? work_->sense : sense_.data();
+    const int mask = DAQP_UPDATE_Rinv | DAQP_UPDATE_M | DAQP_UPDATE_d | DAQP_UPDATE_sense;
+    return daqp_update_ldp(mask, work_, &qp_);
+  }
+
+  std::shared_ptr<KernelModel> km_;
+  pinocchio::Data data_;
+  int n_;
+  Eigen::MatrixXd J6_;
+  std::vector<double> H_, f_, A_, bupper_, blower_, x_, lam_;
+  std::vector<int> sense_;
+  DAQPWorkspace* work_ = nullptr;
+  DAQPProblem qp_{};
+  bool has_model_ = false, has_solved_ = false;
+};
+
+}  // namespace
+
+NB_MODULE(_newton_kernel, m) {
+  m.doc() = "boomplan's compiled Newton kernel (Pinocchio C++ kinematics + vendored DAQP).";
+  m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
+
+  nb::class_<KernelModel>(m, "KernelModel")
+      .def_prop_ro("nq", [](const KernelModel& k) { return k.model.nq; });
+  m.def("build_model", &build_model, nb::arg("parents"), nb::arg("kinds"), nb::arg("axes"),
+        nb::arg("placements"), nb::arg("lower"), nb::arg("upper"), nb::arg("tip_parent"),
+        nb::arg("tip_placement"));
+
+  nb::class_<NewtonKernel>(m, "NewtonKernel")
+      .def(nb::init<std::shared_ptr<KernelModel>>(), nb::arg("model"))
+      .def_prop_ro("nq", &NewtonKernel::nq)
+      .def("reset", &NewtonKernel::reset)
+      .def("tip_kinematics",
+           [](NewtonKernel& k, const Array1& q) {
+             const Vector qv = to_vector(q, "q", k.nq());
+             Eigen::Vector3d tip;
+             Eigen::MatrixXd J(3, k.nq());
+             k.kinematics(qv, tip, J);
+             Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Jr = J;
+             auto* data = new double[Jr.size()];
+             std::copy(Jr.data(), Jr.data() + Jr.size(), data);
+             nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<double*>(p); });
+             size_t shape[2] = {3, static_cast<size_t>(k.nq())};
+             nb::ndarray<nb::numpy, double, nb::ndim<2>> Jout(data, 2, shape, owner);
+             return nb::make_tuple(to_numpy(tip), Jout);
+           })
+      .def(
+          "reach",
+          [](NewtonKernel& k, const Array1& q_start, const Array1& target, const Array1& weights,
+             const Array1& room_lower, const Array1& room_upper, const Array1& lower_free,
+             const Array1& upper_free, const Array1& mask_lower, const Array1& mask_upper,
+             bool locked, bool held, const Array1& q_lower, const Array1& q_upper,
+             double tolerance, int max_iterations, double max_step, double max_condition) {
+            const long n = k.nq();
+            const Vector qs = to_vector(q_start, "q_start", n);
+            const Eigen::Vector3d goal = to_vector(target, "target", 3);
+            const Vector w = to_vector(weights, "weights", n);
+            Box box;
+            box.room_lower = to_vector(room_lower, "room_lower", n);
+            box.room_upper = to_vector(room_upper, "room_upper", n);
+            box.lower_free = to_vector(lower_free, "lower_free", n);
+            box.upper_free = to_vector(upper_free, "upper_free", n);
+            box.mask_lower = to_vector(mask_lower, "mask_lower", n);
+            box.mask_upper = to_vector(mask_upper, "mask_upper", n);
+            box.locked = locked;
+            box.held = held;
+            const Vector lo = to_vector(q_lower, "q_lower", n);
+            const Vector up = to_vector(q_upper, "q_upper", n);
+            Outcome out;
+            {
+              // Inputs are copied above: nothing below touches a Python object.
+              nb::gil_scoped_release release;
+              out = k.reach(qs, goal, w, box, lo, up, tolerance, max_iterations, max_step,
+                            max_condition);
+            }
+            nb::object q = nb::none(), tip = nb::none();
+            if (out.code == kReached) {
+              q = nb::cast(to_numpy(out.q));
+              tip = nb::cast(to_numpy(out.tip));
+            }
+            return nb::make_tuple(out.code == kReached, q, out.iterations, out.residual, tip,
+                                  out.solve_time, out.reason);
+          },
+          nb::arg("q_start"), nb::arg("target"), nb::arg("weights"), nb::arg("room_lower"),
+          nb::arg("room_upper"), nb::arg("lower_free"), nb::arg("upper_free"),
+          nb::arg("mask_lower"), nb::arg("mask_upper"), nb::arg("locked"), nb::arg("held"),
+          nb::arg("q_lower"), nb::arg("q_upper"), nb::arg("tolerance"),
+          nb::arg("max_iterations"), nb::arg("max_step"), nb::arg("max_condition"));
+}

@@ -1,0 +1,162 @@
+"""The compiled Newton kernel: :func:`~boomplan.planning.newton.reach_target` below Python.
+
+For the default QP backend (``"daqp-native"``) and the paper's policies, the
+Newton iterations of one sub-trajectory (eqs. (6)–(7) with the step QP of eq.
+(10)) run in ``boomplan._newton_kernel``, a C++ extension built with the package
+(nanobind + scikit-build-core): Pinocchio's C++ forward kinematics and frame
+Jacobian, DAQP's C solver (vendored, ``third_party/daqp``) kept alive and
+warm-started as :class:`~boomplan.solvers.persistent.DAQPBackend` does, and the
+cheap checks of :func:`~boomplan.step.problem.check_solution` (equality residual,
+bounds, stationarity with DAQP's multipliers). Python keeps the policy (weights,
+bounds, switching), events, diagnostics and callbacks.
+
+The kernel only handles the plain case: whenever anything is doubtful (a
+Jacobian that may be singular, DAQP finding nothing, a failed check, a step above
+``max_step``, divergence, the iteration cap) it defers, and the Python path
+(:func:`~boomplan.planning.newton.reach_target`, the reference) redoes the
+target from its start, with its full checks and messages. So plans are those of
+the Python path (the tests compare them), only faster.
+
+Off switch: ``BOOMPLAN_KERNEL=0`` in the environment, or
+``DAQPBackend(kernel=False)`` as ``step_solver=``; without the compiled extension
+(a source tree on ``PYTHONPATH`` that was never built) the Python path runs.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import threading
+import weakref
+from typing import Any
+
+import numpy as np
+
+from boomplan.model.boom import BoomModel
+from boomplan.planning.newton import ProblemBuilder, TargetOutcome
+from boomplan.step.problem import StepSolver, StepStatus
+
+__all__ = ["KERNEL_ENV", "kernel_available", "kernel_model", "kernel_reach", "new_kernel"]
+
+#: Environment variable that turns the kernel off ("0", "off", "false", "no").
+KERNEL_ENV = "BOOMPLAN_KERNEL"
+
+#: Pinocchio joint types the kernel builds (code of ``build_model``).
+_JOINT_KINDS = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+_UNALIGNED = "JointModelRevoluteUnaligned"
+
+try:  # the extension is built by `pip install .`; a bare source tree has none
+    from boomplan import _newton_kernel as _native
+except ImportError:  # pragma: no cover - depends on the installation
+    _native = None
+
+_models: weakref.WeakKeyDictionary[BoomModel, Any] = weakref.WeakKeyDictionary()
+_models_lock = threading.Lock()
+_UNSUPPORTED = object()
+
+
+def kernel_available() -> bool:
+    """True when the compiled kernel is importable and not turned off by :data:`KERNEL_ENV`."""
+    setting = os.environ.get(KERNEL_ENV, "1").strip().lower()
+    return _native is not None and setting not in ("0", "off", "false", "no")
+
+
+def _build(boom: BoomModel) -> Any:
+    """The kernel's copy of ``boom``'s Pinocchio model, or None if it has other joint types."""
+    assert _native is not None
+    model = boom.pinocchio_model
+    n = model.njoints - 1
+    if model.nq != n or model.nv != n:
+        return None
+    kinds, axes, placements = [], np.zeros((n, 3)), np.zeros((4 * n, 4))
+    for i in range(1, model.njoints):
+        joint = model.joints[i]
+        name = joint.shortname()
+        if name in _JOINT_KINDS:
+            kinds.append(_JOINT_KINDS[name])
+        elif name == _UNALIGNED:
+            kinds.append(3)
+            axes[i - 1] = np.asarray(joint.extract().axis, dtype=float)
+        else:
+            return None
+        if joint.idx_q != i - 1 or joint.idx_v != i - 1:
+            return None
+        placements[4 * (i - 1) : 4 * i] = model.jointPlacements[i].homogeneous
+    frame = model.frames[model.getFrameId(boom.tip_frame)]
+    return _native.build_model(
+        [int(model.parents[i]) for i in range(1, model.njoints)],
+        kinds,
+        axes,
+        placements,
+        np.ascontiguousarray(boom.lower),
+        np.ascontiguousarray(boom.upper),
+        int(frame.parentJoint),
+        np.ascontiguousarray(frame.placement.homogeneous),
+    )
+
+
+def kernel_model(boom: BoomModel) -> Any:
+    """The kernel's model of ``boom`` (built once per boom, read only, shared), or None."""
+    if _native is None:
+        return None
+    with _models_lock:
+        model = _models.get(boom)
+        if model is None:
+            built = _build(boom)
+            model = _models[boom] = _UNSUPPORTED if built is None else built
+    return None if model is _UNSUPPORTED else model
+
+
+def new_kernel(boom: BoomModel) -> Any:
+    """A kernel workspace for ``boom`` (its own Pinocchio Data and DAQP workspace), or None.
+
+    A workspace serves one plan (one thread) at a time; the model behind it is shared.
+    """
+    model = kernel_model(boom)
+    return None if model is None else _native.NewtonKernel(model)
+
+
+def kernel_reach(
+    boom: BoomModel,
+    policy: object,
+    build: ProblemBuilder,
+    solver: StepSolver,
+    q: np.ndarray,
+    target: np.ndarray,
+    tolerance: float,
+    max_iterations: int,
+    max_step: float,
+) -> TargetOutcome | None:
+    """The Newton iterations of one target in the kernel, or None (run the Python path).
+
+    None when the kernel does not apply (not ``solver``'s choice, another policy
+    or builder, a boom of other joint types) or when it deferred. Arguments are
+    those of :func:`~boomplan.planning.newton.reach_target`; ``policy`` must be
+    the one whose ``build_problem`` is ``build``.
+    """
+    kernel_for = getattr(solver, "newton_kernel", None)
+    kernel_box = getattr(policy, "kernel_box", None)
+    if kernel_for is None or kernel_box is None or build != getattr(policy, "build_problem", None):
+        return None
+    kernel = kernel_for(boom)
+    if kernel is None:
+        return None
+    box = kernel_box()
+    if box is None:
+        return None
+    claim = getattr(solver, "_claim", None)
+    if claim is not None:
+        claim()  # one plan at a time in a solver (SolverInUseError otherwise)
+    try:
+        reached, q_new, iterations, residual, tip, solve_time, _ = kernel.reach(
+            q, target, *box, boom.lower, boom.upper, tolerance, max_iterations, max_step,
+            float(getattr(solver, "max_condition", math.inf)),
+        )  # fmt: skip
+    finally:
+        if claim is not None:
+            solver._in_use.release()  # type: ignore[attr-defined]
+    if not reached:
+        return None
+    return TargetOutcome(
+        True, q_new, iterations, residual, StepStatus.SOLVED, "", solve_time, set(), [], tip
+    )
