@@ -4,7 +4,9 @@ On the paper's four 10 m moves (cases 3–6: 100 targets 0.1 m apart, Newton
 tolerance 0.1 mm) it times, interleaved within each round so that machine noise
 hits all of them alike:
 
-* boomplan AWNI-QP (the default: DAQP called natively, warm-started);
+* boomplan AWNI-QP (the default: DAQP called natively, warm-started; its Newton
+  loops in the compiled kernel, :mod:`boomplan.planning.kernel`, when it is built);
+* the same on the pure-Python path (``DAQPBackend(kernel=False)``), the reference;
 * boomplan WNI in the closed form (the weighted least-norm step);
 * pink (``pin-pink``): ``solve_ik`` with a position-only ``FrameTask`` on the tip
   and DAQP, iterated per target like a Newton loop (at most 10 iterations);
@@ -13,7 +15,8 @@ hits all of them alike:
 
 It prints the median per path of each, over ``--rounds`` rounds, and the ratios the
 issue sets targets for: pink / AWNI-QP (≥ 3×), AWNI-QP / bare QP loop (≤ 2×),
-WNI closed form / bare WLN loop (≤ 1.5×); then plan_many's throughput on 2
+WNI closed form / bare WLN loop (≤ 1.5×), and what the kernel gains (Python path /
+AWNI-QP); then plan_many's throughput on 2
 processes against serial plans (≥ 1.6×), and a profile of one AWNI-QP path.
 
 Usage (from the repository root):
@@ -48,6 +51,8 @@ import pinocchio as pin
 import boomplan
 from boomplan.io import atomic_write_text
 from boomplan.paper.cases import CASES
+from boomplan.planning.kernel import kernel_available
+from boomplan.solvers.persistent import DAQPBackend
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE_NUMBERS = (3, 4, 5, 6)
@@ -112,6 +117,11 @@ def timed(fn, *args, **kwargs) -> float:
     return time.perf_counter() - started
 
 
+def python_path_plan(boom, q0, path) -> boomplan.PlanResult:
+    """AWNI-QP with daqp-native on the pure-Python Newton loop (the kernel off)."""
+    return boomplan.plan(boom, q0, path, "awni", step_solver=DAQPBackend(kernel=False))
+
+
 def per_path_times(bare: ModuleType, rounds: int) -> dict[str, dict[int, float]]:
     """Median wall time per path, s, of every contender on every case, interleaved."""
     boom = boomplan.paper_boom()
@@ -125,6 +135,7 @@ def per_path_times(bare: ModuleType, rounds: int) -> dict[str, dict[int, float]]
         assert np.allclose(q0, q_bare), "bare_loops starts from the paper's pose"
         runs[c] = {
             "AWNI-QP": (boomplan.plan, boom, q0, path, "awni", "qp", "daqp-native"),
+            "AWNI-QP Python path": (python_path_plan, boom, q0, path),
             "WNI closed form": (boomplan.plan, boom, q0, path, "wni", "closed-form", "wln"),
             "pink": (pink_run, q0, move),
             "bare QP loop": (bare.bare_qp_loop, model, data, fid, q0, move),
@@ -134,7 +145,7 @@ def per_path_times(bare: ModuleType, rounds: int) -> dict[str, dict[int, float]]
             outcome = fn(*args)
             if name == "pink" and outcome[1]:
                 print(f"note: pink missed {outcome[1]} targets of case {c}")
-            if name in ("AWNI-QP", "WNI closed form") and not outcome.ok:
+            if name.startswith(("AWNI", "WNI")) and not outcome.ok:
                 print(f"note: {name} case {c}: {outcome.status}")
     samples: dict[str, dict[int, list[float]]] = {}
     for _ in range(rounds):
@@ -149,6 +160,8 @@ TARGETS = (
     ("pink", "AWNI-QP", 3.0, "high"),
     ("AWNI-QP", "bare QP loop", 2.0, "low"),
     ("WNI closed form", "bare WLN loop", 1.5, "low"),
+    # Not an issue target: what the compiled kernel gains over the Python path.
+    ("AWNI-QP Python path", "AWNI-QP", 1.0, "high"),
 )
 
 
@@ -172,7 +185,7 @@ def medians_markdown(medians: dict[str, dict[int, float]]) -> str:
         lines.append(f"| {name} | {cells} | {np.mean(values):.2f} |")
     lines += ["", "| ratio | value | target | |", "| --- | ---: | --- | --- |"]
     for a, b, value, target, met in ratios(medians):
-        sign = "≥" if (a, b) == ("pink", "AWNI-QP") else "≤"
+        sign = "≥" if b == "AWNI-QP" else "≤"
         verdict = "met" if met else "missed"
         lines.append(f"| {a} / {b} | {value:.2f}× | {sign} {target}× | {verdict} |")
     return "\n".join(lines)
@@ -260,7 +273,8 @@ def main() -> int:
     started, load_before = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), load()
     header = (
         f"floors from {found}; boomplan {boomplan.__version__}, pin {pin.__version__}, "
-        f"{args.rounds} rounds"
+        f"{args.rounds} rounds; compiled kernel "
+        + ("on" if kernel_available() else "NOT built or off: AWNI-QP is the Python path")
     )
     print(header)
     medians = per_path_times(bare, args.rounds)
@@ -282,6 +296,7 @@ def main() -> int:
         f"| load average (1, 5, 15 min) at end | {load()} |",
         f"| rounds | {args.rounds} (medians per path; contenders interleaved in each round) |",
         f"| versions | boomplan {boomplan.__version__}, pin {pin.__version__} |",
+        f"| compiled Newton kernel | {'on' if kernel_available() else 'not built, or off'} |",
         "| command | `python benchmarks/speed.py"
         + (f" --rounds {args.rounds}" if args.rounds != 7 else "")
         + " --bare-loops .../shared/bench/bare_loops.py` |",

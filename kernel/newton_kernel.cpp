@@ -31,6 +31,8 @@
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/multibody.hpp>
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -63,6 +65,12 @@ constexpr double kOptimalityTolerance = 1e-4;    // OPTIMALITY_TOLERANCE
 constexpr double kActiveBoundTolerance = 1e-7;   // ACTIVE_BOUND_TOLERANCE, rad
 constexpr int kDaqpEquality = 5;                 // DAQP's sense of an equality row
 constexpr double kDaqpPrimalTol = 1e-10;         // DAQPBackend.default_settings
+constexpr double kClosedFormBoundEdge = 1e-12;   // CLOSED_FORM_BOUND_EDGE, rad
+
+// The step formulation: the daqp-native QP, or the closed form's weighted least-norm step
+// (ClosedFormSolver("wln"); a step that would leave the bounds, its §4.2 saturation rule,
+// is left to the Python path).
+enum Step { kQP = 0, kWLN = 1 };
 
 Vector to_vector(const Array1& a, const char* what, long n) {
   if (static_cast<long>(a.shape(0)) != n)
@@ -204,7 +212,7 @@ class NewtonKernel {
 
   Outcome reach(const Vector& q_start, const Eigen::Vector3d& target, const Vector& weights,
                 const Box& box, const Vector& q_lower, const Vector& q_upper, double tolerance,
-                int max_iterations, double max_step, double max_condition) {
+                int max_iterations, double max_step, double max_condition, int mode) {
     Outcome out;
     Vector q = q_start, lower(n_), upper(n_), step(n_);
     Eigen::Vector3d tip;
@@ -234,7 +242,9 @@ class NewtonKernel {
       }
       bounds(q, q_start, box, lower, upper);
       const auto started = std::chrono::steady_clock::now();
-      const char* why = solve_step(J, error, weights, lower, upper, max_condition, step);
+      const char* why = mode == kWLN
+                            ? wln_step(J, error, weights, lower, upper, max_condition, step)
+                            : solve_step(J, error, weights, lower, upper, max_condition, step);
       out.solve_time +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       if (why != nullptr) {
@@ -332,6 +342,41 @@ class NewtonKernel {
       reset();
       return "stationarity not shown by DAQP's multipliers";
     }
+    return nullptr;
+  }
+
+  // ClosedFormSolver("wln").solve without saturation: held joints (lb = ub) on their bound,
+  // the free ones dθ_F = W_F⁻¹J_Fᵀ(J_F W_F⁻¹ J_Fᵀ)⁻¹(e − J_H dθ_H); optimal by construction.
+  const char* wln_step(const Eigen::MatrixXd& J, const Eigen::Vector3d& e, const Vector& w,
+                       const Vector& lower, const Vector& upper, double max_condition,
+                       Vector& step) const {
+    if (!well_conditioned(J, lower, upper, max_condition)) return "possibly singular";
+    Eigen::Vector3d remaining = e;
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < n_; ++i) {
+      if (upper[i] - lower[i] <= 0.0) {
+        step[i] = lower[i];
+        if (lower[i] != 0.0) remaining -= J.col(i) * lower[i];
+      } else {
+        A += J.col(i) * (J.col(i).transpose() / w[i]);
+      }
+    }
+    const Eigen::PartialPivLU<Eigen::Matrix3d> lu(A);
+    if (!(std::abs(lu.determinant()) > 0.0)) return "J W⁻¹ Jᵀ singular";
+    const Eigen::Vector3d multipliers = lu.solve(remaining);
+    for (int i = 0; i < n_; ++i) {
+      if (upper[i] - lower[i] <= 0.0) continue;
+      step[i] = J.col(i).dot(multipliers) / w[i];
+      if (!(step[i] >= lower[i] - kClosedFormBoundEdge && step[i] <= upper[i] + kClosedFormBoundEdge))
+        return "a joint saturates (or NaN)";
+    }
+    const Eigen::Vector3d misfit = J * step - e;
+    double violation = 0.0;
+    for (int i = 0; i < n_; ++i)
+      violation = std::max({violation, lower[i] - step[i], step[i] - upper[i]});
+    if (!(misfit.norm() <= kEqualityTolerance && violation <= kBoundTolerance))
+      return "step fails the checks";
+    step = step.cwiseMax(lower).cwiseMin(upper);
     return nullptr;
   }
 
@@ -444,7 +489,8 @@ NB_MODULE(_newton_kernel, m) {
              const Array1& room_lower, const Array1& room_upper, const Array1& lower_free,
              const Array1& upper_free, const Array1& mask_lower, const Array1& mask_upper,
              bool locked, bool held, const Array1& q_lower, const Array1& q_upper,
-             double tolerance, int max_iterations, double max_step, double max_condition) {
+             double tolerance, int max_iterations, double max_step, double max_condition,
+             int mode) {
             const long n = k.nq();
             const Vector qs = to_vector(q_start, "q_start", n);
             const Eigen::Vector3d goal = to_vector(target, "target", 3);
@@ -465,7 +511,7 @@ NB_MODULE(_newton_kernel, m) {
               // Inputs are copied above: nothing below touches a Python object.
               nb::gil_scoped_release release;
               out = k.reach(qs, goal, w, box, lo, up, tolerance, max_iterations, max_step,
-                            max_condition);
+                            max_condition, mode);
             }
             nb::object q = nb::none(), tip = nb::none();
             if (out.code == kReached) {
@@ -479,5 +525,8 @@ NB_MODULE(_newton_kernel, m) {
           nb::arg("room_upper"), nb::arg("lower_free"), nb::arg("upper_free"),
           nb::arg("mask_lower"), nb::arg("mask_upper"), nb::arg("locked"), nb::arg("held"),
           nb::arg("q_lower"), nb::arg("q_upper"), nb::arg("tolerance"),
-          nb::arg("max_iterations"), nb::arg("max_step"), nb::arg("max_condition"));
+          nb::arg("max_iterations"), nb::arg("max_step"), nb::arg("max_condition"),
+          nb::arg("mode"));
+  m.attr("STEP_QP") = static_cast<int>(kQP);
+  m.attr("STEP_WLN") = static_cast<int>(kWLN);
 }

@@ -81,8 +81,8 @@ from boomplan.weights.constant import constant_weights, default_weights
 
 __all__ = [
     "DEFAULT_THRESHOLD",
-    "KernelBox",
     "METHODS",
+    "KernelBox",
     "MethodSettings",
     "WorkingSetPolicy",
     "default_weights",

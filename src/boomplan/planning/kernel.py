@@ -1,17 +1,19 @@
 """The compiled Newton kernel: :func:`~boomplan.planning.newton.reach_target` below Python.
 
-For the default QP backend (``"daqp-native"``) and the paper's policies, the
-Newton iterations of one sub-trajectory (eqs. (6)–(7) with the step QP of eq.
-(10)) run in ``boomplan._newton_kernel``, a C++ extension built with the package
-(nanobind + scikit-build-core): Pinocchio's C++ forward kinematics and frame
+For the default QP backend (``"daqp-native"``) and the closed form ``"wln"``, with
+the paper's policies, the Newton iterations of one sub-trajectory (eqs. (6)–(7)
+with the step of eq. (10)) run in ``boomplan._newton_kernel``, a C++ extension
+built with the package (nanobind + scikit-build-core): Pinocchio's C++ forward kinematics and frame
 Jacobian, DAQP's C solver (vendored, ``third_party/daqp``) kept alive and
 warm-started as :class:`~boomplan.solvers.persistent.DAQPBackend` does, and the
 cheap checks of :func:`~boomplan.step.problem.check_solution` (equality residual,
-bounds, stationarity with DAQP's multipliers). Python keeps the policy (weights,
+bounds, stationarity with DAQP's multipliers); for the closed form, the weighted
+least-norm step W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e of the free joints. Python keeps the policy (weights,
 bounds, switching), events, diagnostics and callbacks.
 
 The kernel only handles the plain case: whenever anything is doubtful (a
-Jacobian that may be singular, DAQP finding nothing, a failed check, a step above
+Jacobian that may be singular, DAQP finding nothing, a failed check, a closed-form
+step that would leave its bounds (the saturation rule of §4.2), a step above
 ``max_step``, divergence, the iteration cap) it defers, and the Python path
 (:func:`~boomplan.planning.newton.reach_target`, the reference) redoes the
 target from its start, with its full checks and messages. So plans are those of
@@ -46,13 +48,15 @@ _JOINT_KINDS = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
 _UNALIGNED = "JointModelRevoluteUnaligned"
 
 try:  # the extension is built by `pip install .`; a bare source tree has none
-    from boomplan import _newton_kernel as _native
+    from boomplan import _newton_kernel as _native  # type: ignore[attr-defined]
 except ImportError:  # pragma: no cover - depends on the installation
     _native = None
 
 _models: weakref.WeakKeyDictionary[BoomModel, Any] = weakref.WeakKeyDictionary()
 _models_lock = threading.Lock()
 _UNSUPPORTED = object()
+#: This thread's kernel workspaces of the closed form, by boom.
+_per_thread = threading.local()
 
 
 def kernel_available() -> bool:
@@ -116,6 +120,29 @@ def new_kernel(boom: BoomModel) -> Any:
     return None if model is None else _native.NewtonKernel(model)
 
 
+def _kernel_for(solver: object, boom: BoomModel) -> tuple[Any, int]:
+    """(kernel workspace, step mode) for ``solver`` on ``boom``; (None, 0) where none applies.
+
+    The QP step: :class:`~boomplan.solvers.persistent.DAQPBackend` gives its own
+    workspace (DAQP's warm start is per solver, and each plan starts it cold). The
+    closed form ``"wln"`` keeps no state between steps, and one solver object may
+    serve several threads: its workspace is this thread's.
+    """
+    from boomplan.solvers.closed_form import ClosedFormSolver
+
+    kernel_of = getattr(solver, "newton_kernel", None)
+    if kernel_of is not None:
+        return kernel_of(boom), _native.STEP_QP if _native is not None else 0
+    if type(solver) is ClosedFormSolver and solver.name == "wln" and kernel_available():
+        kernels = getattr(_per_thread, "kernels", None)
+        if kernels is None:
+            kernels = _per_thread.kernels = weakref.WeakKeyDictionary()
+        if boom not in kernels:
+            kernels[boom] = new_kernel(boom)
+        return kernels[boom], _native.STEP_WLN  # type: ignore[union-attr]
+    return None, 0
+
+
 def kernel_reach(
     boom: BoomModel,
     policy: object,
@@ -129,16 +156,16 @@ def kernel_reach(
 ) -> TargetOutcome | None:
     """The Newton iterations of one target in the kernel, or None (run the Python path).
 
-    None when the kernel does not apply (not ``solver``'s choice, another policy
-    or builder, a boom of other joint types) or when it deferred. Arguments are
+    None when the kernel does not apply (a solver other than daqp-native with
+    boomplan's settings or the closed form "wln", another policy or builder, a boom
+    of other joint types) or when it deferred. Arguments are
     those of :func:`~boomplan.planning.newton.reach_target`; ``policy`` must be
     the one whose ``build_problem`` is ``build``.
     """
-    kernel_for = getattr(solver, "newton_kernel", None)
     kernel_box = getattr(policy, "kernel_box", None)
-    if kernel_for is None or kernel_box is None or build != getattr(policy, "build_problem", None):
+    if kernel_box is None or build != getattr(policy, "build_problem", None):
         return None
-    kernel = kernel_for(boom)
+    kernel, mode = _kernel_for(solver, boom)
     if kernel is None:
         return None
     box = kernel_box()
@@ -146,11 +173,11 @@ def kernel_reach(
         return None
     claim = getattr(solver, "_claim", None)
     if claim is not None:
-        claim()  # one plan at a time in a solver (SolverInUseError otherwise)
+        claim()  # one plan at a time in a persistent solver (SolverInUseError otherwise)
     try:
         reached, q_new, iterations, residual, tip, solve_time, _ = kernel.reach(
             q, target, *box, boom.lower, boom.upper, tolerance, max_iterations, max_step,
-            float(getattr(solver, "max_condition", math.inf)),
+            float(getattr(solver, "max_condition", math.inf)), mode,
         )  # fmt: skip
     finally:
         if claim is not None:

@@ -267,14 +267,15 @@ class DAQPBackend(PersistentBackend):
         It applies with boomplan's settings and warm start (the kernel's DAQP is set up
         as this backend's), and when the kernel is built and not turned off.
         """
+        if self._kernel is not None and self._kernel[0] is boom:
+            return self._kernel[1]  # made for this plan (begin_plan drops it)
         from boomplan.planning.kernel import kernel_available, new_kernel
 
         if not (self.kernel and self.warm_start and kernel_available()):
             return None
         if self.settings != self.default_settings:
             return None
-        if self._kernel is None or self._kernel[0] is not boom:
-            self._kernel = (boom, new_kernel(boom))
+        self._kernel = (boom, new_kernel(boom))
         return self._kernel[1]
 
     def begin_plan(self) -> None:
