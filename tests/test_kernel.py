@@ -56,6 +56,13 @@ def _same_plan(fast: boomplan.PlanResult, reference: boomplan.PlanResult) -> Non
     assert [s.solver_status for s in fast.steps] == [s.solver_status for s in reference.steps]
 
 
+def _fast(boom, q0, path, method="awni", formulation="qp"):
+    """The plan with the kernel on (the closed form's is opt-in: BOOMPLAN_KERNEL=all)."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv(kernel_module.KERNEL_ENV, "all")
+        return boomplan.plan(boom, q0, path, method, formulation)
+
+
 def _reference(boom, q0, path, method="awni", formulation="qp"):
     if formulation == "qp":
         return boomplan.plan(boom, q0, path, method, step_solver=DAQPBackend(kernel=False))
@@ -73,7 +80,7 @@ def test_paper_cases_equal_the_python_path(number, method, formulation, python_l
     boom = boomplan.paper_boom()
     case = CASES[number]
     q0, path = case.start(boom), case.path(boom)
-    fast = boomplan.plan(boom, q0, path, method, formulation)
+    fast = _fast(boom, q0, path, method, formulation)
     kernel_targets = path.n_steps - len(python_loops)
     reference = _reference(boom, q0, path, method, formulation)
     _same_plan(fast, reference)
@@ -98,7 +105,7 @@ def test_unseen_moves_and_methods_equal_the_python_path(python_loops):
         (boom5, q5, path5, "wni", "closed-form"),
     ):
         python_loops.clear()
-        fast = boomplan.plan(boom, q0, path, method, formulation)
+        fast = _fast(boom, q0, path, method, formulation)
         assert len(python_loops) < path.n_steps  # the kernel ran
         _same_plan(fast, _reference(boom, q0, path, method, formulation))
 
@@ -142,6 +149,17 @@ def test_unaligned_axes_equal_pinocchio_python():
         tip_py, J_py = boom.tip_kinematics(q)
         np.testing.assert_allclose(tip, tip_py, rtol=0, atol=1e-12)
         np.testing.assert_allclose(J, J_py, rtol=0, atol=1e-12)
+
+
+def test_the_closed_form_kernel_is_opt_in(python_loops):
+    boom = boomplan.paper_boom()
+    q0 = CASES[3].start(boom)
+    path = boomplan.line(boom.tip_position(q0), [2.0, 0, 0])
+    assert boomplan.plan(boom, q0, path, "wni", "closed-form").ok
+    assert len(python_loops) == path.n_steps  # default: the Python path
+    python_loops.clear()
+    assert _fast(boom, q0, path, "wni", "closed-form").ok
+    assert len(python_loops) < path.n_steps
 
 
 def test_environment_switch_turns_the_kernel_off(monkeypatch, python_loops):

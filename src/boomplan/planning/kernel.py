@@ -19,9 +19,10 @@ step that would leave its bounds (the saturation rule of §4.2), a step above
 target from its start, with its full checks and messages. So plans are those of
 the Python path (the tests compare them), only faster.
 
-Off switch: ``BOOMPLAN_KERNEL=0`` in the environment, or
-``DAQPBackend(kernel=False)`` as ``step_solver=``; without the compiled extension
-(a source tree on ``PYTHONPATH`` that was never built) the Python path runs.
+Switches: ``BOOMPLAN_KERNEL=0`` in the environment turns it off (or
+``DAQPBackend(kernel=False)`` as ``step_solver=``), ``BOOMPLAN_KERNEL=all`` turns it
+on for the closed form too (see :func:`kernel_available`); without the compiled
+extension (a source tree on ``PYTHONPATH`` that was never built) the Python path runs.
 """
 
 from __future__ import annotations
@@ -59,10 +60,20 @@ _UNSUPPORTED = object()
 _per_thread = threading.local()
 
 
-def kernel_available() -> bool:
-    """True when the compiled kernel is importable and not turned off by :data:`KERNEL_ENV`."""
+def kernel_available(closed_form: bool = False) -> bool:
+    """True when the compiled kernel is importable and :data:`KERNEL_ENV` lets it run.
+
+    ``BOOMPLAN_KERNEL`` unset (or "1"): the QP step (daqp-native) only; "all": the
+    closed form "wln" too; "0" / "off": neither. The closed form is opt-in because its
+    3 × 3 solve rounds differently from NumPy's BLAS and LAPACK (plans agree to 1e-15
+    rad, but the reproduction's pinned residual figures move in their last digits).
+    """
+    if _native is None:
+        return False
     setting = os.environ.get(KERNEL_ENV, "1").strip().lower()
-    return _native is not None and setting not in ("0", "off", "false", "no")
+    if setting in ("0", "off", "false", "no"):
+        return False
+    return setting == "all" or not closed_form
 
 
 def _build(boom: BoomModel) -> Any:
@@ -133,7 +144,7 @@ def _kernel_for(solver: object, boom: BoomModel) -> tuple[Any, int]:
     kernel_of = getattr(solver, "newton_kernel", None)
     if kernel_of is not None:
         return kernel_of(boom), _native.STEP_QP if _native is not None else 0
-    if type(solver) is ClosedFormSolver and solver.name == "wln" and kernel_available():
+    if type(solver) is ClosedFormSolver and solver.name == "wln" and kernel_available(True):
         kernels = getattr(_per_thread, "kernels", None)
         if kernels is None:
             kernels = _per_thread.kernels = weakref.WeakKeyDictionary()
