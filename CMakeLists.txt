@@ -1,6 +1,6 @@
 # boomplan's compiled Newton kernel (boomplan._newton_kernel), built by scikit-build-core.
-# Pinocchio (header-only use: pinocchio::pinocchio_headers) and its Eigen and Boost headers
-# come from the cmeel prefix of the `pin`, `cmeel-eigen` and `cmeel-boost` wheels; DAQP's
+# Pinocchio (headers and libpinocchio_default) and its Eigen and Boost headers come from
+# the cmeel prefix of the `libpinocchio`, `cmeel-eigen` and `cmeel-boost` wheels; DAQP's
 # C sources are vendored in third_party/daqp (MIT licence).
 cmake_minimum_required(VERSION 3.18)
 project(boomplan_kernel LANGUAGES C CXX)
@@ -19,9 +19,9 @@ execute_process(
   COMMAND "${Python_EXECUTABLE}" -c "import os, sys; print(next(os.path.join(p, 'cmeel.prefix') for p in sys.path if os.path.isfile(os.path.join(p, 'cmeel.prefix', 'include', 'pinocchio', 'config.hpp'))))"
   OUTPUT_VARIABLE CMEEL_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
 message(STATUS "cmeel prefix: ${CMEEL_PREFIX}")
-# Pinocchio is used header-only, so its full CMake config (which wants urdfdom, coal,
-# assimp... configs the wheels do not all ship) is not needed: its headers, Eigen's
-# and Boost's are found in the prefix, with the definitions of pinocchio::pinocchio_headers.
+# Pinocchio's full CMake config wants urdfdom, coal, assimp... configs the wheels do not
+# all ship; the kernel needs only its headers (Eigen's and Boost's beside them, with the
+# definitions of pinocchio::pinocchio_headers) and libpinocchio_default, found here.
 find_path(PINOCCHIO_INCLUDE_DIR pinocchio/config.hpp PATHS "${CMEEL_PREFIX}/include" NO_DEFAULT_PATH REQUIRED)
 find_path(EIGEN3_INCLUDE_DIR Eigen/Core PATHS "${CMEEL_PREFIX}/include/eigen3" NO_DEFAULT_PATH REQUIRED)
 find_path(BOOST_INCLUDE_DIR boost/variant.hpp PATHS "${CMEEL_PREFIX}/include" NO_DEFAULT_PATH REQUIRED)
@@ -49,13 +49,22 @@ set_target_properties(daqp_vendored PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(daqp_vendored PRIVATE m)
 
 nanobind_add_module(_newton_kernel NB_STATIC kernel/newton_kernel.cpp)
-# Header-only Pinocchio: nothing of a wheel's libraries is linked or loaded at run time.
+# Pinocchio's headers, with its explicit template instantiations: the algorithms for the
+# default model (double) are taken from libpinocchio_default.so of the libpinocchio wheel
+# instead of being compiled here (half the compile time). It ties the kernel to that
+# library's ABI: pyproject.toml pins `pin` (hence libpinocchio) to the minor version built
+# against. At run time the library is the one `import pinocchio` has loaded (same
+# soname), or found beside the package (site-packages/cmeel.prefix/lib).
 target_include_directories(_newton_kernel SYSTEM PRIVATE
   "${PINOCCHIO_INCLUDE_DIR}" "${EIGEN3_INCLUDE_DIR}" "${BOOST_INCLUDE_DIR}")
 target_compile_definitions(_newton_kernel PRIVATE
   BOOST_MPL_LIMIT_LIST_SIZE=30 BOOST_MPL_LIMIT_VECTOR_SIZE=30
   BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS BOOST_FUSION_INVOKE_MAX_ARITY=12)
-target_link_libraries(_newton_kernel PRIVATE daqp_vendored)
+find_library(PINOCCHIO_DEFAULT_LIBRARY pinocchio_default PATHS "${CMEEL_PREFIX}/lib" NO_DEFAULT_PATH REQUIRED)
+target_compile_definitions(_newton_kernel PRIVATE PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION)
+target_link_libraries(_newton_kernel PRIVATE daqp_vendored "${PINOCCHIO_DEFAULT_LIBRARY}")
+target_link_options(_newton_kernel PRIVATE "LINKER:-rpath-link,${CMEEL_PREFIX}/lib")
+set_target_properties(_newton_kernel PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS _newton_kernel LIBRARY DESTINATION boomplan)
 # The bundled booms: the top-level urdf/ folder ships inside the package.
 install(DIRECTORY urdf/ DESTINATION boomplan/urdf)

@@ -7,7 +7,8 @@ hits all of them alike:
 * boomplan AWNI-QP (the default: DAQP called natively, warm-started; its Newton
   loops in the compiled kernel, :mod:`boomplan.planning.kernel`, when it is built);
 * the same on the pure-Python path (``DAQPBackend(kernel=False)``), the reference;
-* boomplan WNI in the closed form (the weighted least-norm step);
+* boomplan WNI in the closed form (the weighted least-norm step), on the Python
+  path (the default) and with the kernel's closed-form step (``BOOMPLAN_KERNEL=all``);
 * pink (``pin-pink``): ``solve_ik`` with a position-only ``FrameTask`` on the tip
   and DAQP, iterated per target like a Newton loop (at most 10 iterations);
 * the floors of ``../shared/bench/bare_loops.py``: the bare Pinocchio + DAQP loop
@@ -51,7 +52,7 @@ import pinocchio as pin
 import boomplan
 from boomplan.io import atomic_write_text
 from boomplan.paper.cases import CASES
-from boomplan.planning.kernel import kernel_available
+from boomplan.planning.kernel import KERNEL_ENV, kernel_available
 from boomplan.solvers.persistent import DAQPBackend
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -122,6 +123,19 @@ def python_path_plan(boom, q0, path) -> boomplan.PlanResult:
     return boomplan.plan(boom, q0, path, "awni", step_solver=DAQPBackend(kernel=False))
 
 
+def closed_form_kernel_plan(boom, q0, path) -> boomplan.PlanResult:
+    """WNI in the closed form with the kernel's closed-form step (BOOMPLAN_KERNEL=all)."""
+    before = os.environ.get(KERNEL_ENV)
+    os.environ[KERNEL_ENV] = "all"
+    try:
+        return boomplan.plan(boom, q0, path, "wni", "closed-form", "wln")
+    finally:
+        if before is None:
+            del os.environ[KERNEL_ENV]
+        else:
+            os.environ[KERNEL_ENV] = before
+
+
 def per_path_times(bare: ModuleType, rounds: int) -> dict[str, dict[int, float]]:
     """Median wall time per path, s, of every contender on every case, interleaved."""
     boom = boomplan.paper_boom()
@@ -137,6 +151,7 @@ def per_path_times(bare: ModuleType, rounds: int) -> dict[str, dict[int, float]]
             "AWNI-QP": (boomplan.plan, boom, q0, path, "awni", "qp", "daqp-native"),
             "AWNI-QP Python path": (python_path_plan, boom, q0, path),
             "WNI closed form": (boomplan.plan, boom, q0, path, "wni", "closed-form", "wln"),
+            "WNI closed form, kernel (opt-in)": (closed_form_kernel_plan, boom, q0, path),
             "pink": (pink_run, q0, move),
             "bare QP loop": (bare.bare_qp_loop, model, data, fid, q0, move),
             "bare WLN loop": (bare.bare_wln_loop, model, data, fid, q0, move),
@@ -160,6 +175,7 @@ TARGETS = (
     ("pink", "AWNI-QP", 3.0, "high"),
     ("AWNI-QP", "bare QP loop", 2.0, "low"),
     ("WNI closed form", "bare WLN loop", 1.5, "low"),
+    ("WNI closed form, kernel (opt-in)", "bare WLN loop", 1.5, "low"),
     # Not an issue target: what the compiled kernel gains over the Python path.
     ("AWNI-QP Python path", "AWNI-QP", 1.0, "high"),
 )

@@ -445,7 +445,7 @@ class NewtonKernel {
   std::shared_ptr<KernelModel> km_;
   pinocchio::Data data_;
   int n_;
-  Eigen::MatrixXd J6_;
+  pinocchio::Data::Matrix6x J6_;
   std::vector<double> H_, f_, A_, bupper_, blower_, x_, lam_;
   std::vector<int> sense_;
   DAQPWorkspace* work_ = nullptr;
