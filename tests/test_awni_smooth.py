@@ -15,6 +15,7 @@ import boomplan
 from boomplan.errors import InvalidInputError
 from boomplan.paper.cases import paper_case
 from boomplan.result import EventKind
+from boomplan.switches import ramp_windows
 
 #: Unseen moves: (case whose start pose is used, tip displacement in m).
 UNSEEN = {"up-back": (3, (-6.0, 0.0, 3.0)), "forward-down": (5, (4.0, 0.0, -4.0))}
@@ -83,6 +84,70 @@ def test_no_working_joint_stalls_beyond_the_rule(plans, boom):
                 assert run[joint] <= allowed, f"{name}: {joint} still at sub-trajectory {k + 1}"
 
 
+def test_no_working_joint_stands_still_outside_a_switch_window(plans, boom):
+    """Issue 11's target: a working boom joint that does not move (from plan.q) is inside
+    one of its own switch windows (ramp up, ramp down, the stall rule's window before a
+    stall switch-off), or has stood still for at most stall_steps sub-trajectories (the
+    rule's detection window: it is switched off at the next)."""
+    for name, plan in plans.items():
+        windows = ramp_windows(plan)
+        rule = plan.settings["stall_steps"]
+        motion = np.abs(np.diff(plan.q, axis=0))
+        run = dict.fromkeys(boom.boom_joint_names, 0)
+        for k, step in enumerate(plan.steps, start=1):
+            for joint in boom.boom_joint_names:
+                still = joint in step.working and motion[k - 1, boom.index(joint)] <= 1e-9
+                run[joint] = run[joint] + 1 if still else 0
+                inside = any(w["joint"] == joint and w["first"] <= k <= w["last"] for w in windows)
+                assert inside or run[joint] <= rule, (
+                    f"{name}: {joint} still for {run[joint]} sub-trajectories at {k}, "
+                    "outside its switch windows"
+                )
+
+
+@pytest.mark.parametrize("name", [f"case {c}" for c in (3, 4, 5, 6)] + list(UNSEEN))
+def test_peak_jerk_after_the_start_transient_is_not_above_it(plans, name):
+    """Issue 11's jerk target at equal tip speed (1 m/s, from rest), the jerk by hand:
+    ω = Δθ/Δt, α and j by backward differences with ω_0 = α_0 = 0."""
+    plan = plans[name]
+    dt = plan.path.step_lengths[: len(plan.q) - 1][:, None]  # s at 1 m/s
+    omega = np.diff(plan.q, axis=0) / dt
+    alpha = np.diff(np.vstack([np.zeros((1, plan.boom.nq)), omega]), axis=0) / dt
+    jerk = np.abs(np.diff(np.vstack([np.zeros((1, plan.boom.nq)), alpha]), axis=0) / dt)
+    start, after = jerk[:3].max(), jerk[3:].max()
+    assert after <= start, f"{name}: peak jerk {after:.3g} after the start's {start:.3g}"
+
+
+def test_ramp_windows_follow_the_events(plans):
+    """A switch-on opens a ramp-up window of ramp_steps + 1 sub-trajectories that starts
+    where the joint first works; windows lie on the path."""
+    plan = plans["case 4"]
+    ramp = plan.settings["ramp_steps"]
+    ups = [w for w in ramp_windows(plan) if w["kind"] == "up"]
+    ons = [e for e in plan.events if e.kind is EventKind.SWITCH_ON]  # the start's too
+    assert len(ups) == len(ons) > 0
+    for w in ups:
+        assert w["last"] - w["first"] == ramp
+        assert w["joint"] in plan.steps[w["first"] - 1].working
+        assert w["first"] == 1 or w["joint"] not in plan.steps[w["first"] - 2].working
+        assert plan.path.distance[0] <= w["start_m"] < w["end_m"] <= plan.path.distance[-1]
+
+
+def test_ramp_down_windows_run_from_the_threshold_to_the_switch_off(boom):
+    """Case 1 (boom6 reaches its threshold): a ramp-down window opens at the joint's
+    threshold event and closes at its switch-off, and the joint slows down across it."""
+    plan = _plan(boom, 1)
+    downs = [w for w in ramp_windows(plan) if w["kind"] == "down"]
+    assert downs, "the test needs a joint past its threshold"
+    motion = np.abs(np.diff(plan.q, axis=0))
+    for w in downs:
+        events = {(e.kind, e.step) for e in plan.events if e.joint == w["joint"]}
+        assert (EventKind.THRESHOLD, w["first"]) in events
+        assert (EventKind.SWITCH_OFF, w["last"]) in events or w["last"] == plan.completed_steps
+        i = boom.index(w["joint"])
+        assert motion[w["last"] - 1, i] < motion[w["first"] - 1, i], w
+
+
 def test_task_scaling_is_recorded_when_the_bound_is_widened(boom):
     """With a tiny ā the rate box cannot hold: the plan completes, and the sub-trajectories
     whose speed change exceeds ā Δt are exactly those with a task-scaling event."""
@@ -113,6 +178,33 @@ def test_physical_weights_plan(boom):
     plan = _plan(boom, 4, physical_weights="inertia")
     assert plan.ok, plan.message
     assert_plan_invariants(plan, tolerance=1e-4, max_boom_moving=4, no_reversal=True)
+
+
+@pytest.mark.parametrize("kind", ["inertia", "gravity"])
+def test_physical_weights_enter_eq_18(boom, kind):
+    """T_i = 6 · x_i / max_j x_j with x = M_ii(θ) (CRBA) or |g_i(θ)| (RNEA, zero speed) at
+    the start of the sub-trajectory, then eq. (18) (nearest boundary, S_i = 0) by hand."""
+    case = paper_case(3)
+    plan = boomplan.plan(boom, case.start(boom), case.path(boom), method="awni-smooth",
+                         physical_weights=kind, boundary_rule="nearest")  # fmt: skip
+    assert plan.completed_steps > 10, plan.message  # (it need not complete: only the weights)
+    idx = list(boom.boom_indices)
+    k = 10  # past the first ramp window, no joint past its threshold
+    q = plan.q[k]
+    if kind == "inertia":
+        raw = np.diag(boom.mass_matrix(q))[idx]
+    else:
+        raw = np.abs(boom.joint_torques(q, np.zeros(boom.nq), np.zeros(boom.nq)))[idx]
+    T = dict(zip(idx, 6.0 * raw / raw.max(), strict=True))
+    threshold = np.radians(5.0)
+    for joint in plan.steps[k].working:
+        i = boom.index(joint)
+        if i not in T:
+            continue
+        lower, upper = boom.lower[i], boom.upper[i]
+        bound = upper if upper - q[i] <= q[i] - lower else lower
+        expected = T[i] * threshold / abs(bound - q[i])
+        assert plan.steps[k].weights[i] == pytest.approx(expected, rel=1e-9), joint
 
 
 def test_unlocked_directions_still_switch(boom):
