@@ -78,7 +78,9 @@ def test_a_second_concurrent_solve_is_refused():
 def test_one_solver_shared_by_threads_never_corrupts(boom, name):
     """8 plans on one shared solver: each is either refused or equal to a plan run alone."""
     case = paper_case(3)
-    q0, path = case.start(boom), case.path(boom).truncated(10)
+    # 40 targets: on the compiled kernel (daqp-native) 10 plans were sometimes over
+    # before they could overlap.
+    q0, path = case.start(boom), case.path(boom).truncated(40)
     alone = boomplan.plan(boom, q0, path, method="wni", solver=name)
     shared = boomplan.make_step_solver("qp", name)
     barrier = threading.Barrier(THREADS)
