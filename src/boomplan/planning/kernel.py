@@ -37,6 +37,7 @@ import numpy as np
 
 from boomplan.model.boom import BoomModel
 from boomplan.planning.newton import ProblemBuilder, TargetOutcome
+from boomplan.solvers.closed_form import ClosedFormSolver
 from boomplan.step.problem import StepSolver, StepStatus
 
 __all__ = ["KERNEL_ENV", "kernel_available", "kernel_model", "kernel_reach", "new_kernel"]
@@ -139,8 +140,6 @@ def _kernel_for(solver: object, boom: BoomModel) -> tuple[Any, int]:
     closed form ``"wln"`` keeps no state between steps, and one solver object may
     serve several threads: its workspace is this thread's.
     """
-    from boomplan.solvers.closed_form import ClosedFormSolver
-
     kernel_of = getattr(solver, "newton_kernel", None)
     if kernel_of is not None:
         return kernel_of(boom), _native.STEP_QP if _native is not None else 0
