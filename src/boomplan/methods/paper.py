@@ -563,7 +563,7 @@ class WorkingSetPolicy:
         these with the same operations. None when a subclass poses its problems otherwise.
         """
         setup, fused = self._setup, self._fused
-        if type(self).build_problem is not WorkingSetPolicy.build_problem:
+        if type(self).build_problem is not _BUILD_PROBLEM:  # overridden, or patched
             return None
         if setup is None or fused is None or setup.weights.ndim != 1:
             return None
@@ -722,3 +722,7 @@ class WorkingSetPolicy:
             sign = "increasing" if state.direction[on] > 0 else "decreasing"
             events.append(Event(k, EventKind.DIRECTION_LOCK, self._name(on), f"moves {sign} only"))
         return events
+
+
+#: The build_problem the compiled kernel reproduces (kernel_box answers None for any other).
+_BUILD_PROBLEM = WorkingSetPolicy.build_problem
