@@ -267,14 +267,19 @@ class DAQPBackend(PersistentBackend):
     def newton_kernel(self, boom: Any) -> Any:
         """This solver's kernel workspace for ``boom``, or None where the kernel does not apply.
 
-        It applies with boomplan's settings and warm start (the kernel's DAQP is set up
-        as this backend's), and when the kernel is built and not turned off.
+        It applies to this class itself (not a subclass) with boomplan's settings and
+        warm start (the kernel's DAQP is set up as this backend's), when the kernel is
+        built and not turned off.
         """
         if self._kernel is not None and self._kernel[0] is boom:
             return self._kernel[1]  # made for this plan (begin_plan drops it)
         from boomplan.planning.kernel import kernel_available, new_kernel
 
-        if not (self.kernel and self.warm_start and kernel_available()):
+        # A subclass may solve otherwise (e.g. a test's injected fault): the kernel is
+        # this class's solve only.
+        if type(self) is not DAQPBackend or not (self.kernel and self.warm_start):
+            return None
+        if not kernel_available():
             return None
         if self.settings != self.default_settings:
             return None
