@@ -48,6 +48,8 @@ def _kkt(problem: StepProblem) -> np.ndarray:
 
 
 def _solver(name: str):
+    if name == "quadprog":  # the GPL extra, outside the test extra: CI has none
+        pytest.importorskip("quadprog")
     return QPStepSolver(name) if name in ONE_SHOT else make_backend(name)
 
 
