@@ -1,4 +1,4 @@
-"""The controller's per-cycle QPs, DAQP called directly with persistent, warm-started workspaces.
+"""The controller's per-cycle QP, DAQP called directly with persistent, warm-started workspaces.
 
 **Task QP** (variables x = (q̇, s), n + 1):
 
@@ -14,17 +14,17 @@ constraints allow and, among those, q̇ the W-weighted least-norm one: the
 achieved tip velocity s·u is exactly parallel to u. ε > 0 only keeps DAQP's
 Hessian positive definite.
 
-**Fallback QP** (variables q̇, n) when the acceleration limits allow no tip
-velocity parallel to u (e.g. the boom's own curvature during a hard stop):
-
-    minimise    ½ ρ_f (w⊥ ‖P⊥ J q̇‖² + (û·J q̇ − s_prev ‖u‖)²) + ½ Σ W_i q̇_i²
-
-subject to the same bounds and rows (P⊥ = I − ûûᵀ: across the line; w⊥ = 100):
-the tip stays as near the line as the limits allow, at about its last speed.
+**Slack form** (x = (q̇, s, e), n + 4), solved only when the task QP is
+infeasible, i.e. when no velocity within the limits moves the tip along u
+(the acceleration bounds against the boom's own curvature, say): the task
+row becomes J q̇ − s u − e = 0 and ½ μ ‖e‖² (:data:`SLACK_WEIGHT`, μ ≫ ρ) is
+added to the cost, so the tip velocity is the nearest to the line the limits
+allow and, along it, as fast as they allow. A slack for every cycle (an exact
+ℓ1 penalty on e = e⁺ − e⁻) was tried: its degenerate active sets make DAQP cycle.
 
 Both are set up once, with a fixed number of obstacle rows (unused rows have
 an upper bound of DAQP's infinity), and afterwards only updated, so DAQP keeps
-its working set between cycles (the warm start). After a failed solve the
+its working set between cycles (the warm start). After a failed solve a
 workspace is set up afresh (cold), and every answer is checked against its bounds.
 """
 
@@ -49,11 +49,10 @@ SCALE_PRICE = 1e3
 #: ε: the quadratic term on s.
 SCALE_CURVATURE = 1e-2
 
-#: ρ_f: the fallback's weight on the task error.
-FALLBACK_TASK_WEIGHT = 1e4
-
-#: The fallback's weight on the tip velocity across the line, over that along it.
-ACROSS_WEIGHT = 100.0
+#: μ: the weight of the slack's square, (m/s)⁻²: far above ρ, so the slack form
+#: first keeps the tip as near the line as the limits allow, then maximises s
+#: (1e8 made DAQP report some feasible slack problems infeasible).
+SLACK_WEIGHT = 1e6
 
 #: How far (rad/s) an answer may lie outside its bounds (DAQP's tolerance is 1e-10).
 BOUND_SLACK = 1e-9
@@ -73,20 +72,38 @@ class _Workspace:
         self.lower = np.full(nvar + nrows, -DAQP_INFINITY)
         self.sense = np.zeros(nvar + nrows, dtype=c_int)
         self.sense[nvar : nvar + n_equal] = _EQUALITY
+        self.nvar = nvar
+        self._lower_x = self.lower[:nvar]  # views of the variables' bounds
+        self._upper_x = self.upper[:nvar]
         self.model: daqp.Model | None = None
+        #: The last solve failed: check the next answers (see :meth:`solve`).
+        self.failed = True
+        #: f was changed since the last solve.
+        self.f_changed = True
 
     def solve(self) -> tuple[bool, np.ndarray]:
         """Solve from the buffers, warm-started from the last solve.
 
         An answer outside its bounds or rows is never returned: a warm-started DAQP
         that follows an infeasible problem can report "optimal" for a point outside
-        them, so every answer is checked and, if needed, the problem solved again cold.
+        them, so after a failed solve the next answers are checked and, if needed,
+        the problem solved again cold. A warm solve that fails is repeated cold once.
         """
         for _ in range(2):
             found, x = self._solve_once()
             if not found:
+                if not self.failed:
+                    # A warm start can cycle on a problem that solves cold: once more, cold.
+                    self.failed = True
+                    self.model = None
+                    continue
                 return False, x
-            if self._within(x):
+            if not self.failed or self._within(x):
+                self.failed = False
+                # Within DAQP's tolerance is not within the bound: a joint locked to q̇ ≥ 0
+                # would show −1e-12 rad/s, a reversal. The box bounds are exact after this.
+                np.minimum(x, self._upper_x, out=x)
+                np.maximum(x, self._lower_x, out=x)
                 return True, x
             self.model = None  # a bad answer: drop the working set and solve again cold
         return False, x
@@ -108,9 +125,9 @@ class _Workspace:
             flag = self.model.setup(self.H, self.f, self.A, self.upper, self.lower, self.sense)[0]
             self.model.settings = SETTINGS
         else:
-            flag = self.model.update(
-                H=self.H, f=self.f, A=self.A, bupper=self.upper, blower=self.lower
-            )
+            f = self.f if self.f_changed else None  # only what changed is passed
+            flag = self.model.update(H=self.H, f=f, A=self.A, bupper=self.upper, blower=self.lower)
+        self.f_changed = False
         if flag < 0:
             return False, self.f
         x, _, exitflag, _ = self.model.solve()
@@ -119,38 +136,55 @@ class _Workspace:
 
 
 class CycleQP:
-    """The task QP and its fallback for a boom of ``n`` joints and ``m_obstacle`` damper rows."""
+    """The task QP and its slack form for ``n`` joints and ``m_obstacle`` damper rows."""
 
     def __init__(self, n: int, m_obstacle: int) -> None:
         self.n = n
         self.m = m_obstacle
-        # Task: rows 0-2 J q̇ − s u = 0, row 3 budget, then obstacle rows.
+        # Task: x = (q̇, s); rows 0-2 J q̇ − s u = 0, row 3 budget, then obstacle rows.
         self.task = _Workspace(n + 1, 4 + m_obstacle, 3)
-        self.task.H[n, n] = SCALE_CURVATURE
-        self._diagonal = np.arange(n) * (n + 2)  # flat indices of H's q̇ diagonal
-        # Fallback: row 0 budget, then obstacle rows.
-        self.fallback = _Workspace(n, 1 + m_obstacle, 0)
-        self._P = np.zeros((3, 3))
+        # Slack: x = (q̇, s, e); rows 0-2 J q̇ − s u − e = 0, row 3 budget, obstacle rows.
+        self.slack = _Workspace(n + 4, 4 + m_obstacle, 3)
+        for w in (self.task, self.slack):
+            w.H[n, n] = SCALE_CURVATURE
+            w.lower[n] = 0.0  # s ≥ 0
+            w.lower[w.nvar : w.nvar + 3] = 0.0  # the task rows are equalities
+            w.upper[w.nvar : w.nvar + 3] = 0.0
+        k = np.arange(n + 1, n + 4)
+        self.slack.H[k, k] = SLACK_WEIGHT
+        self.slack.A[0:3, n + 1 : n + 4] = -np.eye(3)
+        # Flat indices of each H's q̇ diagonal (task, slack).
+        self._diagonal = {
+            False: np.arange(n) * (n + 2),
+            True: np.arange(n) * (n + 5),
+        }
+        #: Q_pump − Q_held of the last load_rows, m³/s (the budget row's bound).
+        self.budget = DAQP_INFINITY
+        self._rows: tuple = (np.zeros(n), DAQP_INFINITY, np.zeros((0, n)), np.zeros(0))
+        self._slack_stale = True
 
     def load_rows(
         self, budget_row: np.ndarray, budget: float, G: np.ndarray, h: np.ndarray
     ) -> None:
-        """Budget row (n,) ≤ budget, and up to m obstacle rows G q̇ ≤ h (the rest left open)."""
-        n, m, k = self.n, self.m, len(h)
-        t, f = self.task, self.fallback
-        t.A[3, :n] = budget_row
-        f.A[0] = budget_row
-        t.upper[n + 1 + 3] = budget
-        f.upper[n] = budget
-        t.A[4 : 4 + k, :n] = G
-        f.A[1 : 1 + k] = G
-        t.upper[n + 1 + 4 : n + 1 + 4 + k] = h
-        f.upper[n + 1 : n + 1 + k] = h
+        """Budget row (n,) ≤ budget, and up to m obstacle rows G q̇ ≤ h (the rest left open).
+
+        Loaded into the task QP now, into the slack form when it is next solved.
+        """
+        self.budget = budget
+        self._rows = (budget_row, budget, G, h)
+        self._load(self.task)
+        self._slack_stale = True
+
+    def _load(self, w: _Workspace) -> None:
+        budget_row, budget, G, h = self._rows
+        n, m, k, nv = self.n, self.m, len(h), w.nvar
+        w.A[3, :n] = budget_row
+        w.upper[nv + 3] = budget
+        w.A[4 : 4 + k, :n] = G
+        w.upper[nv + 4 : nv + 4 + k] = h
         if k < m:
-            t.A[4 + k :, :n] = 0.0
-            f.A[1 + k :] = 0.0
-            t.upper[n + 1 + 4 + k :] = DAQP_INFINITY
-            f.upper[n + 1 + k :] = DAQP_INFINITY
+            w.A[4 + k :, :n] = 0.0
+            w.upper[nv + 4 + k :] = DAQP_INFINITY
 
     def solve_task(
         self,
@@ -161,47 +195,22 @@ class CycleQP:
         hi: np.ndarray,
         s_hi: float,
         maximise: bool,
+        slack: bool = False,
     ) -> tuple[bool, np.ndarray]:
-        """Solve the task QP; x = (q̇, s)."""
-        n, t = self.n, self.task
-        t.H.flat[self._diagonal] = weights
-        t.f[n] = -SCALE_PRICE if maximise else SCALE_PRICE
-        t.A[:3, :n] = J
-        t.A[:3, n] = -u
-        t.lower[:n] = lo
-        t.upper[:n] = hi
-        t.lower[n] = 0.0
-        t.upper[n] = s_hi
-        t.lower[n + 1 : n + 4] = 0.0
-        t.upper[n + 1 : n + 4] = 0.0
-        return t.solve()
-
-    def solve_fallback(
-        self,
-        J: np.ndarray,
-        u: np.ndarray,
-        speed: float,
-        weights: np.ndarray,
-        lo: np.ndarray,
-        hi: np.ndarray,
-    ) -> tuple[bool, np.ndarray]:
-        """Solve the fallback QP; x = q̇.
-
-        The tip velocity J q̇ is kept as close to the line of ``u`` as the bounds
-        allow (its part across the line weighs :data:`ACROSS_WEIGHT` times more)
-        and, along it, close to ``speed`` (m/s).
-        """
-        f = self.fallback
-        norm = float(np.sqrt(u @ u))
-        along = u / norm if norm > 0 else u
-        np.multiply(along[:, None], along[None, :], out=self._P)
-        self._P *= 1.0 - ACROSS_WEIGHT
-        self._P.flat[::4] += ACROSS_WEIGHT  # w⊥ (I − ûûᵀ) + ûûᵀ
-        np.matmul(J.T, self._P @ J, out=f.H)
-        f.H *= FALLBACK_TASK_WEIGHT
-        f.H.flat[:: self.n + 1] += weights
-        np.matmul(J.T, along, out=f.f)
-        f.f *= -FALLBACK_TASK_WEIGHT * speed
-        f.lower[: self.n] = lo
-        f.upper[: self.n] = hi
-        return f.solve()
+        """Solve the task QP, x = (q̇, s), or with ``slack`` its slack form, x = (q̇, s, e)."""
+        n = self.n
+        w = self.slack if slack else self.task
+        if slack and self._slack_stale:
+            self._load(w)
+            self._slack_stale = False
+        w.H.flat[self._diagonal[slack]] = weights
+        price = -SCALE_PRICE if maximise else SCALE_PRICE
+        if w.f[n] != price:
+            w.f[n] = price
+            w.f_changed = True
+        w.A[:3, :n] = J
+        np.negative(u, out=w.A[:3, n])
+        w.lower[:n] = lo
+        w.upper[:n] = hi
+        w.upper[n] = s_hi
+        return w.solve()
