@@ -11,8 +11,10 @@ Python path with itself.
 
 from __future__ import annotations
 
+import importlib.metadata
 import os
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -134,14 +136,16 @@ def test_kernel_kinematics_equal_pinocchio_python():
             np.testing.assert_allclose(J, J_py, rtol=0, atol=1e-12)
 
 
-def test_unaligned_axes_equal_pinocchio_python():
-    # A UR5 (example-robot-data) has joints about other axes than the booms' y.
-    erd = pytest.importorskip("example_robot_data")
-    robot = erd.load("ur5")
-    boom = boomplan.BoomModel.from_pinocchio(robot.model, tip="tool0", slew=None)
+def test_other_robots_kinematics_equal_pinocchio_python():
+    # A UR5 (example-robot-data): joints about other axes than the booms' y.
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        pytest.skip("example-robot-data is not installed")
+    robots = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+    boom = boomplan.load_boom(robots / "ur_description/urdf/ur5_robot.urdf", tip="tool0", slew=None)
     kernel = kernel_module.new_kernel(boom)
-    if kernel is None:
-        pytest.skip("UR5 joint types are not the kernel's")
+    assert kernel is not None  # revolute joints only: the kernel takes it
     rng = np.random.default_rng(3)
     for _ in range(20):
         q = rng.uniform(np.maximum(boom.lower, -3), np.minimum(boom.upper, 3))
