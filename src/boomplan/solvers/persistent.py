@@ -252,13 +252,44 @@ class DAQPBackend(PersistentBackend):
     package = "daqp"
     default_settings: ClassVar[dict[str, Any]] = {"primal_tol": 1e-10}
 
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, kernel: bool = True, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         import daqp
 
         self._daqp = daqp
         self._model: Any = None
         self._lam: Any = None
+        #: Run whole Newton loops in the compiled kernel where it applies
+        #: (:mod:`boomplan.planning.kernel`); False: always the Python path.
+        self.kernel = boolean("kernel", kernel)
+        self._kernel: tuple[Any, Any] | None = None  # (boom, its kernel workspace)
+
+    def newton_kernel(self, boom: Any) -> Any:
+        """This solver's kernel workspace for ``boom``, or None where the kernel does not apply.
+
+        It applies to this class itself (not a subclass) with boomplan's settings and
+        warm start (the kernel's DAQP is set up as this backend's), when the kernel is
+        built and not turned off.
+        """
+        if self._kernel is not None and self._kernel[0] is boom:
+            return self._kernel[1]  # made for this plan (begin_plan drops it)
+        from boomplan.planning.kernel import kernel_available, new_kernel
+
+        # A subclass may solve otherwise (e.g. a test's injected fault): the kernel is
+        # this class's solve only.
+        if type(self) is not DAQPBackend or not (self.kernel and self.warm_start):
+            return None
+        if not kernel_available():
+            return None
+        if self.settings != self.default_settings:
+            return None
+        self._kernel = (boom, new_kernel(boom))
+        return self._kernel[1]
+
+    def begin_plan(self) -> None:
+        """Start a new plan cold, the kernel's DAQP workspace too."""
+        super().begin_plan()
+        self._kernel = None
 
     def _data(self, problem: StepProblem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """H, bupper, blower, written into buffers kept from set-up (fewer allocations)."""
