@@ -183,12 +183,15 @@ def test_tip_velocity_meets_the_command_or_stays_parallel(run, own_boom):
     boom = own_boom
     controller, _, steps = run
     q_prev, _ = _previous(run)
-    worst_angle, worst_error, tracked, moving, turned = 0.0, 0.0, 0, 0, 0.0
+    worst_angle, worst_error, worst_raw, turned = 0.0, 0.0, 0.0, 0.0
+    tracked = moving = on_line = 0
     for q, st in zip(q_prev, steps, strict=True):
         tip = boom.position_jacobian(q) @ st.velocity  # recomputed
         u, v = st.target, st.command
         if st.status is boomplan.ControlStatus.TRACKING:
             worst_error = max(worst_error, np.linalg.norm(tip - u) / np.linalg.norm(u))
+            # TRACKING promises the command itself, not only the move line's part of it.
+            worst_raw = max(worst_raw, np.linalg.norm(tip - v) / np.linalg.norm(v))
             tracked += 1
         if st.status in (boomplan.ControlStatus.TRACKING, boomplan.ControlStatus.LIMITED):
             moving += 1
@@ -199,12 +202,16 @@ def test_tip_velocity_meets_the_command_or_stays_parallel(run, own_boom):
                 worst_angle = max(worst_angle, math.acos(min(1.0, cos)))
                 assert cos > 0
             if st.status is boomplan.ControlStatus.LIMITED:
-                assert st.reason and st.scale < 1.0
+                deadband = st.reason.startswith("direction deadband")
+                assert st.reason and (st.scale < 1.0 or deadband)
+                # The line met in full; only the tremor across it is not followed.
+                on_line += deadband and np.linalg.norm(tip - u) <= 0.01 * np.linalg.norm(u)
     statuses = [s.status for s in steps]
     # The tremor is followed along the line, not across it: no cycle needs the slack form.
     assert statuses.count(boomplan.ControlStatus.ACCEL_LIMITED) <= len(steps) // 200
-    assert tracked > 0.6 * moving
+    assert tracked + on_line > 0.6 * moving
     assert worst_error <= 0.01
+    assert worst_raw <= 0.01
     assert worst_angle <= 1e-6
     assert turned <= controller.direction_tolerance
 
@@ -431,3 +438,57 @@ def test_cycle_bounds_equal_the_viable_speed_rule(boom, q_paper):
         lo = np.minimum(lo, hi)
         assert np.allclose(controller._hi[free], hi[free], rtol=0, atol=1e-15)
         assert np.allclose(controller._lo[free], lo[free], rtol=0, atol=1e-15)
+
+
+def _paper_pose_controller(boom):
+    return boomplan.TipController(
+        boom, boom.q_from_degrees(slew=0, boom=[75, 140, 150, 150, 130, 90])
+    )
+
+
+def test_a_pending_joint_never_forces_a_stop_within_one_cycle(own_boom):
+    """Regression (review): straight down from the paper's pose, boom2 joins a move as
+    pending while boom6 stops; setting aside boom2's largest flow left the others less
+    budget than their acceleration box allows, and the controller returned q̇ = 0 in one
+    cycle (190× a_max). Every cycle must stay within a_max (recomputed) and the budget."""
+    controller = _paper_pose_controller(own_boom)
+    previous = np.zeros(own_boom.nq)
+    held = 0
+    for _ in range(2500):
+        st = controller.step([0.0, 0.0, -0.8])
+        accel = np.abs(st.velocity - previous) / controller.dt
+        assert np.all(accel <= controller.a_max * (1 + 1e-9) + 1e-12)
+        flow = np.abs(st.velocity) @ controller.cylinder_flows
+        assert flow <= controller.pump_flow * (1 + 1e-7)
+        held += st.status is boomplan.ControlStatus.HELD
+        previous = st.velocity
+    assert held == 0
+
+
+def test_tracking_means_the_raw_command_when_it_turns_within_the_deadband(own_boom):
+    """A command turned by 4.9° (inside the 5° deadband) keeps the move's line; the part
+    of the command across the line (8.5 % here) is not followed, so those cycles must
+    not be reported as TRACKING (review finding)."""
+    boom = own_boom
+    controller = _paper_pose_controller(boom)
+    turn = math.radians(4.9)
+    statuses = []
+    for k in range(300):
+        v = np.array([0.4, 0, 0]) if k < 150 else 0.4 * np.array([math.cos(turn), 0, math.sin(turn)])
+        q = controller.q
+        st = controller.step(v)
+        tip = boom.position_jacobian(q) @ st.velocity
+        if st.status is boomplan.ControlStatus.TRACKING:
+            assert np.linalg.norm(tip - v) <= 0.01 * np.linalg.norm(v)
+        if k >= 150:
+            statuses.append(st.status)
+    assert st.move == 1  # the turn stayed inside the deadband: one move
+    assert statuses.count(boomplan.ControlStatus.LIMITED) > 100
+    assert "direction deadband" in st.reason
+
+
+@pytest.mark.parametrize("command", [[1e160, 0, 0], [0, 1e308, 0], [math.inf, 0, 0]])
+def test_huge_commands_are_refused(own_boom, command):
+    controller = _paper_pose_controller(own_boom)
+    with pytest.raises(boomplan.InvalidInputError, match="tip_velocity"):
+        controller.step(command)

@@ -78,17 +78,25 @@ DEFAULT_SINGULARITY = SingularitySlowdown()
 #: Relative tolerance for "a bound is active" in the slow-down reasons.
 _ACTIVE = 1e-7
 
+#: Largest part of the command, relative to its size, that may go unmet in a cycle
+#: reported as TRACKING (issue 15's 1 %); the move line's deadband can leave more.
+TRACKING_TOLERANCE = 0.01
+
+#: Largest command accepted, m/s: far beyond any boom, small enough that its square
+#: stays finite.
+MAX_COMMAND = 1e6
+
 
 class ControlStatus(StrEnum):
     """What a control cycle did."""
 
     IDLE = "idle"  #: no command, the boom at rest
-    TRACKING = "tracking"  #: the command met in full (s = 1)
+    TRACKING = "tracking"  #: the command met in full (s = 1, within TRACKING_TOLERANCE)
     LIMITED = "limited"  #: met in its direction at s < 1; ``reason`` says why
     BRAKING = "braking"  #: stopping along the last line, before a new move or at rest
     ACCEL_LIMITED = "accel_limited"  #: no velocity on the line within the acceleration limits
     LIMIT_CONFLICT = "limit_conflict"  #: obstacle rows needed more than a_max (relaxed)
-    HELD = "held"  #: no velocity satisfies the obstacle rows: held still
+    HELD = "held"  #: no velocity satisfies the rows within the limits: braking at a_max
 
 
 @dataclass(frozen=True, slots=True)
@@ -377,12 +385,15 @@ class TipController:
         and the result are allocated).
 
         Raises:
-            InvalidInputError: the command is not three finite numbers.
+            InvalidInputError: the command is not three finite numbers of at most
+                MAX_COMMAND m/s.
         """
         v = np.array(tip_velocity, dtype=float)
-        if v.shape != (3,) or not math.isfinite(v[0] + v[1] + v[2]):
+        # Bounded, not only finite: a huge finite command would overflow v @ v.
+        if v.shape != (3,) or not math.hypot(v[0], v[1], v[2]) <= MAX_COMMAND:
             raise InvalidInputError(
-                f"tip_velocity must be 3 finite numbers in m/s, got {tip_velocity!r}"
+                f"tip_velocity must be 3 finite numbers in m/s (speed ≤ {MAX_COMMAND:g}), "
+                f"got {tip_velocity!r}"
             )
         model, data = self._model, self._data
         pin.computeJointJacobians(model, data, self._q)
@@ -401,7 +412,21 @@ class TipController:
             qd, s, status, reason = np.zeros(self.boom.nq), 0.0, ControlStatus.IDLE, ""
         else:
             qd, s, status, reason = self._solve_cycle(target)
+            if status is ControlStatus.TRACKING:
+                status, reason = self._deadband_status(v, target)
         return self._finish(v, qd, qd_prev, s, status, reason, events)
+
+    def _deadband_status(self, v: np.ndarray, target: np.ndarray) -> tuple[ControlStatus, str]:
+        """TRACKING, or LIMITED where the move line's deadband leaves more than
+        TRACKING_TOLERANCE of the command (its part across the line) unmet."""
+        across = v - target
+        share = math.sqrt(float(across @ across) / float(v @ v))
+        if share <= TRACKING_TOLERANCE:
+            return ControlStatus.TRACKING, ""
+        return ControlStatus.LIMITED, (
+            f"direction deadband: {100 * share:.1f} % of the command lies across the "
+            "move's line (a turn beyond direction_tolerance starts a new move)"
+        )
 
     def _at_rest(self) -> bool:
         return bool(np.all(np.abs(self._qd) <= self._a_dt * (1.0 + 1e-9)))
@@ -516,7 +541,16 @@ class TipController:
         if self._any_pending:
             # A pending joint's sign is open: its flow |q̇| is not linear, so its largest
             # flow this cycle is set aside and it stays out of the row.
-            held_flow += float(self._c_pending @ np.maximum(np.abs(lo), np.abs(hi)))
+            row = self._budget_row
+            floor = float(np.minimum(row * lo, row * hi).sum())
+            spare = max(0.0, self.pump_flow - held_flow - floor)
+            want = float(self._c_pending @ np.maximum(np.abs(lo), np.abs(hi)))
+            if want > spare and (lo[self._pending] <= 0).all() and (hi[self._pending] >= 0).all():
+                f = spare / want
+                lo[self._pending] *= f
+                hi[self._pending] *= f
+                want = spare
+            held_flow += want
         budget = min(self.pump_flow - held_flow, 1e30)
         if self.field is None or not fresh:
             key = (self.rules.version, budget, self._wake)
@@ -591,8 +625,19 @@ class TipController:
             status = ControlStatus.LIMIT_CONFLICT
             reason = "the obstacle rows needed more than the acceleration limits: relaxed"
         if not ok:
-            return np.zeros(n), 0.0, ControlStatus.HELD, "no velocity keeps the clearance: held"
+            return self._brake_at_a_max()
         return x[:n], float(x[n]), status, reason
+
+    def _brake_at_a_max(self) -> tuple[np.ndarray, float, ControlStatus, str]:
+        """Last resort: every joint slows by a_max·dt towards rest.
+
+        A stop within one cycle would break the acceleration limit the hydraulics
+        cannot exceed; braking only lowers every |q̇_i|, so position room (the viable
+        speed bound of the last cycle assumes this braking) and the pump budget stay kept.
+        """
+        qd = np.sign(self._qd) * np.maximum(np.abs(self._qd) - self._a_dt, 0.0)
+        rows = "the obstacle rows" if self.field is not None else "the pump budget"
+        return qd, 0.0, ControlStatus.HELD, f"{rows} left no velocity within the limits: braking"
 
     def _wake_dormant(
         self, line: np.ndarray, weights: np.ndarray, s_hi: float, ok: bool, x: np.ndarray
