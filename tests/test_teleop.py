@@ -472,9 +472,9 @@ def test_tracking_means_the_raw_command_when_it_turns_within_the_deadband(own_bo
     boom = own_boom
     controller = _paper_pose_controller(boom)
     turn = math.radians(4.9)
-    statuses = []
+    statuses, turned = [], 0.4 * np.array([math.cos(turn), 0, math.sin(turn)])
     for k in range(300):
-        v = np.array([0.4, 0, 0]) if k < 150 else 0.4 * np.array([math.cos(turn), 0, math.sin(turn)])
+        v = np.array([0.4, 0, 0]) if k < 150 else turned
         q = controller.q
         st = controller.step(v)
         tip = boom.position_jacobian(q) @ st.velocity
