@@ -66,6 +66,7 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from math import radians
+from typing import NamedTuple
 
 import numpy as np
 
@@ -90,6 +91,7 @@ from boomplan.weights.constant import constant_weights, default_weights
 __all__ = [
     "DEFAULT_THRESHOLD",
     "METHODS",
+    "KernelBox",
     "MethodSettings",
     "WorkingSetPolicy",
     "default_weights",
@@ -264,6 +266,26 @@ class _TargetSetup:
     weights: np.ndarray
     limits: list[Limit]
     blocked: list[int] = field(default_factory=list)
+
+
+class KernelBox(NamedTuple):
+    """The weights and the constant parts of the bounds of one sub-trajectory's step problems.
+
+    :meth:`WorkingSetPolicy.build_problem` at pose q (rad) poses
+    lb = min(room_lower − q, 0), ub = max(room_upper − q, 0); with ``locked``,
+    lb = max(lb, min(q_start − q, 0) + lower_free), ub = min(ub, max(q_start − q, 0)
+    + upper_free); with ``held``, lb = max(lb, mask_lower), ub = min(ub, mask_upper).
+    """
+
+    weights: np.ndarray
+    room_lower: np.ndarray
+    room_upper: np.ndarray
+    lower_free: np.ndarray
+    upper_free: np.ndarray
+    mask_lower: np.ndarray
+    mask_upper: np.ndarray
+    locked: bool
+    held: bool
 
 
 def _check_switching_settings(boom: BoomModel, settings: MethodSettings) -> None:
@@ -612,6 +634,25 @@ class WorkingSetPolicy:
             np.minimum(upper, mask_upper, out=upper)
         return StepProblem(jacobian, error, setup.weights, lower, upper)
 
+    def kernel_box(self) -> KernelBox | None:
+        """What :meth:`build_problem` poses at this sub-trajectory, for the compiled kernel.
+
+        The kernel (:mod:`boomplan.planning.kernel`) computes the same bounds from
+        these with the same operations. None when a subclass poses its problems otherwise.
+        """
+        setup, fused = self._setup, self._fused
+        if type(self).build_problem is not _BUILD_PROBLEM:  # overridden, or patched
+            return None
+        if setup is None or fused is None or setup.weights.ndim != 1:
+            return None
+        (lower_free, upper_free), (mask_lower, mask_upper) = fused
+        locked, held = self._fused_active
+        room = self._room
+        return KernelBox(
+            setup.weights, room.lower, room.upper, lower_free, upper_free,
+            mask_lower, mask_upper, locked, held,
+        )  # fmt: skip
+
     def end_target(
         self, k: int, q_before: np.ndarray, q_after: np.ndarray, next_target: np.ndarray | None
     ) -> list[Event]:
@@ -759,3 +800,7 @@ class WorkingSetPolicy:
             sign = "increasing" if state.direction[on] > 0 else "decreasing"
             events.append(Event(k, EventKind.DIRECTION_LOCK, self._name(on), f"moves {sign} only"))
         return events
+
+
+#: The build_problem the compiled kernel reproduces (kernel_box answers None for any other).
+_BUILD_PROBLEM = WorkingSetPolicy.build_problem
