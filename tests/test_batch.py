@@ -97,6 +97,22 @@ def test_results_travel_without_the_boom(boom, batch, serial):
     assert travelling.q.tobytes() == serial[0].q.tobytes()
 
 
+def test_a_pickled_plan_rebuilds_every_record_exactly(serial):
+    """Plans travel with their records packed as columns (PlanResult.__getstate__): the
+    unpickled records must equal the originals field by field, types included."""
+    for result in serial:
+        copy = pickle.loads(pickle.dumps(result))
+        assert copy.q.tobytes() == result.q.tobytes() and copy.events == result.events
+        assert len(copy.steps) == len(result.steps)
+        for got, want in zip(copy.steps, result.steps, strict=True):
+            for name in want.__dataclass_fields__:
+                a, b = getattr(got, name), getattr(want, name)
+                if isinstance(b, np.ndarray):
+                    assert a.dtype == b.dtype and a.tobytes() == b.tobytes(), name
+                else:
+                    assert type(a) is type(b) and a == b, name
+
+
 class _StallingExecutor(cf.Executor):
     """Runs the first ``finish`` tasks at once; the others stay pending until cancelled."""
 

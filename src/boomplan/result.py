@@ -145,6 +145,21 @@ class PlanResult:
     settings: dict[str, Any] = field(default_factory=dict)
     planning_time: float = 0.0
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled with the sub-trajectory records as columns (arrays, not ~100 small
+        objects of small arrays): a plan travels back from a worker (plan_many) in a
+        fraction of the time. Unpickling rebuilds equal records."""
+        state = dict(self.__dict__)
+        steps = state.pop("steps")
+        state["_step_columns"] = _step_columns(steps)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        columns = state.pop("_step_columns", None)
+        if columns is not None:
+            state["steps"] = _steps_from_columns(columns)
+        self.__dict__.update(state)
+
     @property
     def ok(self) -> bool:
         """True when the whole path was planned."""
@@ -215,3 +230,40 @@ class PlanResult:
             "events": [e.as_dict() for e in self.events],
             "settings": self.settings,
         }
+
+
+def _step_columns(steps: list[SubTrajectory]) -> tuple[Any, ...]:
+    """The records' fields as arrays and lists (see PlanResult.__getstate__)."""
+    if not steps:
+        return ()
+    return (
+        np.array([st.index for st in steps]),
+        np.array([st.target for st in steps]),
+        np.array([st.iterations for st in steps]),
+        [st.working for st in steps],
+        np.array([st.weights for st in steps]),
+        np.array([st.residual for st in steps]),
+        [st.solver_status for st in steps],
+        np.array([st.solve_time for st in steps]),
+        [st.events for st in steps],
+    )
+
+
+def _steps_from_columns(columns: tuple[Any, ...]) -> list[SubTrajectory]:
+    if not columns:
+        return []
+    index, target, iterations, working, weights, residual, status, time, events = columns
+    return [
+        SubTrajectory(
+            int(index[k]),
+            target[k].copy(),
+            int(iterations[k]),
+            working[k],
+            weights[k].copy(),
+            float(residual[k]),
+            status[k],
+            float(time[k]),
+            events[k],
+        )
+        for k in range(len(index))
+    ]
