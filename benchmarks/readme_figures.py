@@ -388,6 +388,25 @@ def block_teleop_fallback() -> str:
     return f"{float(m.group(1)):.0f} % of the moving cycles (`benchmarks/results/teleop.md`)"
 
 
+def block_teleop_time() -> str:
+    """The controller's cycle time beside pink's, with issue 15's verdict, from teleop.md."""
+    text = _verbatim(RESULTS / "teleop.md")
+    row = r" +\| wall +\| ([\d.]+) +\| ([\d.]+) +\|"
+    ours = re.search(r"\| boomplan TipController" + row, text)
+    pink = re.search(r"\| pink solve_ik" + row, text)
+    replays = re.search(r"fastest of (\d+) replays", text)
+    median, p99 = (float(x) for x in ours.groups())
+    pink_median = float(pink.group(1))
+    met = median <= 0.1 and p99 <= 0.3 and median <= pink_median
+    return (
+        f"per cycle (fastest of {replays.group(1)} replays, wall clock) a median of "
+        f"{median:.3f} ms and a p99 of {p99:.3f} ms, against pink's median of "
+        f"{pink_median:.3f} ms ({median / pink_median:.2f}×); issue 15's targets (median "
+        f"≤ 0.1 ms, p99 ≤ 0.3 ms, no slower than pink): {'met' if met else 'missed'} "
+        "(`benchmarks/results/teleop.md`)"
+    )
+
+
 def block_reproduction_time() -> str:
     """The whole reproduction's planning time, from planning.md's targets (README.md)."""
     m = re.search(
@@ -419,6 +438,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "timing-jerk": block_timing_jerk,
     "obstacles-cost": block_obstacles_cost,
     "teleop-fallback": block_teleop_fallback,
+    "teleop-time": block_teleop_time,
     "reproduction-time": block_reproduction_time,
 }
 
