@@ -113,6 +113,12 @@ def test_cli_timed_csv_and_bad_limits(tmp_path, capsys):
     assert code == 2 and "joint boom1" in err and err.count("\n") == 1
     code = main(["plan", "--case", "3", "--trajectory-json", str(tmp_path / "x.json")])
     assert code == 2 and "--timed" in capsys.readouterr().err
+    # A limit is echoed in the unit it was given in; timing flags need --timed.
+    assert main(["plan", "--case", "3", "--timed", "--v-max-deg", "-5"]) == 2
+    assert "got -5" in capsys.readouterr().err
+    for flag in (["--rate-hz", "50"], ["--v-max-deg", "5"], ["--tip-speed-max", "1"]):
+        assert main(["plan", "--case", "3", *flag]) == 2
+        assert f"{flag[0]} needs --timed" in capsys.readouterr().err
 
 
 def test_info_lists_the_limits(capsys):

@@ -213,8 +213,11 @@ def _run_plan(args: argparse.Namespace) -> int:
     from boomplan.paper.cases import paper_case
     from boomplan.planning.planner import plan
 
-    if args.trajectory_json is not None and not args.timed:
-        raise InvalidInputError("--trajectory-json needs --timed")
+    if not args.timed:
+        # Timing flags without --timed would be silently ignored.
+        for flag in _TIMED_ONLY:
+            if getattr(args, flag.lstrip("-").replace("-", "_")) is not None:
+                raise InvalidInputError(f"{flag} needs --timed")
     if args.case is not None and args.urdf is not None:
         raise InvalidInputError("--case plans the bundled boom; do not combine it with --urdf")
     _check_views(args)
@@ -284,11 +287,26 @@ def _check_outputs(args: argparse.Namespace) -> None:
     check_distinct({"--urdf": args.urdf, **outputs})
 
 
-def _degree_limits(text: str | None, what: str) -> list[float] | float | None:
+#: Flags that only mean something with --timed.
+_TIMED_ONLY = (
+    "--trajectory-json", "--rate-hz", "--v-max-deg", "--a-max-deg", "--j-max-deg",
+    "--tip-speed-max",
+)  # fmt: skip
+
+
+def _degree_limits(
+    text: str | None, what: str, names: tuple[str, ...]
+) -> list[float] | float | None:
     """A --x-max-deg value in rad units: one number or one per joint."""
     if text is None:
         return None
-    values = [float(np.radians(v)) for v in float_list(text, what)]
+    given = float_list(text, what)
+    for k, v in enumerate(given):
+        if not (np.isfinite(v) and v > 0):
+            # Named in the user's unit, before the conversion to rad.
+            joint = f" (joint {names[k]})" if len(given) == len(names) > 1 else ""
+            raise InvalidInputError(f"{what} must be positive numbers of degrees, got {v:g}{joint}")
+    values = [float(np.radians(v)) for v in given]
     return values[0] if len(values) == 1 else values
 
 
@@ -302,9 +320,9 @@ def _timing_limits(args: argparse.Namespace, boom):
         positive_number("--rate-hz", args.rate_hz, "Hz")
     return resolve_limits(
         boom,
-        v_max=_degree_limits(args.v_max_deg, "--v-max-deg"),
-        a_max=_degree_limits(args.a_max_deg, "--a-max-deg"),
-        j_max=_degree_limits(args.j_max_deg, "--j-max-deg"),
+        v_max=_degree_limits(args.v_max_deg, "--v-max-deg", boom.joint_names),
+        a_max=_degree_limits(args.a_max_deg, "--a-max-deg", boom.joint_names),
+        j_max=_degree_limits(args.j_max_deg, "--j-max-deg", boom.joint_names),
     )
 
 
