@@ -307,6 +307,7 @@ class Reproduction:
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON document of ``boomplan reproduce --json`` (claims included)."""
+        from boomplan.paper.readings import readings_document
         from boomplan.paper.smooth_orderings import smooth_document
         from boomplan.paper.timed import timed_document
 
@@ -363,6 +364,8 @@ class Reproduction:
         data.update(timed_document(self))  # the second reading (boomplan.paper.timed)
         # AWNI-smooth's orderings under both readings (beyond the paper, issue 11).
         data["awni_smooth"] = smooth_document(self, data)
+        # AWNI's direction × boundary readings against Table 2 (boomplan.paper.readings).
+        data["awni_readings"] = readings_document(self)
         return data
 
 

@@ -12,8 +12,8 @@ Modules:
 * ``text``: number formats and markdown tables.
 * one module per section: ``header`` (title, set-up, verdicts), ``tables``
   (Tables 2 and 3), ``physical``, ``accumulation`` (where E1 and E2
-  accumulate), ``sweep`` (Figs. 4/5), ``setup`` (what differs from the paper),
-  ``figures``.
+  accumulate), ``readings`` (AWNI's direction and boundary readings), ``sweep``
+  (Figs. 4/5), ``setup`` (what differs from the paper), ``figures``.
 * ``render``: :data:`SECTIONS` in order, :func:`render_report`, :func:`write_report`.
 
 Adding a section: write a function ``(ReportData) -> list[str]`` (markdown

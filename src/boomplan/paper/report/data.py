@@ -259,6 +259,8 @@ class ReportData:
     timed: dict[str, Any] = field(default_factory=dict)
     #: AWNI-smooth's orderings (``awni_smooth``, :mod:`boomplan.paper.smooth_orderings`).
     smooth: dict[str, Any] = field(default_factory=dict)
+    #: AWNI's direction × boundary readings (``awni_readings``, :mod:`boomplan.paper.readings`).
+    readings: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def from_dict(
@@ -283,6 +285,7 @@ class ReportData:
             figures=dict(figures or {}),
             timed={k: data[k] for k in _TIMED_KEYS if k in data} if data.get("timed") else {},
             smooth=dict(data.get("awni_smooth", {})),
+            readings=dict(data.get("awni_readings", {})),
         )
 
     def paper_cases(self) -> dict[int, dict[str, Run]]:

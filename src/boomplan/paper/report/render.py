@@ -12,6 +12,7 @@ from boomplan.paper.report.data import ReportData
 from boomplan.paper.report.figures import figures
 from boomplan.paper.report.header import header, verdicts
 from boomplan.paper.report.physical import physical
+from boomplan.paper.report.readings import readings
 from boomplan.paper.report.setup import differences
 from boomplan.paper.report.sweep import sweep
 from boomplan.paper.report.tables import table2, table3
@@ -42,6 +43,7 @@ SECTIONS: tuple[Section, ...] = (
     table3,
     physical,
     accumulation,
+    readings,
     sweep,
     timed,
     smooth,

@@ -1,0 +1,232 @@
+"""AWNI's direction and boundary readings side by side: distance from Table 2, invariants, cost.
+
+The paper fixes each joint's direction of motion (Algorithm 1) without saying from
+what, and names θ_boundary in eq. (18) without saying which limit it is. boomplan
+offers two readings of each (:class:`boomplan.methods.paper.MethodSettings`):
+
+* ``direction_rule``: ``"first-step"`` (default: the sign of the first weighted step
+  towards the first target) or ``"pre-plan"`` (the sign of each joint's net motion in
+  an unlocked run of the whole path, :mod:`boomplan.methods.directions`);
+* ``boundary_rule``: ``"direction"`` (default: the limit the locked direction moves
+  the joint towards) or ``"nearest"`` (the nearer limit).
+
+For AWNI (closed form) and AWNI-smooth (QP) under each of the 2 × 2 readings, this
+module plans cases 3–6 and records the distance of the total joint variations from
+the paper's Table 2 (AWNI row, :data:`boomplan.paper.published.PAPER_VARIATION_DEG`),
+the invariants (boom joints moving at once, reversals, joints outside their limits,
+tip error), E1/E2 (eqs. 16, 17) at equal tip speed and the cost of planning (wall
+time and Newton iterations, the pre-plan's included). The default reading's plans
+are the table's own rows (not re-run). The JSON gains ``"awni_readings"``.
+
+The default is not changed here: :data:`DEFAULT_READING` stays, and the report states
+which reading the figures favour (:func:`recommended`) as pending, not as decided.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from boomplan.methods.directions import preplan_directions
+from boomplan.metrics import evaluate
+from boomplan.paper.cases import CASES
+from boomplan.paper.published import PAPER_VARIATION_DEG
+from boomplan.planning.newton import DEFAULT_TOLERANCE
+from boomplan.planning.planner import plan
+from boomplan.result import PlanResult
+
+if TYPE_CHECKING:
+    from boomplan.paper.experiments import Reproduction
+
+__all__ = [
+    "DEFAULT_READING",
+    "READINGS",
+    "READING_METHODS",
+    "readings_document",
+    "recommended",
+    "table2_distance",
+]
+
+#: (direction_rule, boundary_rule) of every reading; the first is the package default.
+READINGS: tuple[tuple[str, str], ...] = (
+    ("first-step", "direction"),
+    ("first-step", "nearest"),
+    ("pre-plan", "direction"),
+    ("pre-plan", "nearest"),
+)
+DEFAULT_READING = READINGS[0]
+
+#: The rows compared: table key → (method, formulation). Both are judged against
+#: Table 2's AWNI row (AWNI-smooth is AWNI with ramped switches, beyond the paper).
+READING_METHODS: dict[str, tuple[str, str]] = {
+    "AWNI": ("awni", "closed-form"),
+    "AWNI-smooth": ("awni-smooth", "qp"),
+}
+
+#: A tip error within the Newton tolerance counts as on target, mm.
+_TOLERANCE_MM = 1000.0 * DEFAULT_TOLERANCE
+
+
+def table2_distance(result: PlanResult, case: int) -> tuple[float, float]:
+    """Mean and max over boom1…boom6 of |total variation − Table 2 (AWNI)|, deg."""
+    idx = list(result.boom.boom_indices)
+    variation = np.degrees(np.abs(np.diff(result.q, axis=0)).sum(axis=0))[idx]
+    gap = np.abs(variation - np.asarray(PAPER_VARIATION_DEG[case]["AWNI"]))
+    return float(gap.mean()), float(gap.max())
+
+
+def _plan_reading(
+    repro: Reproduction, case: int, key: str, reading: tuple[str, str]
+) -> tuple[PlanResult, float, int]:
+    """One plan under ``reading``: the result, its wall time (s) and Newton iterations,
+    the pre-plan's included (run here so that its cost is counted, not hidden)."""
+    if reading == DEFAULT_READING and key in repro.table.get(case, {}):
+        result = repro.table[case][key].result
+        return result, result.planning_time, int(result.iterations.sum())
+    method, formulation = READING_METHODS[key]
+    boom, spec = repro.boom, CASES[case]
+    q0, path = spec.start(boom), spec.path(boom)
+    options: dict[str, Any] = {"boundary_rule": reading[1], "formulation": formulation}
+    pre_seconds, pre_iterations = 0.0, 0
+    if reading[0] == "pre-plan":
+        directions, pre_seconds, pre_iterations = _preplan(repro, case, key)
+        options["directions"] = directions
+    started = time.perf_counter()
+    result = plan(boom, q0, path, method=method, **options)
+    elapsed = time.perf_counter() - started + pre_seconds
+    return result, elapsed, int(result.iterations.sum()) + pre_iterations
+
+
+def _preplan(repro: Reproduction, case: int, key: str) -> tuple[tuple[int, ...], float, int]:
+    """The pre-plan's directions, wall time (s) and Newton iterations, once per case and
+    row: the unlocked run has no locked direction, so eq. (18)'s boundary is the nearer
+    limit under either boundary rule and both pre-plan readings share it (its cost is
+    still counted in each)."""
+    cache: dict[tuple[int, str], tuple[tuple[int, ...], float, int]]
+    cache = repro.__dict__.setdefault("_preplans", {})
+    if (case, key) not in cache:
+        method, formulation = READING_METHODS[key]
+        spec, runs = CASES[case], []
+
+        def recording_plan(*args: Any, **kwargs: Any) -> PlanResult:
+            runs.append(plan(*args, **kwargs))
+            return runs[-1]
+
+        started = time.perf_counter()
+        directions = preplan_directions(
+            recording_plan, repro.boom, spec.start(repro.boom), spec.path(repro.boom), method,
+            formulation=formulation,
+        )  # fmt: skip
+        seconds = time.perf_counter() - started
+        cache[(case, key)] = (directions, seconds, int(sum(r.iterations.sum() for r in runs)))
+    return cache[(case, key)]
+
+
+def _figures(result: PlanResult, case: int, seconds: float, iterations: int, tip_speed: float):
+    """The JSON figures of one plan under one reading."""
+    boom = result.boom
+    ev = evaluate(result, tip_speed)
+    mean, worst = table2_distance(result, case)
+    idx = list(boom.boom_indices)
+    q = result.q[:, idx]
+    margin = np.radians(1e-6)  # rounding, not a crossing
+    outside = (q < boom.lower[idx] - margin) | (q > boom.upper[idx] + margin)
+    return {
+        "mean_distance_deg": mean,
+        "max_distance_deg": worst,
+        "status": str(result.status),
+        "completed_steps": result.completed_steps,
+        "n_targets": result.n_targets,
+        "max_moving_boom_joints": ev.max_moving_boom_joints,
+        "reversals": int(ev.reversals.sum()),
+        "limits_crossed": int(outside.any(axis=0).sum()),
+        "max_residual_mm": 1000.0 * float(result.residuals.max(initial=0.0)),
+        "E1": ev.E1,
+        "E2": ev.E2,
+        "plan_time_ms": 1000.0 * seconds,
+        "newton_iterations": iterations,
+    }
+
+
+def _holds(case_figures: Mapping[str, Any]) -> bool:
+    """Every invariant of issue 11 in one plan."""
+    return (
+        case_figures["completed_steps"] == case_figures["n_targets"]
+        and case_figures["max_moving_boom_joints"] <= 4
+        and case_figures["reversals"] == 0
+        and case_figures["limits_crossed"] == 0
+        and case_figures["max_residual_mm"] <= _TOLERANCE_MM
+    )
+
+
+def _summary(per_case: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    rows = list(per_case.values())
+    return {
+        "mean_distance_deg": float(np.mean([r["mean_distance_deg"] for r in rows])),
+        "max_distance_deg": float(max(r["max_distance_deg"] for r in rows)),
+        "max_moving_boom_joints": max(r["max_moving_boom_joints"] for r in rows),
+        "reversals": sum(r["reversals"] for r in rows),
+        "limits_crossed": sum(r["limits_crossed"] for r in rows),
+        "max_residual_mm": max(r["max_residual_mm"] for r in rows),
+        "invariants_hold": all(_holds(r) for r in rows),
+        "plan_time_ms": float(sum(r["plan_time_ms"] for r in rows)),
+        "newton_iterations": sum(r["newton_iterations"] for r in rows),
+        "cases": per_case,
+    }
+
+
+def recommended(readings: list[dict[str, Any]]) -> dict[str, str] | None:
+    """The reading whose rows keep every invariant with the least mean Table 2 distance
+    (averaged over the rows), or None if none keeps them."""
+    fair = [r for r in readings if all(m["invariants_hold"] for m in r["methods"].values())]
+    if not fair:
+        return None
+    best = min(fair, key=lambda r: np.mean([m["mean_distance_deg"] for m in r["methods"].values()]))
+    return {"direction_rule": best["direction_rule"], "boundary_rule": best["boundary_rule"]}
+
+
+def readings_document(repro: Reproduction) -> dict[str, Any]:
+    """The JSON addition ``"awni_readings"`` (computed once per reproduction; empty
+    without the table cases of Table 2)."""
+    cached = getattr(repro, "_readings_document", None)
+    if cached is not None:
+        return cached
+    cases = [c for c in repro.table if c in PAPER_VARIATION_DEG]
+    keys = [k for k in READING_METHODS if cases and all(k in repro.table[c] for c in cases)]
+    document: dict[str, Any] = {}
+    if keys:
+        started = time.perf_counter()
+        readings = []
+        for reading in READINGS:
+            methods = {
+                key: _summary({str(c): _case_figures(repro, c, key, reading) for c in cases})
+                for key in keys
+            }
+            readings.append(
+                {
+                    "direction_rule": reading[0],
+                    "boundary_rule": reading[1],
+                    "default": reading == DEFAULT_READING,
+                    "methods": methods,
+                }
+            )
+        document = {
+            "reference": "Table 2, AWNI row (PAPER_VARIATION_DEG)",
+            "default": {"direction_rule": DEFAULT_READING[0], "boundary_rule": DEFAULT_READING[1]},
+            "recommended": recommended(readings),
+            "default_changed": False,
+            "readings": readings,
+            "runtime_s": time.perf_counter() - started,
+        }
+    object.__setattr__(repro, "_readings_document", document)
+    return document
+
+
+def _case_figures(
+    repro: Reproduction, case: int, key: str, reading: tuple[str, str]
+) -> dict[str, Any]:
+    result, seconds, iterations = _plan_reading(repro, case, key, reading)
+    return _figures(result, case, seconds, iterations, repro.tip_speed)
