@@ -125,7 +125,9 @@ def _preplan(repro: Reproduction, case: int, key: str) -> tuple[tuple[int, ...],
     return cache[(case, key)]
 
 
-def _figures(result: PlanResult, case: int, seconds: float, iterations: int, tip_speed: float):
+def _figures(
+    result: PlanResult, case: int, seconds: float, iterations: int, tip_speed: float
+) -> dict[str, Any]:
     """The JSON figures of one plan under one reading."""
     boom = result.boom
     ev = evaluate(result, tip_speed)
