@@ -31,7 +31,7 @@ from boomplan.model.boom import BoomModel
 from boomplan.obstacles.clearance import DEFAULT_CLEARANCE, ClearanceField
 from boomplan.obstacles.shapes import Obstacle
 from boomplan.paths import TipPath
-from boomplan.planning.diagnostics import explain_stop
+from boomplan.planning.diagnostics import explain_stop, lock_conflict_events
 from boomplan.planning.kernel import kernel_reach
 from boomplan.planning.newton import (
     DEFAULT_MAX_ITERATIONS,
@@ -437,6 +437,8 @@ class _PlanRun:
         self.status = PlanStatus.COMPLETED
         self.message = f"all {path.n_steps} sub-trajectories planned"
         self.k = 0
+        #: Vertices between two segments (the start and end are no corners to turn at).
+        self.inner_corners = frozenset(c for c in path.corners if 0 < c < path.n_steps)
 
     def where(self, k: int) -> str:
         done = self.path.distance[k - 1]
@@ -480,9 +482,11 @@ class _PlanRun:
                 self.status, reason = PlanStatus.BLOCKED, blocked
             else:
                 step_events.extend(_scaling_events(k, outcome))
+                step_events.extend(lock_conflict_events(self.policy, self.q, target, outcome, k))
                 self.status = _STATUS_OF_STEP.get(outcome.status, PlanStatus.SOLVER_FAILED)
                 reason = outcome.message + "".join(
-                    f"; {hint}" for hint in explain_stop(self.policy, self.q, target)
+                    f"; {hint}"
+                    for hint in explain_stop(self.policy, self.q, target, outcome.status)
                 )
             self.message = f"stopped at {self.where(k)}: {reason}"
             step_events.append(Event(k, EventKind.STOP, None, self.message))
@@ -493,6 +497,9 @@ class _PlanRun:
         next_target = self.path.points[k + 1] if k < self.path.n_steps else None
         working_during = self.policy.working_names
         switch_events = self.policy.end_target(k, self.q, outcome.q, next_target)
+        if k in self.inner_corners and callable(new_move := getattr(self.policy, "new_move", None)):
+            # A vertex of the polyline: the policy may start a new move (corner_new_move).
+            switch_events.extend(new_move(k, outcome.q, next_target, self.path.turn_at(k)))
         record = SubTrajectory(
             index=k,
             target=target.copy(),
