@@ -217,14 +217,15 @@ def throughput(rounds: int) -> str:
             starts.append(CASES[c].start(boom))
             paths.append(CASES[c].path(boom))
     serial, warm, cold = [], [], []
+    # Serial rounds first, in a process that has run no batch: right after a batch the
+    # same serial plans measured ~25 % slower here, which would flatter plan_many.
+    for _ in range(max(1, rounds // 2)):
+        serial.append(
+            timed(lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)])
+        )
     with cf.ProcessPoolExecutor(2) as pool:
         boomplan.plan_many(boom, starts[:2], paths[:2], executor=pool, progress=False)
         for _ in range(max(1, rounds // 2)):
-            serial.append(
-                timed(
-                    lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)]
-                )
-            )
             warm.append(
                 timed(boomplan.plan_many, boom, starts, paths, executor=pool, progress=False)
             )
