@@ -75,8 +75,14 @@ def load_average() -> str:
     return "n/a"
 
 
-def header(title: str, command: str, settings: dict[str, object]) -> str:
-    """Markdown header: title, date, machine, versions, the command and its settings."""
+def header(
+    title: str, command: str, settings: dict[str, object], load_at_start: str | None = None
+) -> str:
+    """Markdown header: title, date, machine, versions, the command and its settings.
+
+    ``load_at_start``: the load average read when the run began (a header written after
+    the timing would otherwise show the end's load under "at start").
+    """
     lines = [
         f"# {title}",
         "",
@@ -85,7 +91,7 @@ def header(title: str, command: str, settings: dict[str, object]) -> str:
             [
                 ["Date (UTC)", datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M")],
                 ["CPU", f"{cpu_model()} ({os.cpu_count()} logical cores)"],
-                ["Load average at start", load_average()],
+                ["Load average at start", load_at_start or load_average()],
                 ["Platform", platform.platform()],
                 ["Python", platform.python_version()],
                 ["Command", f"`{command}`"],

@@ -193,12 +193,13 @@ def main(argv: list[str] | None = None) -> int:
                 "replays": f"{len(runs)}; per cycle the fastest replay is kept",
                 "targets (issue 15)": "median ≤ 0.1 ms, p99 ≤ 0.3 ms, no slower than pink",
             },
+            load_start,
         )
         text += (
             "\nThe script's output, verbatim (both timings include the kinematics; pink"
             " enforces no acceleration limits, working set, budget or obstacles):\n\n```\n"
             + output
-            + f"\n```\n\nLoad average at start: {load_start}.\n"
+            + "\n```\n"
         )
         atomic_write_text(Path(args.output), text)
         print(f"wrote {args.output}")

@@ -306,6 +306,10 @@ def test_cli_teleop_bad_trace_is_one_line(tmp_path, capsys):
     assert cli_main(["teleop", "--trace", str(trace)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "line 3" in err and "does not increase" in err
+    trace.write_text("t,vx,vy,vz\n0,0,0,0\n1,0.1,0,0\n")
+    # A flag that would do nothing is refused, not ignored.
+    assert cli_main(["teleop", "--trace", str(trace), "--clearance", "1"]) == 2
+    assert "--clearance needs --obstacles" in capsys.readouterr().err
 
 
 def test_replay_holds_each_command(boom, q_paper, tmp_path):

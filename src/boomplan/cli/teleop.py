@@ -42,7 +42,7 @@ def register(commands: argparse._SubParsersAction) -> None:
         help="asme: the ASME B30.27 tip speeds (0.91 / 3.05 / slew 1.52 m/s)",
     )
     p.add_argument("--obstacles", type=Path, help="obstacles JSON (as for boomplan plan)")
-    p.add_argument("--clearance", type=float, default=0.5, help="clearance, m (default 0.5)")
+    p.add_argument("--clearance", type=float, help="with --obstacles: clearance, m (default 0.5)")
     p.add_argument("--csv", type=Path, help="write the trajectory: time (s), angles (rad), ...")
     p.add_argument("--json", type=Path, help="write a trajectory_msgs/JointTrajectory as JSON")
     p.set_defaults(run=run)
@@ -64,7 +64,10 @@ def run(args: argparse.Namespace) -> int:
     flow = None
     if args.pump_flow_lpm is not None:
         flow = math.inf if math.isinf(args.pump_flow_lpm) else args.pump_flow_lpm / 60e3
+    if args.clearance is not None and args.obstacles is None:
+        raise InvalidInputError("--clearance needs --obstacles")  # would be ignored
     obstacles = load_obstacles(args.obstacles) if args.obstacles is not None else ()
+    extra = {} if args.clearance is None else {"clearance": args.clearance}
     controller = TipController(
         boom,
         q0,
@@ -74,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
         pump_flow=flow,
         tip_speed_cap=None if args.tip_speed_cap == "none" else "asme",
         obstacles=obstacles,
-        clearance=args.clearance,
+        **extra,
     )
     trace = replay(controller, times, commands)
     summary = trace.summary()
