@@ -323,13 +323,10 @@ def check_solution(
     none of them shows stationary is refused by the last, which decides.
     """
     if dtheta is None:
-        return StepSolution.failed(
-            StepStatus.SOLVER_FAILED, solver, solve_time, "solver returned no solution"
-        )
+        return _refused(solver, solve_time, "solver returned no solution")
     x = np.asarray(dtheta, dtype=float)
     if x.shape != (problem.n,):
-        return StepSolution.failed(
-            StepStatus.SOLVER_FAILED,
+        return _refused(
             solver,
             solve_time,
             f"solver returned shape {x.shape}, expected ({problem.n},)",
@@ -337,12 +334,9 @@ def check_solution(
     equality, violation = problem.residuals(x)
     # A non-finite step has a non-finite residual (NaN and ±inf propagate through both).
     if not (math.isfinite(equality) and math.isfinite(violation)) and not np.isfinite(x).all():
-        return StepSolution.failed(
-            StepStatus.SOLVER_FAILED, solver, solve_time, "solver returned a non-finite step"
-        )
+        return _refused(solver, solve_time, "solver returned a non-finite step")
     if equality > equality_tolerance or violation > bound_tolerance:
-        return StepSolution.failed(
-            StepStatus.SOLVER_FAILED,
+        return _refused(
             solver,
             solve_time,
             f"solver's step fails the checks: ‖JΔθ − e‖ = {equality:.3g} m "
@@ -354,8 +348,7 @@ def check_solution(
     if problem.n_inequalities:
         row_violation = problem.inequality_violation(x)
         if not row_violation <= INEQUALITY_TOLERANCE:
-            return StepSolution.failed(
-                StepStatus.SOLVER_FAILED,
+            return _refused(
                 solver,
                 solve_time,
                 f"solver's step violates an inequality row (G Δθ ≤ h) by {row_violation:.3g} "
@@ -375,8 +368,7 @@ def check_solution(
     ):
         stationarity = problem.stationarity_residual(clipped)
         if not stationarity <= optimality_tolerance:
-            return StepSolution.failed(
-                StepStatus.SOLVER_FAILED,
+            return _refused(
                 solver,
                 solve_time,
                 f"solver's step is not the minimiser: distance from stationarity "
@@ -386,6 +378,19 @@ def check_solution(
             )
     return StepSolution(
         StepStatus.SOLVED, clipped, equality, violation, solver, solve_time, saturated=saturated
+    )
+
+
+def _refused(
+    solver: str,
+    solve_time: float,
+    message: str,
+    equality: float = math.nan,
+    violation: float = math.nan,
+) -> StepSolution:
+    """check_solution's verdict on a step it refuses: SOLVER_FAILED, with why in words."""
+    return StepSolution.failed(
+        StepStatus.SOLVER_FAILED, solver, solve_time, message, equality, violation
     )
 
 
