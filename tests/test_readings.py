@@ -12,10 +12,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from boomplan.methods.paper import MethodSettings
 from boomplan.paper.cases import CASES
 from boomplan.paper.experiments import TABLE_METHODS, run_reproduction
 from boomplan.paper.published import PAPER_VARIATION_DEG
-from boomplan.paper.readings import READING_METHODS, readings_document
+from boomplan.paper.readings import DEFAULT_READING, READING_METHODS, readings_document
 from boomplan.paper.report.data import ReportData
 from boomplan.paper.report.readings import readings
 from boomplan.planning.planner import plan
@@ -72,11 +73,35 @@ def test_distances_recomputed_from_q(reproduction, document, key, direction_rule
 
 def test_default_distance_is_the_table_rows(reproduction, document):
     boom = reproduction.boom
-    default = _reading(document, "first-step", "direction")
-    assert default["default"] and document["default_changed"] is False
+    default = _reading(document, "first-step", "nearest")
+    assert default["default"] and document["default_changed"] is True
+    assert [r["default"] for r in document["readings"]].count(True) == 1
     for key in READING_METHODS:
         gaps = [_distance(boom, reproduction.table[c][key].result.q, c).mean() for c in _CASES]
         assert default["methods"][key]["mean_distance_deg"] == pytest.approx(np.mean(gaps))
+
+
+def test_package_default_is_the_recommended_reading(document):
+    # The settings' defaults (what plan() uses without options) are the rule's choice.
+    settings = MethodSettings("AWNI")
+    chosen = (settings.direction_rule, settings.boundary_rule)
+    assert chosen == DEFAULT_READING
+    assert document["recommended"] == {"direction_rule": chosen[0], "boundary_rule": chosen[1]}
+
+
+def test_old_default_is_replanned_with_its_options(reproduction, document):
+    # The previous default is no longer the table's rows: its figures come from plans
+    # made with boundary_rule="direction" given explicitly.
+    boom = reproduction.boom
+    old = _reading(document, "first-step", "direction")["methods"]["AWNI"]
+    gaps = [
+        _distance(boom, _replan(boom, "AWNI", c, "first-step", "direction").q, c) for c in _CASES
+    ]
+    assert old["mean_distance_deg"] == pytest.approx(np.mean([g.mean() for g in gaps]), 1e-9)
+    assert (
+        old["mean_distance_deg"]
+        > _reading(document, "first-step", "nearest")["methods"]["AWNI"]["mean_distance_deg"]
+    )
 
 
 def test_recommended_reading_keeps_the_invariants(reproduction, document):
@@ -99,16 +124,39 @@ def test_recommended_reading_keeps_the_invariants(reproduction, document):
             assert np.linalg.norm(tips - path.points, axis=1).max() <= 1e-4  # 0.1 mm
 
 
-def test_recommended_is_the_closest_fair_reading(document):
-    best = _reading(document, **document["recommended"])
-    score = np.mean([m["mean_distance_deg"] for m in best["methods"].values()])
+def _score(reading):
+    return np.mean([m["mean_distance_deg"] for m in reading["methods"].values()])
+
+
+def _cost(reading):
+    return sum(m["newton_iterations"] for m in reading["methods"].values())
+
+
+def _fair(reading):
+    return all(m["invariants_hold"] for m in reading["methods"].values())
+
+
+def test_closest_is_the_closest_fair_reading(document):
+    best = _reading(document, **document["closest"])
+    assert _fair(best)
     for reading in document["readings"]:
-        if all(m["invariants_hold"] for m in reading["methods"].values()):
-            assert score <= np.mean([m["mean_distance_deg"] for m in reading["methods"].values()])
+        if _fair(reading):
+            assert _score(best) <= _score(reading)
+
+
+def test_recommended_is_the_closest_fair_reading_within_the_cost_bound(document):
+    budget = _cost(_reading(document, **document["cost_reference"]))
+    best = _reading(document, **document["recommended"])
+    assert _fair(best) and _cost(best) <= budget
+    for reading in document["readings"]:
+        if _fair(reading) and _cost(reading) <= budget:
+            assert _score(best) <= _score(reading)
+    # Cheaper readings exist only without a pre-plan (a second plan of the whole path).
+    assert document["recommended"]["direction_rule"] == "first-step"
 
 
 def test_preplan_cost_is_counted(document):
-    default = _reading(document, "first-step", "direction")["methods"]
+    default = _reading(document, "first-step", "nearest")["methods"]
     for boundary in ("direction", "nearest"):
         preplanned = _reading(document, "pre-plan", boundary)["methods"]
         for key in READING_METHODS:
@@ -116,14 +164,16 @@ def test_preplan_cost_is_counted(document):
             assert preplanned[key]["newton_iterations"] > 1.5 * default[key]["newton_iterations"]
 
 
-def test_section_states_the_default_and_pending(document):
+def test_section_states_the_default_and_why(document):
     data = ReportData(
         settings=None, boom=None, cases={}, sweep={}, sweep_setup={}, claims=[],
         runtime_s=0.0, readings=document,
     )  # fmt: skip
     text = "\n".join(readings(data))
-    assert "**Default: first-step + direction**, unchanged" in text
-    assert "**pending**" in text
+    assert "**Default: first-step + nearest** (issue 11)" in text
+    assert "**first-step + nearest** (the default)" in text
+    assert "Without the cost bound **pre-plan + nearest** would be closer" in text
+    assert "pending" not in text
     assert text.count("| AWNI |") == 4 and text.count("| AWNI-smooth |") == 4
     empty = ReportData(
         settings=None, boom=None, cases={}, sweep={}, sweep_setup={}, claims=[], runtime_s=0.0

@@ -17,13 +17,22 @@ and 2).
 
 Choices the paper leaves open, and how they are made here:
 
-* **Direction of a joint.** Fixed when the joint starts working (at the start
-  of the move for the initial working set): the sign of its weighted
-  least-norm step, over the working joints, towards the next target. A joint
-  whose step is below 1e-9 rad (the slew in an in-plane move) is left free and
-  locked to the sign of its first sub-trajectory with motion. Directions are
-  kept for the whole move, also when a joint stops working and is later
-  switched on again, so that no joint reverses within a move.
+* **Direction of a joint** (``direction_rule``, by default ``"first-step"``).
+  Fixed when the joint starts working (at the start of the move for the initial
+  working set): the sign of its weighted least-norm step, over the working
+  joints, towards the next target. A joint whose step is below 1e-9 rad (the
+  slew in an in-plane move) is left free and locked to the sign of its first
+  sub-trajectory with motion. Directions are kept for the whole move, also when
+  a joint stops working and is later switched on again, so that no joint
+  reverses within a move. ``"pre-plan"`` reads them from an unlocked run of the
+  whole path instead (:mod:`boomplan.methods.directions`).
+* **θ_boundary of eq. (18)** (``boundary_rule``, by default ``"nearest"``): the
+  nearer of the joint's two limits; ``"direction"``: the limit its locked
+  direction moves it towards. Issue 11 chose the defaults: of the four readings
+  that keep every invariant, first-step + nearest is the closest to Table 2 (AWNI
+  row, cases 3–6) among those that cost no more than the reading it replaced;
+  pre-plan + nearest is closer still but plans the path twice
+  (:mod:`boomplan.paper.readings`).
 * **Moves of a polyline** (``corner_new_move``, on by default). A vertex where the
   path turns by more than ``corner_angle`` (30° by default) starts a new move for
   the direction rule, as the TipController starts one per command: after the
@@ -144,9 +153,13 @@ class MethodSettings:
             module docstring) or ``"pre-plan"`` (the net motion of each joint in an
             unlocked run of the whole path, :mod:`boomplan.methods.directions`;
             resolved by :func:`boomplan.plan` into ``directions``).
-        boundary_rule: θ_boundary of eq. (18): ``"direction"`` (default: the limit
-            the joint's locked direction moves it towards) or ``"nearest"`` (the
-            nearer limit).
+        boundary_rule: θ_boundary of eq. (18): ``"nearest"`` (default: the nearer
+            limit) or ``"direction"`` (the limit the joint's locked direction moves
+            it towards; the default until issue 11 chose). The default pair is the
+            reading closest to Table 2 (AWNI row, cases 3–6) of those that keep every
+            invariant and cost no more than the reading it replaced
+            (:func:`boomplan.paper.readings.recommended`; REPORT.md, "AWNI's direction
+            and boundary readings").
         directions: Given directions, +1/−1/0 per joint (q order), locked at the start.
         corner_new_move: A polyline vertex turning by more than ``corner_angle``
             starts a new move for the direction rule (module docstring).
@@ -169,7 +182,7 @@ class MethodSettings:
     stop_fraction: float = 0.1
     stall_steps: int | None = None
     direction_rule: str = "first-step"
-    boundary_rule: str = "direction"
+    boundary_rule: str = "nearest"
     directions: tuple[int, ...] | None = None
     corner_new_move: bool = True
     corner_angle: float = DEFAULT_CORNER_ANGLE

@@ -7,8 +7,8 @@ offers two readings of each (:class:`boomplan.methods.paper.MethodSettings`):
 * ``direction_rule``: ``"first-step"`` (default: the sign of the first weighted step
   towards the first target) or ``"pre-plan"`` (the sign of each joint's net motion in
   an unlocked run of the whole path, :mod:`boomplan.methods.directions`);
-* ``boundary_rule``: ``"direction"`` (default: the limit the locked direction moves
-  the joint towards) or ``"nearest"`` (the nearer limit).
+* ``boundary_rule``: ``"nearest"`` (default: the nearer limit) or ``"direction"``
+  (the limit the locked direction moves the joint towards; the default before).
 
 For AWNI (closed form) and AWNI-smooth (QP) under each of the 2 × 2 readings, this
 module plans cases 3–6 and records the distance of the total joint variations from
@@ -18,8 +18,17 @@ tip error), E1/E2 (eqs. 16, 17) at equal tip speed and the cost of planning (wal
 time and Newton iterations, the pre-plan's included). The default reading's plans
 are the table's own rows (not re-run). The JSON gains ``"awni_readings"``.
 
-The default is not changed here: :data:`DEFAULT_READING` stays, and the report states
-which reading the figures favour (:func:`recommended`) as pending, not as decided.
+The default (:data:`DEFAULT_READING`) is the reading :func:`recommended` picks: the
+closest to Table 2 of those that keep every invariant and cost no more Newton
+iterations than :data:`COST_REFERENCE`, the reading issue 14's speed figures were
+measured with (pink / AWNI-QP ≥ 3×, at 3.08× on the day: no room for a second
+plan). Measured on cases 3–6 (REPORT.md): first-step + nearest, 5.76° / 4.92° mean
+distance (AWNI / AWNI-smooth) against 6.22° / 7.28° for the old default, in 743
+Newton iterations against 796. Without the cost bound, pre-plan + nearest would be
+closer (4.56° / 4.60°) but plans every path twice (1486 iterations, 1.87×); a pre-plan
+on a coarser sampling or at a looser tolerance is cheaper but does not give the same
+directions on unseen moves (``benchmarks/results/preplan.md``). :func:`closest`
+names it; the report states both.
 """
 
 from __future__ import annotations
@@ -42,22 +51,28 @@ if TYPE_CHECKING:
     from boomplan.paper.experiments import Reproduction
 
 __all__ = [
+    "COST_REFERENCE",
     "DEFAULT_READING",
     "READINGS",
     "READING_METHODS",
+    "closest",
     "readings_document",
     "recommended",
     "table2_distance",
 ]
 
-#: (direction_rule, boundary_rule) of every reading; the first is the package default.
+#: (direction_rule, boundary_rule) of every reading.
 READINGS: tuple[tuple[str, str], ...] = (
     ("first-step", "direction"),
     ("first-step", "nearest"),
     ("pre-plan", "direction"),
     ("pre-plan", "nearest"),
 )
-DEFAULT_READING = READINGS[0]
+#: The package default (:class:`boomplan.methods.paper.MethodSettings`), chosen by
+#: :func:`recommended` (issue 11).
+DEFAULT_READING = ("first-step", "nearest")
+#: The default before issue 11 chose, whose Newton iterations bound a reading's cost.
+COST_REFERENCE = ("first-step", "direction")
 
 #: The rows compared: table key → (method, formulation). Both are judged against
 #: Table 2's AWNI row (AWNI-smooth is AWNI with ramped switches, beyond the paper).
@@ -180,14 +195,43 @@ def _summary(per_case: dict[str, dict[str, Any]]) -> dict[str, Any]:
     }
 
 
-def recommended(readings: list[dict[str, Any]]) -> dict[str, str] | None:
-    """The reading whose rows keep every invariant with the least mean Table 2 distance
-    (averaged over the rows), or None if none keeps them."""
-    fair = [r for r in readings if all(m["invariants_hold"] for m in r["methods"].values())]
-    if not fair:
+def _key(reading: Mapping[str, Any]) -> tuple[str, str]:
+    return (reading["direction_rule"], reading["boundary_rule"])
+
+
+def _fair(readings: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The readings whose rows keep every invariant."""
+    return [r for r in readings if all(m["invariants_hold"] for m in r["methods"].values())]
+
+
+def _iterations(reading: Mapping[str, Any]) -> int:
+    return sum(m["newton_iterations"] for m in reading["methods"].values())
+
+
+def _nearest(readings: list[dict[str, Any]]) -> dict[str, str] | None:
+    """The reading of ``readings`` with the least mean Table 2 distance over its rows."""
+    if not readings:
         return None
-    best = min(fair, key=lambda r: np.mean([m["mean_distance_deg"] for m in r["methods"].values()]))
+    best = min(
+        readings, key=lambda r: np.mean([m["mean_distance_deg"] for m in r["methods"].values()])
+    )
     return {"direction_rule": best["direction_rule"], "boundary_rule": best["boundary_rule"]}
+
+
+def closest(readings: list[dict[str, Any]]) -> dict[str, str] | None:
+    """The reading whose rows keep every invariant with the least mean Table 2 distance
+    (averaged over the rows), whatever it costs; None if none keeps them."""
+    return _nearest(_fair(readings))
+
+
+def recommended(readings: list[dict[str, Any]]) -> dict[str, str] | None:
+    """Issue 11's rule: of the readings keeping every invariant and costing no more
+    Newton iterations (rows summed, the pre-plan's included) than :data:`COST_REFERENCE`,
+    the one with the least mean Table 2 distance; None if none qualifies."""
+    reference = [r for r in readings if _key(r) == COST_REFERENCE]
+    budget = _iterations(reference[0]) if reference else None
+    fair = _fair(readings)
+    return _nearest([r for r in fair if budget is None or _iterations(r) <= budget])
 
 
 def readings_document(repro: Reproduction) -> dict[str, Any]:
@@ -219,7 +263,12 @@ def readings_document(repro: Reproduction) -> dict[str, Any]:
             "reference": "Table 2, AWNI row (PAPER_VARIATION_DEG)",
             "default": {"direction_rule": DEFAULT_READING[0], "boundary_rule": DEFAULT_READING[1]},
             "recommended": recommended(readings),
-            "default_changed": False,
+            "closest": closest(readings),
+            "cost_reference": {
+                "direction_rule": COST_REFERENCE[0],
+                "boundary_rule": COST_REFERENCE[1],
+            },
+            "default_changed": True,
             "readings": readings,
             "runtime_s": time.perf_counter() - started,
         }

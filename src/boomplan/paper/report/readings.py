@@ -1,7 +1,8 @@
 """AWNI's direction × boundary readings: distance from Table 2, invariants, cost (issue 11).
 
-Reads ``awni_readings`` of the JSON (:mod:`boomplan.paper.readings`). The default is
-stated as it is; the reading the figures favour is stated as pending, not adopted.
+Reads ``awni_readings`` of the JSON (:mod:`boomplan.paper.readings`): the table of
+readings, the default and why it was chosen (:func:`boomplan.paper.readings.recommended`),
+and the closer but costlier reading.
 """
 
 from __future__ import annotations
@@ -58,15 +59,79 @@ def _rows(document: dict[str, Any]) -> list[tuple[Any, ...]]:
     return rows
 
 
-def _cost(document: dict[str, Any], best: dict[str, Any]) -> str:
-    """Newton iterations of the favoured reading against the default's, per row."""
-    default = next(r for r in document["readings"] if r["default"])
-    ratios = [
-        f"{key} {m['newton_iterations'] / default['methods'][key]['newton_iterations']:.2f}×"
-        for key, m in best["methods"].items()
-        if default["methods"].get(key, {}).get("newton_iterations")
-    ]
-    return ", ".join(ratios) or "–"
+def _find(document: dict[str, Any], key: dict[str, str] | None) -> dict[str, Any] | None:
+    if key is None:
+        return None
+    wanted = (key["direction_rule"], key["boundary_rule"])
+    return next(
+        r for r in document["readings"] if (r["direction_rule"], r["boundary_rule"]) == wanted
+    )
+
+
+def _distances(reading: dict[str, Any]) -> str:
+    return ", ".join(
+        f"{key} {m['mean_distance_deg']:.2f}°" for key, m in reading["methods"].items()
+    )
+
+
+def _iterations(reading: dict[str, Any]) -> int:
+    return sum(m["newton_iterations"] for m in reading["methods"].values())
+
+
+def _energy(chosen: dict[str, Any], reference: dict[str, Any]) -> str:
+    """E1 and E2 of the chosen reading against the reference's, per row and case: the
+    rule weighs the Table 2 distance, not the energy figures, so say how they moved."""
+    parts = []
+    for key, m in chosen["methods"].items():
+        old = reference["methods"].get(key)
+        if old is None:
+            continue
+        for figure in ("E1", "E2"):
+            new_values = [c[figure] for c in m["cases"].values()]
+            old_values = [c[figure] for c in old["cases"].values()]
+            parts.append(
+                f"{key} {figure} {', '.join(g(v) for v in new_values)} "
+                f"(was {', '.join(g(v) for v in old_values)})"
+            )
+    return (
+        "The rule weighs the distance from Table 2, not E1/E2: at equal tip speed, cases "
+        "3–6, " + "; ".join(parts) + "."
+    )
+
+
+def _choice(document: dict[str, Any]) -> str:
+    """The paragraph on the default: which reading, by which rule, and what it gave up."""
+    default = _find(document, document["default"])
+    chosen = _find(document, document.get("recommended"))
+    near = _find(document, document.get("closest"))
+    reference = _find(document, document.get("cost_reference"))
+    assert default is not None
+    text = f"**Default: {_name(default)}** (issue 11). "
+    if chosen is None or reference is None:
+        return text + "No reading keeps every invariant within the cost bound in every case."
+    same = " (the default)" if chosen is default else f"; the default is {_name(default)}"
+    text += (
+        "The rule: of the readings that keep every invariant (≤ 4 boom joints, no reversal, "
+        "no limit crossed, every target within the tolerance) and cost no more Newton "
+        f"iterations than {_name(reference)} (the default before, with which issue 14's "
+        "speed target, pink / AWNI-QP ≥ 3×, was met at 3.08×: no room for a second plan), "
+        f"the closest to Table 2 (mean over the rows): **{_name(chosen)}**{same}, "
+        f"{_distances(chosen)} ({_name(reference)}: {_distances(reference)}), "
+        f"{_iterations(chosen)} Newton iterations ({_name(reference)}: "
+        f"{_iterations(reference)})."
+    )
+    if chosen is not reference:
+        text += f" {_energy(chosen, reference)}"
+    if near is not None and near is not chosen:
+        text += (
+            f" Without the cost bound **{_name(near)}** would be closer ({_distances(near)}) "
+            f"but costs {_iterations(near)} Newton iterations, "
+            f"{_iterations(near) / _iterations(chosen):.2f}× the default's: its pre-plan is a "
+            "second plan of the whole path. A cheaper pre-plan (targets 1 m apart, or a 1 cm "
+            "Newton tolerance) gives the same directions in cases 3–6 but not in every unseen "
+            "move (benchmarks/results/preplan.md), so it is not the same reading at less cost."
+        )
+    return text + " Every reading stays available per plan (`direction_rule=`, `boundary_rule=`)."
 
 
 def readings(data: ReportData) -> list[str]:
@@ -89,25 +154,4 @@ def readings(data: ReportData) -> list[str]:
         "",
         *table(_COLUMNS, _rows(document)),
     ]
-    default = document["default"]
-    best = document.get("recommended")
-    text = f"**Default: {default['direction_rule']} + {default['boundary_rule']}**, unchanged. "
-    if best is None:
-        text += "No reading keeps every invariant in every case."
-    else:
-        chosen = next(
-            r
-            for r in document["readings"]
-            if (r["direction_rule"], r["boundary_rule"])
-            == (best["direction_rule"], best["boundary_rule"])
-        )
-        text += (
-            f"Of the readings that keep every invariant (≤ 4 boom joints, no reversal, no "
-            f"limit crossed, every target within the tolerance), **{_name(chosen)}** is "
-            "closest to Table 2 (mean over the rows). Making it the default is **pending**, "
-            "not decided: it would change every pinned AWNI figure of this report (the stored "
-            "reproduction), and a pre-plan costs a second plan "
-            f"(Newton iterations {_cost(document, chosen)} the default's), against issue 14's "
-            "speed target. Choose it per plan with `direction_rule=` and `boundary_rule=`."
-        )
-    return [*lines, text, ""]
+    return [*lines, _choice(document), ""]
