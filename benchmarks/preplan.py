@@ -1,9 +1,10 @@
 """Would a cheaper pre-plan give the same directions as the full one? (issue 11)
 
 ``direction_rule="pre-plan"`` (:mod:`boomplan.methods.directions`) locks each joint to
-the sign of its net motion in an unlocked run of the whole path: a second plan, 1.87×
-the Newton iterations of the default reading in cases 3–6, which issue 14's speed
-target cannot afford. Only the signs are used, so two cheaper pre-plans are tried here
+the sign of its net motion in an unlocked run of the whole path: a second plan (AWNI,
+cases 3–6: 1486 Newton iterations with ``boundary_rule="nearest"`` against 743 for the
+default first-step + nearest), which issue 14's speed target cannot afford. Only the
+signs are used, so two cheaper pre-plans are tried here
 and compared, move by move, with the full one (every target, the plan's 0.1 mm
 tolerance):
 

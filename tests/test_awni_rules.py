@@ -6,7 +6,8 @@ planner's internals (Liu et al. 2023):
 
 * eq. (18): W_i = (T_i + S_i)·(θ_boundary − θ_threshold)/(θ_boundary − θ_original),
   with T = [6, 5, 4, 3, 2, 1] (§5.3), θ_original the pose at the start of the
-  sub-trajectory, θ_boundary the limit in the joint's direction of motion (the
+  sub-trajectory, θ_boundary the nearer limit (``boundary_rule="nearest"``, the
+  default) or the limit in the joint's direction of motion (``"direction"``; the
   nearer one while the direction is not yet fixed), and |θ_boundary − θ_threshold|
   = Δθ_threshold;
 * S_i = T_i during the first ``ramp_steps`` sub-trajectories after a joint starts
@@ -47,6 +48,7 @@ class Run:
     threshold: float
     ramp_steps: int
     stop_fraction: float
+    boundary_rule: str
 
 
 def awni(boom, case: int, **options) -> Run:
@@ -58,6 +60,7 @@ def awni(boom, case: int, **options) -> Run:
         options["threshold"],
         options.get("ramp_steps", 3),
         options.get("stop_fraction", 0.1),
+        options.get("boundary_rule", "nearest"),  # the documented default
     )
 
 
@@ -72,6 +75,9 @@ PLANS = {
     "case 1, 8 deg": (1, {"adaptive_joints": ("boom6",), "threshold": np.radians(8.0)}),
     "case 2, 5 deg": (2, {"adaptive_joints": ("boom3",), "threshold": np.radians(5.0)}),
     "case 3, ramp 5": (3, {"threshold": FIVE, "ramp_steps": 5}),
+    # The other reading of θ_boundary (the default before issue 11 chose).
+    "case 3, boundary in direction": (3, {"threshold": FIVE, "boundary_rule": "direction"}),
+    "case 6, boundary in direction": (6, {"threshold": FIVE, "boundary_rule": "direction"}),
     # Directions never fixed: θ_boundary is then the nearer limit at every sub-trajectory.
     "case 4, free directions": (4, {"threshold": FIVE, "lock_directions": False}),
     "case 1, stop 0.5": (
@@ -110,8 +116,11 @@ def lock_of(plan, joint) -> tuple[int, int] | None:
     return None
 
 
-def boundary(boom, i: int, q: float, direction: int) -> float:
+def boundary(boom, i: int, q: float, direction: int, rule: str) -> float:
+    """θ_boundary of eq. (18) under ``rule`` for a joint at q locked to ``direction``."""
     lower, upper = boom.lower[i], boom.upper[i]
+    if rule == "nearest":
+        direction = 0
     if direction > 0:
         return upper
     if direction < 0:
@@ -148,7 +157,7 @@ def expected_weights(boom, run: Run, k: int) -> list[set[float]]:
         S = T if expected_state_weight(run, name, k) else 0.0
         values = set()
         for d in directions:
-            distance = abs(boundary(boom, i, q[i], d) - q[i])
+            distance = abs(boundary(boom, i, q[i], d, run.boundary_rule) - q[i])
             values.add(T if distance <= ON_BOUNDARY else (T + S) * run.threshold / distance)
         out.append(values)
     return out
@@ -184,7 +193,9 @@ def test_the_ramp_doubles_the_weight_for_exactly_ramp_steps_sub_trajectories(boo
         d = lock_of(plan, joint)[1]
         for k in range(1, ramp + 4):
             q = plan.q[k - 1, i]
-            base = T_PAPER[joint] * run.threshold / abs(boundary(boom, i, q, d) - q)
+            base = (
+                T_PAPER[joint] * run.threshold / abs(boundary(boom, i, q, d, run.boundary_rule) - q)
+            )
             ratio = plan.steps[k - 1].weights[i] / base
             assert ratio == pytest.approx(2.0 if k <= ramp else 1.0, rel=1e-12), (name, k)
 

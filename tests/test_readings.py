@@ -12,11 +12,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import boomplan
 from boomplan.methods.paper import MethodSettings
+from boomplan.methods.smooth import SmoothSettings
 from boomplan.paper.cases import CASES
 from boomplan.paper.experiments import TABLE_METHODS, run_reproduction
 from boomplan.paper.published import PAPER_VARIATION_DEG
-from boomplan.paper.readings import DEFAULT_READING, READING_METHODS, readings_document
+from boomplan.paper.readings import (
+    DEFAULT_READINGS,
+    READING_METHODS,
+    SMOOTH_MOVES,
+    readings_document,
+)
 from boomplan.paper.report.data import ReportData
 from boomplan.paper.report.readings import readings
 from boomplan.planning.planner import plan
@@ -73,24 +80,28 @@ def test_distances_recomputed_from_q(reproduction, document, key, direction_rule
 
 def test_default_distance_is_the_table_rows(reproduction, document):
     boom = reproduction.boom
-    default = _reading(document, "first-step", "nearest")
-    assert default["default"] and document["default_changed"] is True
-    assert [r["default"] for r in document["readings"]].count(True) == 1
     for key in READING_METHODS:
+        marked = [r for r in document["readings"] if key in r["default_for"]]
+        assert len(marked) == 1, key
+        assert (marked[0]["direction_rule"], marked[0]["boundary_rule"]) == DEFAULT_READINGS[key]
         gaps = [_distance(boom, reproduction.table[c][key].result.q, c).mean() for c in _CASES]
-        assert default["methods"][key]["mean_distance_deg"] == pytest.approx(np.mean(gaps))
+        assert marked[0]["methods"][key]["mean_distance_deg"] == pytest.approx(np.mean(gaps))
 
 
-def test_package_default_is_the_recommended_reading(document):
+def test_package_defaults_are_the_recommended_readings(document):
     # The settings' defaults (what plan() uses without options) are the rule's choice.
-    settings = MethodSettings("AWNI")
-    chosen = (settings.direction_rule, settings.boundary_rule)
-    assert chosen == DEFAULT_READING
-    assert document["recommended"] == {"direction_rule": chosen[0], "boundary_rule": chosen[1]}
+    for key, settings in (("AWNI", MethodSettings("AWNI")), ("AWNI-smooth", SmoothSettings())):
+        chosen = (settings.direction_rule, settings.boundary_rule)
+        assert chosen == DEFAULT_READINGS[key]
+        assert document["recommended"][key] == {
+            "direction_rule": chosen[0],
+            "boundary_rule": chosen[1],
+        }
+    assert document["default_changed"] == {"AWNI": True, "AWNI-smooth": False}
 
 
 def test_old_default_is_replanned_with_its_options(reproduction, document):
-    # The previous default is no longer the table's rows: its figures come from plans
+    # AWNI's previous default is no longer the table's rows: its figures come from plans
     # made with boundary_rule="direction" given explicitly.
     boom = reproduction.boom
     old = _reading(document, "first-step", "direction")["methods"]["AWNI"]
@@ -98,18 +109,44 @@ def test_old_default_is_replanned_with_its_options(reproduction, document):
         _distance(boom, _replan(boom, "AWNI", c, "first-step", "direction").q, c) for c in _CASES
     ]
     assert old["mean_distance_deg"] == pytest.approx(np.mean([g.mean() for g in gaps]), 1e-9)
-    assert (
-        old["mean_distance_deg"]
-        > _reading(document, "first-step", "nearest")["methods"]["AWNI"]["mean_distance_deg"]
-    )
+    new = _reading(document, "first-step", "nearest")["methods"]["AWNI"]
+    assert old["mean_distance_deg"] > new["mean_distance_deg"]
+
+
+def _jerks_by_hand(q, step_lengths):
+    """Peak jerk in sub-trajectories 1–3 and after, at 1 m/s from rest (backward
+    differences with ω_0 = α_0 = 0), as tests/test_awni_smooth.py computes it."""
+    dt = step_lengths[: len(q) - 1][:, None]
+    omega = np.diff(q, axis=0) / dt
+    alpha = np.diff(np.vstack([np.zeros((1, q.shape[1])), omega]), axis=0) / dt
+    jerk = np.abs(np.diff(np.vstack([np.zeros((1, q.shape[1])), alpha]), axis=0) / dt)
+    return jerk[:3].max(), jerk[3:].max()
+
+
+@pytest.mark.parametrize("boundary_rule", ["direction", "nearest"])
+def test_smooth_jerk_target_recomputed_on_the_unseen_moves(reproduction, document, boundary_rule):
+    boom = reproduction.boom
+    row = _reading(document, "first-step", boundary_rule)["methods"]["AWNI-smooth"]
+    holds = []
+    for name, (case, move) in SMOOTH_MOVES.items():
+        q0 = CASES[case].start(boom)
+        path = boomplan.line(boom.tip_position(q0), move)
+        result = plan(boom, q0, path, method="awni-smooth", boundary_rule=boundary_rule)
+        start, after = _jerks_by_hand(result.q, path.step_lengths)
+        assert row["unseen_moves"][name]["jerk_start"] == pytest.approx(start, rel=1e-9)
+        assert row["unseen_moves"][name]["jerk_after"] == pytest.approx(after, rel=1e-9)
+        holds.append(after <= start)
+    for figures in row["cases"].values():
+        holds.append(figures["jerk_after"] <= figures["jerk_start"])
+    assert row["targets_hold"] == all(holds)
 
 
 def test_recommended_reading_keeps_the_invariants(reproduction, document):
-    best = document["recommended"]
-    assert best is not None
     boom = reproduction.boom
     idx = list(boom.boom_indices)
     for key in READING_METHODS:
+        best = document["recommended"][key]
+        assert best is not None
         for case in (3, 6):
             result = _replan(boom, key, case, best["direction_rule"], best["boundary_rule"])
             q, path = result.q, CASES[case].path(boom)
@@ -124,39 +161,38 @@ def test_recommended_reading_keeps_the_invariants(reproduction, document):
             assert np.linalg.norm(tips - path.points, axis=1).max() <= 1e-4  # 0.1 mm
 
 
-def _score(reading):
-    return np.mean([m["mean_distance_deg"] for m in reading["methods"].values()])
+def _fair(reading, key):
+    m = reading["methods"][key]
+    return m["invariants_hold"] and m["targets_hold"]
 
 
-def _cost(reading):
-    return sum(m["newton_iterations"] for m in reading["methods"].values())
+def _score(reading, key):
+    return reading["methods"][key]["mean_distance_deg"]
 
 
-def _fair(reading):
-    return all(m["invariants_hold"] for m in reading["methods"].values())
-
-
-def test_closest_is_the_closest_fair_reading(document):
-    best = _reading(document, **document["closest"])
-    assert _fair(best)
+@pytest.mark.parametrize("key", list(READING_METHODS))
+def test_closest_is_the_closest_fair_reading(document, key):
+    best = _reading(document, **document["closest"][key])
+    assert _fair(best, key)
     for reading in document["readings"]:
-        if _fair(reading):
-            assert _score(best) <= _score(reading)
+        if _fair(reading, key):
+            assert _score(best, key) <= _score(reading, key)
 
 
-def test_recommended_is_the_closest_fair_reading_within_the_cost_bound(document):
-    budget = _cost(_reading(document, **document["cost_reference"]))
-    best = _reading(document, **document["recommended"])
-    assert _fair(best) and _cost(best) <= budget
+@pytest.mark.parametrize("key", list(READING_METHODS))
+def test_recommended_is_the_closest_fair_reading_within_the_cost_bound(document, key):
+    cost = _reading(document, **document["cost_reference"])["methods"][key]["newton_iterations"]
+    best = _reading(document, **document["recommended"][key])
+    assert _fair(best, key) and best["methods"][key]["newton_iterations"] <= cost
     for reading in document["readings"]:
-        if _fair(reading) and _cost(reading) <= budget:
-            assert _score(best) <= _score(reading)
-    # Cheaper readings exist only without a pre-plan (a second plan of the whole path).
-    assert document["recommended"]["direction_rule"] == "first-step"
+        if _fair(reading, key) and reading["methods"][key]["newton_iterations"] <= cost:
+            assert _score(best, key) <= _score(reading, key)
+    # Within the bound only readings without a pre-plan (a second plan of the path) fit.
+    assert document["recommended"][key]["direction_rule"] == "first-step"
 
 
 def test_preplan_cost_is_counted(document):
-    default = _reading(document, "first-step", "nearest")["methods"]
+    default = _reading(document, "first-step", "direction")["methods"]
     for boundary in ("direction", "nearest"):
         preplanned = _reading(document, "pre-plan", boundary)["methods"]
         for key in READING_METHODS:
@@ -170,11 +206,14 @@ def test_section_states_the_default_and_why(document):
         runtime_s=0.0, readings=document,
     )  # fmt: skip
     text = "\n".join(readings(data))
-    assert "**Default: first-step + nearest** (issue 11)" in text
-    assert "**first-step + nearest** (the default)" in text
+    assert "**AWNI: first-step + nearest** (the rule's choice)" in text
+    assert "**AWNI-smooth: first-step + direction** (the rule's choice)" in text
     assert "Without the cost bound **pre-plan + nearest** would be closer" in text
+    assert "fails: up-back" in text
     assert "pending" not in text
-    assert text.count("| AWNI |") == 4 and text.count("| AWNI-smooth |") == 4
+    assert text.count("| AWNI |") + text.count("| AWNI (default) |") == 4
+    assert text.count("| AWNI-smooth |") + text.count("| AWNI-smooth (default) |") == 4
+    assert text.count("(default) |") == 2
     empty = ReportData(
         settings=None, boom=None, cases={}, sweep={}, sweep_setup={}, claims=[], runtime_s=0.0
     )

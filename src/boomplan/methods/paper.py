@@ -32,7 +32,8 @@ Choices the paper leaves open, and how they are made here:
   that keep every invariant, first-step + nearest is the closest to Table 2 (AWNI
   row, cases 3–6) among those that cost no more than the reading it replaced;
   pre-plan + nearest is closer still but plans the path twice
-  (:mod:`boomplan.paper.readings`).
+  (:mod:`boomplan.paper.readings`). awni-smooth keeps ``"direction"``: by the same
+  rule with its own jerk target (:class:`boomplan.methods.smooth.SmoothSettings`).
 * **Moves of a polyline** (``corner_new_move``, on by default). A vertex where the
   path turns by more than ``corner_angle`` (30° by default) starts a new move for
   the direction rule, as the TipController starts one per command: after the

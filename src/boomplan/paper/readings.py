@@ -18,17 +18,21 @@ tip error), E1/E2 (eqs. 16, 17) at equal tip speed and the cost of planning (wal
 time and Newton iterations, the pre-plan's included). The default reading's plans
 are the table's own rows (not re-run). The JSON gains ``"awni_readings"``.
 
-The default (:data:`DEFAULT_READING`) is the reading :func:`recommended` picks: the
-closest to Table 2 of those that keep every invariant and cost no more Newton
-iterations than :data:`COST_REFERENCE`, the reading issue 14's speed figures were
-measured with (pink / AWNI-QP ≥ 3×, at 3.08× on the day: no room for a second
-plan). Measured on cases 3–6 (REPORT.md): first-step + nearest, 5.76° / 4.92° mean
-distance (AWNI / AWNI-smooth) against 6.22° / 7.28° for the old default, in 743
-Newton iterations against 796. Without the cost bound, pre-plan + nearest would be
-closer (4.56° / 4.60°) but plans every path twice (1486 iterations, 1.87×); a pre-plan
-on a coarser sampling or at a looser tolerance is cheaper but does not give the same
-directions on unseen moves (``benchmarks/results/preplan.md``). :func:`closest`
-names it; the report states both.
+Each row's default (:data:`DEFAULT_READINGS`) is the reading :func:`recommended` picks
+for it: the closest to Table 2 of those that keep every invariant, and the method's own
+targets, and cost no more Newton iterations than :data:`COST_REFERENCE`, the reading
+issue 14's speed figures were measured with (pink / AWNI-QP ≥ 3×, at 3.08× on the day:
+no room for a second plan). AWNI-smooth's own target is issue 11's jerk target (the
+peak jerk after the start transient not above it, equal tip speed) on cases 3–6 and on
+the unseen moves :data:`SMOOTH_MOVES`. Measured (REPORT.md): AWNI, first-step + nearest,
+5.76° mean distance against 6.22° for the old default, in 743 Newton iterations against
+796; AWNI-smooth keeps first-step + direction (7.28°): with the nearer-limit boundary its
+jerk target fails on the unseen up-back move. Without the cost bound, pre-plan + nearest
+would be closer for AWNI (4.56°) but plans every path twice; a cheaper pre-plan does
+not fit the bound either (``benchmarks/results/preplan.md``: at a 1 cm tolerance it
+locks the same directions for AWNI-QP on every move sampled but costs half a plan; on
+targets 1 m apart a tenth, but other directions in 72 of 585 unseen moves).
+:func:`closest` names it; the report states both.
 """
 
 from __future__ import annotations
@@ -40,9 +44,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from boomplan.methods.directions import preplan_directions
-from boomplan.metrics import evaluate
+from boomplan.metrics import evaluate, motion_profile
 from boomplan.paper.cases import CASES
 from boomplan.paper.published import PAPER_VARIATION_DEG
+from boomplan.paths import line
 from boomplan.planning.newton import DEFAULT_TOLERANCE
 from boomplan.planning.planner import plan
 from boomplan.result import PlanResult
@@ -53,8 +58,10 @@ if TYPE_CHECKING:
 __all__ = [
     "COST_REFERENCE",
     "DEFAULT_READING",
+    "DEFAULT_READINGS",
     "READINGS",
     "READING_METHODS",
+    "SMOOTH_MOVES",
     "closest",
     "readings_document",
     "recommended",
@@ -68,9 +75,14 @@ READINGS: tuple[tuple[str, str], ...] = (
     ("pre-plan", "direction"),
     ("pre-plan", "nearest"),
 )
-#: The package default (:class:`boomplan.methods.paper.MethodSettings`), chosen by
-#: :func:`recommended` (issue 11).
-DEFAULT_READING = ("first-step", "nearest")
+#: The package default of each row (:class:`boomplan.methods.paper.MethodSettings`,
+#: :class:`boomplan.methods.smooth.SmoothSettings`), chosen by :func:`recommended` (issue 11).
+DEFAULT_READINGS: dict[str, tuple[str, str]] = {
+    "AWNI": ("first-step", "nearest"),
+    "AWNI-smooth": ("first-step", "direction"),
+}
+#: AWNI's default reading.
+DEFAULT_READING = DEFAULT_READINGS["AWNI"]
 #: The default before issue 11 chose, whose Newton iterations bound a reading's cost.
 COST_REFERENCE = ("first-step", "direction")
 
@@ -80,6 +92,16 @@ READING_METHODS: dict[str, tuple[str, str]] = {
     "AWNI": ("awni", "closed-form"),
     "AWNI-smooth": ("awni-smooth", "qp"),
 }
+
+#: Issue 11's unseen moves (benchmarks/awni_smooth.py): name → (case whose start pose
+#: is used, tip displacement m). AWNI-smooth's jerk target is checked on them too.
+SMOOTH_MOVES: dict[str, tuple[int, tuple[float, float, float]]] = {
+    "up-back": (3, (-6.0, 0.0, 3.0)),
+    "forward-down": (5, (4.0, 0.0, -4.0)),
+}
+
+#: Sub-trajectories of the start transient (ω, α and j leave rest), for the jerk target.
+_TRANSIENT = 3
 
 #: A tip error within the Newton tolerance counts as on target, mm.
 _TOLERANCE_MM = 1000.0 * DEFAULT_TOLERANCE
@@ -98,7 +120,7 @@ def _plan_reading(
 ) -> tuple[PlanResult, float, int]:
     """One plan under ``reading``: the result, its wall time (s) and Newton iterations,
     the pre-plan's included (run here so that its cost is counted, not hidden)."""
-    if reading == DEFAULT_READING and key in repro.table.get(case, {}):
+    if reading == DEFAULT_READINGS[key] and key in repro.table.get(case, {}):
         result = repro.table[case][key].result
         return result, result.planning_time, int(result.iterations.sum())
     method, formulation = READING_METHODS[key]
@@ -165,7 +187,43 @@ def _figures(
         "E2": ev.E2,
         "plan_time_ms": 1000.0 * seconds,
         "newton_iterations": iterations,
+        **_jerks(result, tip_speed),
     }
+
+
+def _jerks(result: PlanResult, tip_speed: float) -> dict[str, float]:
+    """Peak |jerk| over the joints in the start transient and after it, rad/s³, at equal
+    tip speed from rest (:func:`boomplan.metrics.motion_profile`)."""
+    n = len(result.q) - 1
+    if n < 1:
+        return {"jerk_start": 0.0, "jerk_after": 0.0}
+    _, _, _, jerk = motion_profile(result.q, result.path.step_lengths[:n], tip_speed)
+    peak = np.abs(jerk).max(axis=1)
+    return {
+        "jerk_start": float(peak[:_TRANSIENT].max()),
+        "jerk_after": float(peak[_TRANSIENT:].max(initial=0.0)),
+    }
+
+
+def _smooth_moves(repro: Reproduction, reading: tuple[str, str]) -> dict[str, dict[str, Any]]:
+    """AWNI-smooth's jerk figures on :data:`SMOOTH_MOVES` under ``reading`` (the planner's
+    own pre-plan for ``"pre-plan"``)."""
+    method, formulation = READING_METHODS["AWNI-smooth"]
+    out = {}
+    for name, (case, move) in SMOOTH_MOVES.items():
+        q0 = CASES[case].start(repro.boom)
+        path = line(repro.boom.tip_position(q0), move)
+        result = plan(
+            repro.boom, q0, path, method=method, formulation=formulation,
+            direction_rule=reading[0], boundary_rule=reading[1],
+        )  # fmt: skip
+        out[name] = {"status": str(result.status), **_jerks(result, repro.tip_speed)}
+    return out
+
+
+def _jerk_holds(figures: Mapping[str, Any]) -> bool:
+    """Issue 11's jerk target: the peak after the start transient not above it."""
+    return figures["jerk_after"] <= figures["jerk_start"]
 
 
 def _holds(case_figures: Mapping[str, Any]) -> bool:
@@ -179,9 +237,13 @@ def _holds(case_figures: Mapping[str, Any]) -> bool:
     )
 
 
-def _summary(per_case: dict[str, dict[str, Any]]) -> dict[str, Any]:
+def _summary(
+    per_case: dict[str, dict[str, Any]], moves: dict[str, dict[str, Any]] | None = None
+) -> dict[str, Any]:
+    """A row's figures over cases 3–6; ``moves``: AWNI-smooth's jerk figures on the
+    unseen moves, whose target then counts with the invariants (``targets_hold``)."""
     rows = list(per_case.values())
-    return {
+    out = {
         "mean_distance_deg": float(np.mean([r["mean_distance_deg"] for r in rows])),
         "max_distance_deg": float(max(r["max_distance_deg"] for r in rows)),
         "max_moving_boom_joints": max(r["max_moving_boom_joints"] for r in rows),
@@ -189,49 +251,63 @@ def _summary(per_case: dict[str, dict[str, Any]]) -> dict[str, Any]:
         "limits_crossed": sum(r["limits_crossed"] for r in rows),
         "max_residual_mm": max(r["max_residual_mm"] for r in rows),
         "invariants_hold": all(_holds(r) for r in rows),
+        "targets_hold": True,
         "plan_time_ms": float(sum(r["plan_time_ms"] for r in rows)),
         "newton_iterations": sum(r["newton_iterations"] for r in rows),
         "cases": per_case,
     }
+    if moves is not None:
+        out["unseen_moves"] = moves
+        out["targets_hold"] = all(_jerk_holds(r) for r in [*rows, *moves.values()])
+    return out
 
 
 def _key(reading: Mapping[str, Any]) -> tuple[str, str]:
     return (reading["direction_rule"], reading["boundary_rule"])
 
 
-def _fair(readings: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The readings whose rows keep every invariant."""
-    return [r for r in readings if all(m["invariants_hold"] for m in r["methods"].values())]
+def _as_key(reading: tuple[str, str]) -> dict[str, str]:
+    return {"direction_rule": reading[0], "boundary_rule": reading[1]}
 
 
-def _iterations(reading: Mapping[str, Any]) -> int:
-    return sum(m["newton_iterations"] for m in reading["methods"].values())
+def _fair(readings: list[dict[str, Any]], key: str) -> list[dict[str, Any]]:
+    """The readings whose ``key`` row keeps every invariant and its own targets."""
+    return [
+        r
+        for r in readings
+        if key in r["methods"]
+        and r["methods"][key]["invariants_hold"]
+        and r["methods"][key]["targets_hold"]
+    ]
 
 
-def _nearest(readings: list[dict[str, Any]]) -> dict[str, str] | None:
-    """The reading of ``readings`` with the least mean Table 2 distance over its rows."""
+def _nearest(readings: list[dict[str, Any]], key: str) -> dict[str, str] | None:
+    """The reading of ``readings`` with the least mean Table 2 distance in row ``key``."""
     if not readings:
         return None
-    best = min(
-        readings, key=lambda r: np.mean([m["mean_distance_deg"] for m in r["methods"].values()])
-    )
+    best = min(readings, key=lambda r: r["methods"][key]["mean_distance_deg"])
     return {"direction_rule": best["direction_rule"], "boundary_rule": best["boundary_rule"]}
 
 
-def closest(readings: list[dict[str, Any]]) -> dict[str, str] | None:
-    """The reading whose rows keep every invariant with the least mean Table 2 distance
-    (averaged over the rows), whatever it costs; None if none keeps them."""
-    return _nearest(_fair(readings))
+def closest(readings: list[dict[str, Any]], key: str) -> dict[str, str] | None:
+    """The reading whose ``key`` row keeps every invariant (and its targets) with the least
+    mean Table 2 distance, whatever it costs; None if none keeps them."""
+    return _nearest(_fair(readings, key), key)
 
 
-def recommended(readings: list[dict[str, Any]]) -> dict[str, str] | None:
-    """Issue 11's rule: of the readings keeping every invariant and costing no more
-    Newton iterations (rows summed, the pre-plan's included) than :data:`COST_REFERENCE`,
-    the one with the least mean Table 2 distance; None if none qualifies."""
-    reference = [r for r in readings if _key(r) == COST_REFERENCE]
-    budget = _iterations(reference[0]) if reference else None
-    fair = _fair(readings)
-    return _nearest([r for r in fair if budget is None or _iterations(r) <= budget])
+def recommended(readings: list[dict[str, Any]], key: str) -> dict[str, str] | None:
+    """Issue 11's rule for row ``key``: of the readings keeping every invariant and the
+    row's own targets, and costing no more Newton iterations (the pre-plan's included)
+    than :data:`COST_REFERENCE` in that row, the one with the least mean Table 2
+    distance; None if none qualifies."""
+    reference = [r for r in readings if _key(r) == COST_REFERENCE and key in r["methods"]]
+    budget = reference[0]["methods"][key]["newton_iterations"] if reference else None
+    affordable = [
+        r
+        for r in _fair(readings, key)
+        if budget is None or r["methods"][key]["newton_iterations"] <= budget
+    ]
+    return _nearest(affordable, key)
 
 
 def readings_document(repro: Reproduction) -> dict[str, Any]:
@@ -248,27 +324,27 @@ def readings_document(repro: Reproduction) -> dict[str, Any]:
         readings = []
         for reading in READINGS:
             methods = {
-                key: _summary({str(c): _case_figures(repro, c, key, reading) for c in cases})
+                key: _summary(
+                    {str(c): _case_figures(repro, c, key, reading) for c in cases},
+                    _smooth_moves(repro, reading) if key == "AWNI-smooth" else None,
+                )
                 for key in keys
             }
             readings.append(
                 {
                     "direction_rule": reading[0],
                     "boundary_rule": reading[1],
-                    "default": reading == DEFAULT_READING,
+                    "default_for": [k for k in keys if DEFAULT_READINGS[k] == reading],
                     "methods": methods,
                 }
             )
         document = {
             "reference": "Table 2, AWNI row (PAPER_VARIATION_DEG)",
-            "default": {"direction_rule": DEFAULT_READING[0], "boundary_rule": DEFAULT_READING[1]},
-            "recommended": recommended(readings),
-            "closest": closest(readings),
-            "cost_reference": {
-                "direction_rule": COST_REFERENCE[0],
-                "boundary_rule": COST_REFERENCE[1],
-            },
-            "default_changed": True,
+            "default": {k: _as_key(DEFAULT_READINGS[k]) for k in keys},
+            "recommended": {k: recommended(readings, k) for k in keys},
+            "closest": {k: closest(readings, k) for k in keys},
+            "cost_reference": _as_key(COST_REFERENCE),
+            "default_changed": {k: DEFAULT_READINGS[k] != COST_REFERENCE for k in keys},
             "readings": readings,
             "runtime_s": time.perf_counter() - started,
         }

@@ -1,8 +1,8 @@
 """AWNI's direction × boundary readings: distance from Table 2, invariants, cost (issue 11).
 
 Reads ``awni_readings`` of the JSON (:mod:`boomplan.paper.readings`): the table of
-readings, the default and why it was chosen (:func:`boomplan.paper.readings.recommended`),
-and the closer but costlier reading.
+readings, each row's default and why it was chosen
+(:func:`boomplan.paper.readings.recommended`), and the closer but costlier reading.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ _COLUMNS = (
     "reversals",
     "limits crossed",
     "max tip error (mm)",
+    "jerk target (cases 3–6, unseen moves)",
     "E1 (J/m) cases 3–6",
     "E2 (rad/s³) cases 3–6",
     "plan time (ms)",
@@ -34,22 +35,37 @@ def _name(reading: dict[str, Any]) -> str:
     return f"{reading['direction_rule']} + {reading['boundary_rule']}"
 
 
+def _jerk(m: dict[str, Any]) -> str:
+    """AWNI-smooth's jerk target: where it fails, or that it holds ("–" for AWNI)."""
+    moves = m.get("unseen_moves")
+    if moves is None:
+        return "–"
+    runs = {**{f"case {c}": f for c, f in m["cases"].items()}, **moves}
+    failed = [
+        f"{name} ({f['jerk_after']:.3g} > {f['jerk_start']:.3g})"
+        for name, f in runs.items()
+        if f["jerk_after"] > f["jerk_start"]
+    ]
+    return "holds" if not failed else "fails: " + ", ".join(failed)
+
+
 def _rows(document: dict[str, Any]) -> list[tuple[Any, ...]]:
     rows = []
     for reading in document["readings"]:
-        mark = " (default)" if reading["default"] else ""
         for key, m in reading["methods"].items():
             cases = m["cases"].values()
+            mark = " (default)" if key in reading["default_for"] else ""
             rows.append(
                 (
-                    reading["direction_rule"] + mark,
+                    reading["direction_rule"],
                     reading["boundary_rule"],
-                    key,
+                    key + mark,
                     f"{m['mean_distance_deg']:.2f} / {m['max_distance_deg']:.1f}",
                     m["max_moving_boom_joints"],
                     m["reversals"],
                     m["limits_crossed"],
                     f"{m['max_residual_mm']:.4f}",
+                    _jerk(m),
                     ", ".join(g(c["E1"]) for c in cases),
                     ", ".join(g(c["E2"]) for c in cases),
                     f"{m['plan_time_ms']:.0f}",
@@ -68,70 +84,78 @@ def _find(document: dict[str, Any], key: dict[str, str] | None) -> dict[str, Any
     )
 
 
-def _distances(reading: dict[str, Any]) -> str:
-    return ", ".join(
-        f"{key} {m['mean_distance_deg']:.2f}°" for key, m in reading["methods"].items()
-    )
+def _figures(reading: dict[str, Any], row: str) -> str:
+    m = reading["methods"][row]
+    return f"{m['mean_distance_deg']:.2f}°, {m['newton_iterations']} Newton iterations"
 
 
-def _iterations(reading: dict[str, Any]) -> int:
-    return sum(m["newton_iterations"] for m in reading["methods"].values())
-
-
-def _energy(chosen: dict[str, Any], reference: dict[str, Any]) -> str:
-    """E1 and E2 of the chosen reading against the reference's, per row and case: the
-    rule weighs the Table 2 distance, not the energy figures, so say how they moved."""
+def _energy(chosen: dict[str, Any], reference: dict[str, Any], row: str) -> str:
+    """E1 and E2 of the chosen reading against the reference's: the rule weighs the
+    Table 2 distance, not the energy figures, so say how they moved."""
     parts = []
-    for key, m in chosen["methods"].items():
-        old = reference["methods"].get(key)
-        if old is None:
-            continue
-        for figure in ("E1", "E2"):
-            new_values = [c[figure] for c in m["cases"].values()]
-            old_values = [c[figure] for c in old["cases"].values()]
-            parts.append(
-                f"{key} {figure} {', '.join(g(v) for v in new_values)} "
-                f"(was {', '.join(g(v) for v in old_values)})"
-            )
+    for figure in ("E1", "E2"):
+        new = [g(c[figure]) for c in chosen["methods"][row]["cases"].values()]
+        old = [g(c[figure]) for c in reference["methods"][row]["cases"].values()]
+        parts.append(f"{figure} {', '.join(new)} (was {', '.join(old)})")
     return (
         "The rule weighs the distance from Table 2, not E1/E2: at equal tip speed, cases "
         "3–6, " + "; ".join(parts) + "."
     )
 
 
-def _choice(document: dict[str, Any]) -> str:
-    """The paragraph on the default: which reading, by which rule, and what it gave up."""
-    default = _find(document, document["default"])
-    chosen = _find(document, document.get("recommended"))
-    near = _find(document, document.get("closest"))
-    reference = _find(document, document.get("cost_reference"))
-    assert default is not None
-    text = f"**Default: {_name(default)}** (issue 11). "
-    if chosen is None or reference is None:
-        return text + "No reading keeps every invariant within the cost bound in every case."
-    same = " (the default)" if chosen is default else f"; the default is {_name(default)}"
-    text += (
-        "The rule: of the readings that keep every invariant (≤ 4 boom joints, no reversal, "
-        "no limit crossed, every target within the tolerance) and cost no more Newton "
-        f"iterations than {_name(reference)} (the default before, with which issue 14's "
-        "speed target, pink / AWNI-QP ≥ 3×, was met at 3.08×: no room for a second plan), "
-        f"the closest to Table 2 (mean over the rows): **{_name(chosen)}**{same}, "
-        f"{_distances(chosen)} ({_name(reference)}: {_distances(reference)}), "
-        f"{_iterations(chosen)} Newton iterations ({_name(reference)}: "
-        f"{_iterations(reference)})."
-    )
+def _row_choice(document: dict[str, Any], row: str) -> str:
+    """The sentences on one row's default: which reading, what it gave up."""
+    default = _find(document, document["default"][row])
+    chosen = _find(document, document["recommended"].get(row))
+    near = _find(document, document["closest"].get(row))
+    reference = _find(document, document["cost_reference"])
+    assert default is not None and reference is not None
+    text = f"**{row}: {_name(default)}**"
+    if chosen is None:
+        return text + ". No reading keeps every invariant within the cost bound."
+    text += " (the rule's choice)." if chosen is default else f"; the rule picks {_name(chosen)}."
     if chosen is not reference:
-        text += f" {_energy(chosen, reference)}"
-    if near is not None and near is not chosen:
         text += (
-            f" Without the cost bound **{_name(near)}** would be closer ({_distances(near)}) "
-            f"but costs {_iterations(near)} Newton iterations, "
-            f"{_iterations(near) / _iterations(chosen):.2f}× the default's: its pre-plan is a "
-            "second plan of the whole path. A cheaper pre-plan (targets 1 m apart, or a 1 cm "
-            "Newton tolerance) gives the same directions in cases 3–6 but not in every unseen "
-            "move (benchmarks/results/preplan.md), so it is not the same reading at less cost."
+            f" {_figures(chosen, row)}, against {_figures(reference, row)} for "
+            f"{_name(reference)}. {_energy(chosen, reference, row)}"
         )
-    return text + " Every reading stays available per plan (`direction_rule=`, `boundary_rule=`)."
+    failing = [r for r in document["readings"] if not r["methods"][row]["targets_hold"]]
+    if failing:
+        text += (
+            f" {', '.join(_name(r) for r in failing)} miss the method's own jerk target "
+            "(the peak jerk after the start transient above the start's), so do not qualify."
+        )
+    if near is not None and near is not chosen:
+        ratio = (
+            near["methods"][row]["newton_iterations"] / chosen["methods"][row]["newton_iterations"]
+        )
+        text += (
+            f" Without the cost bound **{_name(near)}** would be closer "
+            f"({_figures(near, row)}, {ratio:.2f}× the default's): its pre-plan is a second "
+            "plan of the whole path."
+        )
+    return text
+
+
+def _choice(document: dict[str, Any]) -> list[str]:
+    """The paragraphs on the defaults: the rule, then each row's outcome."""
+    reference = _find(document, document["cost_reference"])
+    assert reference is not None
+    rule = (
+        "**Defaults (issue 11).** The rule, per row: of the readings that keep every "
+        "invariant (≤ 4 boom joints, no reversal, no limit crossed, every target within "
+        "the tolerance) and the method's own targets (AWNI-smooth: the jerk target on "
+        "cases 3–6 and the unseen moves), and that cost no more Newton iterations than "
+        f"{_name(reference)} (the default before, with which issue 14's speed target, "
+        "pink / AWNI-QP ≥ 3×, was met at 3.08×: no room for a second plan), the closest "
+        "to Table 2. A cheaper pre-plan does not bring the pre-plan readings within the "
+        "bound (benchmarks/results/preplan.md): stopping its Newton iterations at 1 cm "
+        "gives the same directions as the full pre-plan for AWNI-QP in cases 3–6 and in "
+        "every unseen move sampled, but still costs half a plan; visiting targets 1 m apart "
+        "costs a tenth but locks other directions in about one unseen move in eight. "
+        "Every reading stays available per plan (`direction_rule=`, `boundary_rule=`)."
+    )
+    return [rule, "", *(f"* {_row_choice(document, row)}" for row in document["default"])]
 
 
 def readings(data: ReportData) -> list[str]:
@@ -149,9 +173,9 @@ def readings(data: ReportData) -> list[str]:
         "(the limit the locked direction moves towards) or `nearest` (the nearer limit). "
         "Distance: |total variation − Table 2's AWNI row| over boom1…boom6, mean over joints "
         "and cases 3–6, and the largest single gap (AWNI-smooth, beyond the paper, is measured "
-        "against the same AWNI row); E1/E2 at equal tip speed; plan time and "
+        "against the same AWNI row); E1/E2 and jerk at equal tip speed; plan time and "
         "Newton iterations summed over cases 3–6, the pre-plan's included.",
         "",
         *table(_COLUMNS, _rows(document)),
     ]
-    return [*lines, _choice(document), ""]
+    return [*lines, *_choice(document), ""]
