@@ -416,6 +416,32 @@ def block_reproduction_time() -> str:
     return f"{wall} s wall, {cpu} s CPU for the plans alone in `benchmarks/results/planning.md`"
 
 
+def block_preplan() -> str:
+    """The cheap pre-plans' agreement with the full one for AWNI-QP, from preplan.md."""
+    path = RESULTS / "preplan.md"
+    table = next(t for t in tables(sections(path)[""]) if "same directions" in t)
+    agree: dict[str, list[int]] = {}
+    for row in rows(table):
+        if row["method"] != "AWNI-QP":
+            continue
+        same, n = (int(v) for v in row["same directions"].split(" / "))
+        a = agree.setdefault(row["cheap pre-plan"], [0, 0, 0, 0])
+        a[0] += same
+        a[1] += n
+        a[2] += int(row["Newton iterations, cheap"])
+        a[3] += int(row["Newton iterations, full"])
+    parts = [
+        f"{name}: the same directions in {same} of {n} moves, at "
+        f"{cheap / full:.2f}× the full pre-plan's Newton iterations"
+        for name, (same, n, cheap, full) in agree.items()
+    ]
+    return (
+        "AWNI-QP, cases 3–6 and unseen moves: "
+        + "; ".join(parts)
+        + (" (`benchmarks/results/preplan.md`)")
+    )
+
+
 BLOCKS: dict[str, Callable[[], str]] = {
     "test-set": block_test_set,
     "solvers-tight": block_solvers_tight,
@@ -440,6 +466,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "teleop-fallback": block_teleop_fallback,
     "teleop-time": block_teleop_time,
     "reproduction-time": block_reproduction_time,
+    "preplan": block_preplan,
 }
 
 
