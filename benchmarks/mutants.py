@@ -112,6 +112,13 @@ MUTANTS = (
         "boundary = lower if upper - q_original <= q_original - lower else upper",
         AWNI_TESTS,
     ),
+    Mutant(
+        "eq18 boundary rule: nearest read as the locked direction's limit",
+        "methods/paper.py",
+        "direction = [0] * len(direction)",
+        "direction = list(direction)",
+        AWNI_TESTS,
+    ),
     # (Not a mutant: the threshold's side, ``threshold = boundary ± margin``, is
     # equivalent for the weight, where only span = |θ_boundary − θ_threshold| enters; it
     # matters for switching, below.)
