@@ -6,9 +6,9 @@ planner's internals (Liu et al. 2023):
 
 * eq. (18): W_i = (T_i + S_i)·(θ_boundary − θ_threshold)/(θ_boundary − θ_original),
   with T = [6, 5, 4, 3, 2, 1] (§5.3), θ_original the pose at the start of the
-  sub-trajectory, θ_boundary the nearer limit (``boundary_rule="nearest"``, the
-  default) or the limit in the joint's direction of motion (``"direction"``; the
-  nearer one while the direction is not yet fixed), and |θ_boundary − θ_threshold|
+  sub-trajectory, θ_boundary the limit in the joint's direction of motion (the
+  default ``boundary_rule="direction"``; the nearer one while the direction is not
+  yet fixed) or the nearer limit (``"nearest"``), and |θ_boundary − θ_threshold|
   = Δθ_threshold;
 * S_i = T_i during the first ``ramp_steps`` sub-trajectories after a joint starts
   working and while it decelerates past its threshold, 0 otherwise;
@@ -60,7 +60,7 @@ def awni(boom, case: int, **options) -> Run:
         options["threshold"],
         options.get("ramp_steps", 3),
         options.get("stop_fraction", 0.1),
-        options.get("boundary_rule", "nearest"),  # the documented default
+        options.get("boundary_rule", "direction"),  # the documented default
     )
 
 
@@ -75,9 +75,9 @@ PLANS = {
     "case 1, 8 deg": (1, {"adaptive_joints": ("boom6",), "threshold": np.radians(8.0)}),
     "case 2, 5 deg": (2, {"adaptive_joints": ("boom3",), "threshold": np.radians(5.0)}),
     "case 3, ramp 5": (3, {"threshold": FIVE, "ramp_steps": 5}),
-    # The other reading of θ_boundary (the default before issue 11 chose).
-    "case 3, boundary in direction": (3, {"threshold": FIVE, "boundary_rule": "direction"}),
-    "case 6, boundary in direction": (6, {"threshold": FIVE, "boundary_rule": "direction"}),
+    # The other reading of θ_boundary (issue 11): always the nearer limit.
+    "case 3, nearest boundary": (3, {"threshold": FIVE, "boundary_rule": "nearest"}),
+    "case 6, nearest boundary": (6, {"threshold": FIVE, "boundary_rule": "nearest"}),
     # Directions never fixed: θ_boundary is then the nearer limit at every sub-trajectory.
     "case 4, free directions": (4, {"threshold": FIVE, "lock_directions": False}),
     "case 1, stop 0.5": (

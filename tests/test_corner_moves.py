@@ -97,19 +97,13 @@ def test_a_gentle_bend_keeps_the_move(boom, corner):
 
 
 @pytest.mark.parametrize(
-    ("method", "options", "status"),
-    [
-        # The infeasible stop's message is the subject: the reading that stops there
-        # (θ_boundary in the locked direction; under the default nearer-limit reading the
-        # same sub-trajectory stops on the step cap instead, checked below).
-        ("awni", {"boundary_rule": "direction"}, PlanStatus.INFEASIBLE),
-        ("awni-smooth", {}, PlanStatus.NOT_CONVERGED),
-    ],
+    ("method", "status"),
+    [("awni", PlanStatus.INFEASIBLE), ("awni-smooth", PlanStatus.NOT_CONVERGED)],
 )
-def test_long_reach_names_its_cause(boom, method, options, status):
+def test_long_reach_names_its_cause(boom, method, status):
     q0 = paper_case(3).start(boom)
     path = boomplan.line(boom.tip_position(q0), [25.0, 0, 0])
-    plan = boomplan.plan(boom, q0, path, method=method, **options)
+    plan = boomplan.plan(boom, q0, path, method=method)
     if plan.ok:
         assert_plan_invariants(plan, 1e-4, max_boom_moving=4, no_reversal=True)
         return
@@ -121,15 +115,3 @@ def test_long_reach_names_its_cause(boom, method, options, status):
     for event in needed:  # named in the message with the direction it needs
         sign = "increasing" if "needs it increasing" in event.detail else "decreasing"
         assert f"{event.joint} {sign}" in plan.message.split("needs", 1)[1]
-
-
-def test_long_reach_with_the_default_reading_stops_on_the_step_cap(boom):
-    q0 = paper_case(3).start(boom)
-    path = boomplan.line(boom.tip_position(q0), [25.0, 0, 0])
-    plan = boomplan.plan(boom, q0, path, method="awni")
-    direction = boomplan.plan(boom, q0, path, method="awni", boundary_rule="direction")
-    assert plan.status is PlanStatus.SINGULAR
-    assert plan.completed_steps == direction.completed_steps  # where the reach runs out
-    assert "exceeds the" in plan.message and "cap" in plan.message
-    assert "switched off past their thresholds" in plan.message
-    assert_plan_invariants(plan, 1e-4, max_boom_moving=4, no_reversal=True)

@@ -20,8 +20,10 @@ from boomplan.paper.experiments import TABLE_METHODS, run_reproduction
 from boomplan.paper.published import PAPER_VARIATION_DEG
 from boomplan.paper.readings import (
     DEFAULT_READINGS,
+    LIMIT_STARTS,
     READING_METHODS,
     SMOOTH_MOVES,
+    limit_start_moves,
     readings_document,
 )
 from boomplan.paper.report.data import ReportData
@@ -97,20 +99,51 @@ def test_package_defaults_are_the_recommended_readings(document):
             "direction_rule": chosen[0],
             "boundary_rule": chosen[1],
         }
-    assert document["default_changed"] == {"AWNI": True, "AWNI-smooth": False}
+    assert document["default_changed"] == {"AWNI": False, "AWNI-smooth": False}
 
 
-def test_old_default_is_replanned_with_its_options(reproduction, document):
-    # AWNI's previous default is no longer the table's rows: its figures come from plans
-    # made with boundary_rule="direction" given explicitly.
+def test_nearest_reading_is_replanned_with_its_options(reproduction, document):
+    # Not a table row: its figures come from plans made with boundary_rule="nearest".
     boom = reproduction.boom
-    old = _reading(document, "first-step", "direction")["methods"]["AWNI"]
-    gaps = [
-        _distance(boom, _replan(boom, "AWNI", c, "first-step", "direction").q, c) for c in _CASES
-    ]
-    assert old["mean_distance_deg"] == pytest.approx(np.mean([g.mean() for g in gaps]), 1e-9)
-    new = _reading(document, "first-step", "nearest")["methods"]["AWNI"]
-    assert old["mean_distance_deg"] > new["mean_distance_deg"]
+    near = _reading(document, "first-step", "nearest")["methods"]["AWNI"]
+    gaps = [_distance(boom, _replan(boom, "AWNI", c, "first-step", "nearest").q, c) for c in _CASES]
+    assert near["mean_distance_deg"] == pytest.approx(np.mean([g.mean() for g in gaps]), 1e-9)
+
+
+def test_limit_start_moves_recomputed(reproduction, document):
+    """The limit-start figures, replanned here: the starts put joints exactly on their
+    limits, and a move that the nearer-limit reading fails but the direction reading
+    completes is counted against it."""
+    boom = reproduction.boom
+    moves = limit_start_moves(boom)
+    assert len(moves) == LIMIT_STARTS
+    on_limit = [np.any((q0 == boom.lower) | (q0 == boom.upper)) for q0, _ in moves]
+    assert sum(on_limit) >= LIMIT_STARTS // 2
+    done = {}
+    for rule in ("direction", "nearest"):
+        done[rule] = {
+            i
+            for i, (q0, path) in enumerate(moves)
+            if plan(boom, q0, path, method="awni", formulation="closed-form", boundary_rule=rule).ok
+        }
+        figures = _reading(document, "first-step", rule)["methods"]["AWNI"]["limit_starts"]
+        assert set(figures["completed"]) == done[rule]
+    near = _reading(document, "first-step", "nearest")["methods"]["AWNI"]
+    assert near["limit_starts"]["missed_where_the_other_boundary_completes"] == sorted(
+        done["direction"] - done["nearest"]
+    )
+    assert near["targets_hold"] == (not (done["direction"] - done["nearest"]))
+
+
+def test_nearest_holds_a_joint_resting_on_the_limit_behind_it(boom5):
+    # boom4 a hair (4e-12 rad) above its lower limit and locked to move up: with the
+    # nearer limit as θ_boundary, eq. (18)'s weight is infinite there and the joint is
+    # held, so the move cannot start; the direction reading plans it.
+    q0 = np.array([boom5.lower[0], boom5.lower[1], boom5.upper[2], 2.13802833, 4.276e-12, 0.0])
+    path = boomplan.line(boom5.tip_position(q0), [-0.9899925, 0.14112, 0.0])
+    assert boomplan.plan(boom5, q0, path, "awni", "qp", boundary_rule="direction").ok
+    near = boomplan.plan(boom5, q0, path, "awni", "qp", boundary_rule="nearest")
+    assert not near.ok and near.completed_steps == 0
 
 
 def _jerks_by_hand(q, step_lengths):
@@ -206,10 +239,10 @@ def test_section_states_the_default_and_why(document):
         runtime_s=0.0, readings=document,
     )  # fmt: skip
     text = "\n".join(readings(data))
-    assert "**AWNI: first-step + nearest** (the rule's choice)" in text
+    assert "**AWNI: first-step + direction** (the rule's choice)" in text
     assert "**AWNI-smooth: first-step + direction** (the rule's choice)" in text
-    assert "Without the cost bound **pre-plan + nearest** would be closer" in text
-    assert "fails: up-back" in text
+    assert "Without the cost bound **pre-plan + direction** would be closer" in text
+    assert "first-step + nearest misses" in text and "fails: up-back" in text
     assert "pending" not in text
     assert text.count("| AWNI |") + text.count("| AWNI (default) |") == 4
     assert text.count("| AWNI-smooth |") + text.count("| AWNI-smooth (default) |") == 4

@@ -26,14 +26,14 @@ Choices the paper leaves open, and how they are made here:
   a joint stops working and is later switched on again, so that no joint
   reverses within a move. ``"pre-plan"`` reads them from an unlocked run of the
   whole path instead (:mod:`boomplan.methods.directions`).
-* **θ_boundary of eq. (18)** (``boundary_rule``, by default ``"nearest"``): the
-  nearer of the joint's two limits; ``"direction"``: the limit its locked
-  direction moves it towards. Issue 11 chose the defaults: of the four readings
-  that keep every invariant, first-step + nearest is the closest to Table 2 (AWNI
-  row, cases 3–6) among those that cost no more than the reading it replaced;
-  pre-plan + nearest is closer still but plans the path twice
-  (:mod:`boomplan.paper.readings`). awni-smooth keeps ``"direction"``: by the same
-  rule with its own jerk target (:class:`boomplan.methods.smooth.SmoothSettings`).
+* **θ_boundary of eq. (18)** (``boundary_rule``, by default ``"direction"``): the
+  limit the joint's locked direction moves it towards (the nearer limit while it is
+  free); ``"nearest"``: always the nearer limit. Issue 11 kept the defaults after
+  measuring all four readings (:mod:`boomplan.paper.readings`): ``"nearest"`` is
+  closer to Table 2 in cases 3–6, but a joint resting on the limit behind it then
+  has an infinite weight and is held for good, so moves that start on a limit fail
+  where ``"direction"`` completes them; ``"pre-plan"`` directions are closer too, but
+  plan every path twice.
 * **Moves of a polyline** (``corner_new_move``, on by default). A vertex where the
   path turns by more than ``corner_angle`` (30° by default) starts a new move for
   the direction rule, as the TipController starts one per command: after the
@@ -154,11 +154,9 @@ class MethodSettings:
             module docstring) or ``"pre-plan"`` (the net motion of each joint in an
             unlocked run of the whole path, :mod:`boomplan.methods.directions`;
             resolved by :func:`boomplan.plan` into ``directions``).
-        boundary_rule: θ_boundary of eq. (18): ``"nearest"`` (default: the nearer
-            limit) or ``"direction"`` (the limit the joint's locked direction moves
-            it towards; the default until issue 11 chose). The default pair is the
-            reading closest to Table 2 (AWNI row, cases 3–6) of those that keep every
-            invariant and cost no more than the reading it replaced
+        boundary_rule: θ_boundary of eq. (18): ``"direction"`` (default: the limit
+            the joint's locked direction moves it towards) or ``"nearest"`` (the
+            nearer limit). The default pair is issue 11's choice
             (:func:`boomplan.paper.readings.recommended`; REPORT.md, "AWNI's direction
             and boundary readings").
         directions: Given directions, +1/−1/0 per joint (q order), locked at the start.
@@ -183,7 +181,7 @@ class MethodSettings:
     stop_fraction: float = 0.1
     stall_steps: int | None = None
     direction_rule: str = "first-step"
-    boundary_rule: str = "nearest"
+    boundary_rule: str = "direction"
     directions: tuple[int, ...] | None = None
     corner_new_move: bool = True
     corner_angle: float = DEFAULT_CORNER_ANGLE

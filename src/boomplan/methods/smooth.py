@@ -82,11 +82,10 @@ class SmoothSettings(MethodSettings):
         smoothness: ρ ≥ 0, dimensionless: the weight of the inertia-weighted
             smoothness term relative to the paper's weights (module docstring; 0: off).
 
-    ``boundary_rule`` stays ``"direction"`` here (AWNI's default is ``"nearest"``):
-    issue 11's rule, applied to this method with its own jerk target, keeps it, since
-    with the nearer limit as θ_boundary the peak jerk after the start transient rises
-    above the start's on the unseen up-back move (10.8 against 7.3 rad/s³ at 1 m/s;
-    :mod:`boomplan.paper.readings`, REPORT.md).
+    ``boundary_rule`` is AWNI's default, ``"direction"``: issue 11's rule, applied to
+    this method with its own jerk target, keeps it (with the nearer limit as θ_boundary
+    the peak jerk after the start transient rises above the start's on the unseen
+    up-back move, 10.8 against 7.3 rad/s³ at 1 m/s; :mod:`boomplan.paper.readings`).
     """
 
     name: str = "AWNI-smooth"
@@ -94,7 +93,6 @@ class SmoothSettings(MethodSettings):
     max_working: int | None = 4
     lock_directions: bool = True
     stall_steps: int | None = 3
-    boundary_rule: str = "direction"
     acceleration: float | tuple[float, ...] | None = None
     tip_speed: float = 1.0
     physical_weights: str | None = None

@@ -7,8 +7,8 @@ offers two readings of each (:class:`boomplan.methods.paper.MethodSettings`):
 * ``direction_rule``: ``"first-step"`` (default: the sign of the first weighted step
   towards the first target) or ``"pre-plan"`` (the sign of each joint's net motion in
   an unlocked run of the whole path, :mod:`boomplan.methods.directions`);
-* ``boundary_rule``: ``"nearest"`` (default: the nearer limit) or ``"direction"``
-  (the limit the locked direction moves the joint towards; the default before).
+* ``boundary_rule``: ``"direction"`` (default: the limit the locked direction moves
+  the joint towards) or ``"nearest"`` (the nearer limit).
 
 For AWNI (closed form) and AWNI-smooth (QP) under each of the 2 × 2 readings, this
 module plans cases 3–6 and records the distance of the total joint variations from
@@ -19,20 +19,23 @@ time and Newton iterations, the pre-plan's included). The default reading's plan
 are the table's own rows (not re-run). The JSON gains ``"awni_readings"``.
 
 Each row's default (:data:`DEFAULT_READINGS`) is the reading :func:`recommended` picks
-for it: the closest to Table 2 of those that keep every invariant, and the method's own
-targets, and cost no more Newton iterations than :data:`COST_REFERENCE`, the reading
-issue 14's speed figures were measured with (pink / AWNI-QP ≥ 3×, at 3.08× on the day:
-no room for a second plan). AWNI-smooth's own target is issue 11's jerk target (the
-peak jerk after the start transient not above it, equal tip speed) on cases 3–6 and on
-the unseen moves :data:`SMOOTH_MOVES`. Measured (REPORT.md): AWNI, first-step + nearest,
-5.76° mean distance against 6.22° for the old default, in 743 Newton iterations against
-796; AWNI-smooth keeps first-step + direction (7.28°): with the nearer-limit boundary its
-jerk target fails on the unseen up-back move. Without the cost bound, pre-plan + nearest
-would be closer for AWNI (4.56°) but plans every path twice; a cheaper pre-plan does
-not fit the bound either (``benchmarks/results/preplan.md``: at a 1 cm tolerance it
-locks the same directions for AWNI-QP on every move sampled but costs half a plan; on
-targets 1 m apart a tenth, but other directions in 72 of 585 unseen moves).
-:func:`closest` names it; the report states both.
+for it: the closest to Table 2 of those that keep every invariant and the row's own
+targets, and cost no more Newton iterations than :data:`COST_REFERENCE` (the reading
+issue 14's speed figures were measured with: pink / AWNI-QP ≥ 3×, at 3.08× on the day,
+no room for a second plan). The targets: for AWNI, completing each of
+:data:`LIMIT_STARTS` seeded unseen moves that start with joints on their limits
+(:func:`limit_start_moves`) that the other boundary rule completes with the same
+direction rule; for AWNI-smooth issue 11's jerk target (the peak jerk after the start
+transient not above it, at equal tip speed) on cases 3–6 and :data:`SMOOTH_MOVES`.
+Measured (REPORT.md): the defaults stay first-step + direction (AWNI 6.22° mean
+distance). first-step + nearest is closer (5.76°) but misses limit-start moves that
+direction completes: under it a joint resting on the limit behind it has an infinite eq.
+(18) weight and is held for good. pre-plan + direction (5.02°) keeps every target but
+plans every path twice; a cheaper pre-plan does not fit the bound either
+(``benchmarks/results/preplan.md``: at a 1 cm tolerance it locks the same directions for
+AWNI-QP on every move sampled but costs half a plan; on targets 1 m apart a tenth, but
+other directions in 72 of 585 unseen moves). :func:`closest` names the closest reading
+whatever its cost; the report states both.
 """
 
 from __future__ import annotations
@@ -59,10 +62,12 @@ __all__ = [
     "COST_REFERENCE",
     "DEFAULT_READING",
     "DEFAULT_READINGS",
+    "LIMIT_STARTS",
     "READINGS",
     "READING_METHODS",
     "SMOOTH_MOVES",
     "closest",
+    "limit_start_moves",
     "readings_document",
     "recommended",
     "table2_distance",
@@ -78,7 +83,7 @@ READINGS: tuple[tuple[str, str], ...] = (
 #: The package default of each row (:class:`boomplan.methods.paper.MethodSettings`,
 #: :class:`boomplan.methods.smooth.SmoothSettings`), chosen by :func:`recommended` (issue 11).
 DEFAULT_READINGS: dict[str, tuple[str, str]] = {
-    "AWNI": ("first-step", "nearest"),
+    "AWNI": ("first-step", "direction"),
     "AWNI-smooth": ("first-step", "direction"),
 }
 #: AWNI's default reading.
@@ -99,6 +104,16 @@ SMOOTH_MOVES: dict[str, tuple[int, tuple[float, float, float]]] = {
     "up-back": (3, (-6.0, 0.0, 3.0)),
     "forward-down": (5, (4.0, 0.0, -4.0)),
 }
+
+#: Unseen moves that start with joints on their limits (a boom at rest on its stops):
+#: count, the share of joints put on a limit, the move's length (m) and the seed.
+LIMIT_STARTS = 40
+_ON_LIMIT_SHARE = 0.3
+_LIMIT_MOVE_M = 2.0
+_LIMIT_SEED = 0
+#: The rows checked on them: AWNI's (awni-smooth shares its eq. (18) weights and their
+#: hold on a boundary, and its QP plans of these moves would take most of the time).
+_LIMIT_ROWS = ("AWNI",)
 
 #: Sub-trajectories of the start transient (ω, α and j leave rest), for the jerk target.
 _TRANSIENT = 3
@@ -221,6 +236,60 @@ def _smooth_moves(repro: Reproduction, reading: tuple[str, str]) -> dict[str, di
     return out
 
 
+def limit_start_moves(boom: Any) -> list[tuple[np.ndarray, Any]]:
+    """(q0, path) of :data:`LIMIT_STARTS` seeded moves: a start pose uniform within the
+    limits with about ``_ON_LIMIT_SHARE`` of the joints set on one of their limits, and
+    a straight 2 m line in a random direction (some are out of reach for every reading)."""
+    rng = np.random.default_rng(_LIMIT_SEED)
+    moves = []
+    for _ in range(LIMIT_STARTS):
+        q0 = rng.uniform(boom.lower, boom.upper)
+        on = rng.random(boom.nq) < _ON_LIMIT_SHARE
+        q0[on] = np.where(rng.random(int(on.sum())) < 0.5, boom.lower[on], boom.upper[on])
+        direction = rng.normal(size=3)
+        delta = _LIMIT_MOVE_M * direction / np.linalg.norm(direction)
+        moves.append((q0, line(boom.tip_position(q0), delta)))
+    return moves
+
+
+def _limit_starts(repro: Reproduction, key: str, reading: tuple[str, str]) -> list[int]:
+    """Indices of the :func:`limit_start_moves` that ``key`` completes under ``reading``."""
+    cache: dict[int, Any] = repro.__dict__.setdefault("_limit_moves", {})
+    moves = cache.setdefault(0, limit_start_moves(repro.boom))
+    method, formulation = READING_METHODS[key]
+    done = []
+    for i, (q0, path) in enumerate(moves):
+        result = plan(
+            repro.boom, q0, path, method=method, formulation=formulation,
+            direction_rule=reading[0], boundary_rule=reading[1],
+        )  # fmt: skip
+        if result.ok:
+            done.append(i)
+    return done
+
+
+def _mark_limit_starts(readings: list[dict[str, Any]], key: str) -> None:
+    """A reading that fails a limit-start move which the other boundary reading with
+    the same direction rule completes misses the target: the failure is its boundary
+    rule's, not the move's (moves out of reach fail under both)."""
+    for reading in readings:
+        m = reading["methods"].get(key)
+        if m is None:
+            continue
+        other = next(
+            r["methods"][key]
+            for r in readings
+            if r["direction_rule"] == reading["direction_rule"]
+            and r["boundary_rule"] != reading["boundary_rule"]
+            and key in r["methods"]
+        )
+        missed = sorted(
+            set(other["limit_starts"]["completed"]) - set(m["limit_starts"]["completed"])
+        )
+        m["limit_starts"]["missed_where_the_other_boundary_completes"] = missed
+        m["targets_hold"] = m["targets_hold"] and not missed
+
+
 def _jerk_holds(figures: Mapping[str, Any]) -> bool:
     """Issue 11's jerk target: the peak after the start transient not above it."""
     return figures["jerk_after"] <= figures["jerk_start"]
@@ -330,6 +399,12 @@ def readings_document(repro: Reproduction) -> dict[str, Any]:
                 )
                 for key in keys
             }
+            for key in keys:
+                if key in _LIMIT_ROWS:
+                    methods[key]["limit_starts"] = {
+                        "moves": LIMIT_STARTS,
+                        "completed": _limit_starts(repro, key, reading),
+                    }
             readings.append(
                 {
                     "direction_rule": reading[0],
@@ -338,6 +413,9 @@ def readings_document(repro: Reproduction) -> dict[str, Any]:
                     "methods": methods,
                 }
             )
+        for key in keys:
+            if key in _LIMIT_ROWS:
+                _mark_limit_starts(readings, key)
         document = {
             "reference": "Table 2, AWNI row (PAPER_VARIATION_DEG)",
             "default": {k: _as_key(DEFAULT_READINGS[k]) for k in keys},

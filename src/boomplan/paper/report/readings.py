@@ -24,6 +24,7 @@ _COLUMNS = (
     "limits crossed",
     "max tip error (mm)",
     "jerk target (cases 3–6, unseen moves)",
+    "limit-start moves completed (missed where the other boundary completes)",
     "E1 (J/m) cases 3–6",
     "E2 (rad/s³) cases 3–6",
     "plan time (ms)",
@@ -49,6 +50,25 @@ def _jerk(m: dict[str, Any]) -> str:
     return "holds" if not failed else "fails: " + ", ".join(failed)
 
 
+def _limits(m: dict[str, Any]) -> str:
+    starts = m.get("limit_starts")
+    if starts is None:
+        return "–"
+    missed = starts["missed_where_the_other_boundary_completes"]
+    return f"{len(starts['completed'])} of {starts['moves']} ({len(missed)})"
+
+
+def _misses(m: dict[str, Any]) -> list[str]:
+    """Which of the row's own targets a reading misses."""
+    out = []
+    if _jerk(m).startswith("fails"):
+        out.append("the jerk target (peak jerk after the start transient above the start's)")
+    starts = m.get("limit_starts", {}).get("missed_where_the_other_boundary_completes")
+    if starts:
+        out.append(f"{len(starts)} limit-start move(s) that the other boundary rule completes")
+    return out
+
+
 def _rows(document: dict[str, Any]) -> list[tuple[Any, ...]]:
     rows = []
     for reading in document["readings"]:
@@ -66,6 +86,7 @@ def _rows(document: dict[str, Any]) -> list[tuple[Any, ...]]:
                     m["limits_crossed"],
                     f"{m['max_residual_mm']:.4f}",
                     _jerk(m),
+                    _limits(m),
                     ", ".join(g(c["E1"]) for c in cases),
                     ", ".join(g(c["E2"]) for c in cases),
                     f"{m['plan_time_ms']:.0f}",
@@ -119,12 +140,10 @@ def _row_choice(document: dict[str, Any], row: str) -> str:
             f" {_figures(chosen, row)}, against {_figures(reference, row)} for "
             f"{_name(reference)}. {_energy(chosen, reference, row)}"
         )
-    failing = [r for r in document["readings"] if not r["methods"][row]["targets_hold"]]
-    if failing:
-        text += (
-            f" {', '.join(_name(r) for r in failing)} miss the method's own jerk target "
-            "(the peak jerk after the start transient above the start's), so do not qualify."
-        )
+    for r in document["readings"]:
+        misses = _misses(r["methods"][row])
+        if misses:
+            text += f" {_name(r)} misses {' and '.join(misses)}, so does not qualify."
     if near is not None and near is not chosen:
         ratio = (
             near["methods"][row]["newton_iterations"] / chosen["methods"][row]["newton_iterations"]
@@ -144,16 +163,22 @@ def _choice(document: dict[str, Any]) -> list[str]:
     rule = (
         "**Defaults (issue 11).** The rule, per row: of the readings that keep every "
         "invariant (≤ 4 boom joints, no reversal, no limit crossed, every target within "
-        "the tolerance) and the method's own targets (AWNI-smooth: the jerk target on "
-        "cases 3–6 and the unseen moves), and that cost no more Newton iterations than "
-        f"{_name(reference)} (the default before, with which issue 14's speed target, "
-        "pink / AWNI-QP ≥ 3×, was met at 3.08×: no room for a second plan), the closest "
-        "to Table 2. A cheaper pre-plan does not bring the pre-plan readings within the "
-        "bound (benchmarks/results/preplan.md): stopping its Newton iterations at 1 cm "
-        "gives the same directions as the full pre-plan for AWNI-QP in cases 3–6 and in "
-        "every unseen move sampled, but still costs half a plan; visiting targets 1 m apart "
-        "costs a tenth but locks other directions in about one unseen move in eight. "
-        "Every reading stays available per plan (`direction_rule=`, `boundary_rule=`)."
+        "the tolerance) and the method's own targets, and that cost no more Newton "
+        f"iterations than {_name(reference)} (the default before, with which issue 14's "
+        "speed target, pink / AWNI-QP ≥ 3×, was met at 3.08×: no room for a second plan), "
+        "the closest to Table 2. The targets: AWNI completes each of the seeded unseen "
+        "moves that start with joints on their limits (a boom resting on its stops) that "
+        "the other boundary rule completes (awni-smooth shares its eq. (18) weights); "
+        "AWNI-smooth keeps its jerk target on cases 3–6 and the unseen moves. With "
+        "`nearest`, a joint resting on the limit behind it has an infinite eq. (18) "
+        "weight and is held, so it can never leave that limit: the plan fails where "
+        "`direction` completes it. A cheaper pre-plan does not "
+        "bring the pre-plan readings within the cost bound (benchmarks/results/preplan.md): "
+        "stopping its Newton iterations at 1 cm gives the same directions as the full "
+        "pre-plan for AWNI-QP in cases 3–6 and in every unseen move sampled, but still costs "
+        "half a plan; visiting targets 1 m apart costs a tenth but locks other directions in "
+        "about one unseen move in eight. Every reading stays available per plan "
+        "(`direction_rule=`, `boundary_rule=`)."
     )
     return [rule, "", *(f"* {_row_choice(document, row)}" for row in document["default"])]
 
