@@ -66,5 +66,17 @@ target_link_libraries(_newton_kernel PRIVATE daqp_vendored "${PINOCCHIO_DEFAULT_
 target_link_options(_newton_kernel PRIVATE "LINKER:-rpath-link,${CMEEL_PREFIX}/lib")
 set_target_properties(_newton_kernel PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS _newton_kernel LIBRARY DESTINATION boomplan)
+# The compiled control step (boomplan._control_kernel, kernel/control_kernel.cpp): its own
+# module on the same headers, libpinocchio_default and vendored DAQP as the Newton kernel,
+# a second translation unit that builds in parallel with the first.
+nanobind_add_module(_control_kernel NB_STATIC kernel/control_kernel.cpp)
+target_include_directories(_control_kernel SYSTEM PRIVATE
+  "${PINOCCHIO_INCLUDE_DIR}" "${EIGEN3_INCLUDE_DIR}" "${BOOST_INCLUDE_DIR}")
+get_target_property(_kernel_definitions _newton_kernel COMPILE_DEFINITIONS)
+target_compile_definitions(_control_kernel PRIVATE ${_kernel_definitions})
+target_link_libraries(_control_kernel PRIVATE daqp_vendored "${PINOCCHIO_DEFAULT_LIBRARY}")
+target_link_options(_control_kernel PRIVATE "LINKER:-rpath-link,${CMEEL_PREFIX}/lib")
+set_target_properties(_control_kernel PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
+install(TARGETS _control_kernel LIBRARY DESTINATION boomplan)
 # The bundled booms: the top-level urdf/ folder ships inside the package.
 install(DIRECTORY urdf/ DESTINATION boomplan/urdf)

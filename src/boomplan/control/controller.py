@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from boomplan.control import kernel as compiled
 from boomplan.control.budget import DEFAULT_PUMP_FLOW, default_cylinder_flows
 from boomplan.control.caps import ASME_B30_27, SingularitySlowdown, TipSpeedCap, condition_number
 from boomplan.control.limits import joint_rate_limits, viable_speed
@@ -137,6 +138,15 @@ class ControlStep:
     events: tuple[str, ...]
 
 
+#: The compiled step's status codes (boomplan.control.kernel: IDLE … BRAKING).
+_KERNEL_STATUS = (
+    ControlStatus.IDLE,
+    ControlStatus.TRACKING,
+    ControlStatus.TRACKING,  # DEADBAND: _deadband_verdict decides
+    ControlStatus.BRAKING,
+)
+
+
 class _Phase(Enum):
     IDLE = 0
     MOVING = 1
@@ -222,6 +232,8 @@ class TipController:
         self._setup_obstacles(obstacles, clearance, damper_gain, max_obstacle_rows)
         self._qp = CycleQP(boom.nq, self._m_rows)
         self._setup_state()
+        # The compiled step (boomplan.control.kernel), None where it does not apply.
+        self._compiled = compiled.new_compiled_step(self, TRACKING_TOLERANCE)
 
     # ------------------------------------------------------------------ set-up
     def _setup_rules(
@@ -395,6 +407,19 @@ class TipController:
                 f"tip_velocity must be 3 finite numbers in m/s (speed ≤ {MAX_COMMAND:g}), "
                 f"got {tip_velocity!r}"
             )
+        if self._compiled is not None:
+            done = self._compiled.cycle(self, v)
+            if done is not None:
+                return self._commit(v, *done)
+        return self._step_python(v)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether cycles run in the compiled step (:mod:`boomplan.control.kernel`)."""
+        return self._compiled is not None
+
+    def _step_python(self, v: np.ndarray) -> ControlStep:
+        """The cycle in Python: the reference, and every cycle the compiled step leaves."""
         model, data = self._model, self._data
         pin.computeJointJacobians(model, data, self._q)
         pin.updateFramePlacement(model, data, self._tip_id)
@@ -416,11 +441,61 @@ class TipController:
                 status, reason = self._deadband_status(v, target)
         return self._finish(v, qd, qd_prev, s, status, reason, events)
 
+    def _commit(
+        self,
+        v: np.ndarray,
+        code: int,
+        s: float,
+        kappa: float,
+        share: float,
+        flags: int,
+        flow: float,
+    ) -> ControlStep:
+        """A cycle done in the compiled step: its results into the state, the rules' due
+        calls (as _finish makes them), the result."""
+        kernel = self._compiled
+        assert kernel is not None
+        status, reason = _KERNEL_STATUS[code], ""
+        if code == compiled.DEADBAND:
+            status, reason = self._deadband_verdict(share)
+        elif code == compiled.BRAKING:
+            reason = "braking to rest"
+        q, qd = kernel.q.copy(), kernel.qd.copy()
+        self._q, self._qd = q, qd
+        self._v_achieved[:] = kernel.tip
+        self._s, self._kappa = s, kappa
+        self._t += self.dt
+        events: list[str] = []
+        if flags & compiled.LOCK:
+            self.rules.lock_moved(qd)
+        if flags & compiled.SWITCH:
+            events.extend(self.rules.switch(self._t, q, qd, self._a_dt, self._J, v))
+        return ControlStep(
+            time=self._t,
+            q=q.copy(),
+            velocity=qd.copy(),
+            acceleration=kernel.acc.copy(),
+            tip_velocity=kernel.tip.copy(),
+            command=v,
+            target=self._target.copy(),
+            scale=s,
+            working=self.rules.working_names,
+            status=status,
+            reason=reason,
+            move=self._move,
+            flow=flow,
+            events=tuple(events),
+        )
+
     def _deadband_status(self, v: np.ndarray, target: np.ndarray) -> tuple[ControlStatus, str]:
         """TRACKING, or LIMITED where the move line's deadband leaves more than
         TRACKING_TOLERANCE of the command (its part across the line) unmet."""
         across = v - target
-        share = math.sqrt(float(across @ across) / float(v @ v))
+        return self._deadband_verdict(math.sqrt(float(across @ across) / float(v @ v)))
+
+    @staticmethod
+    def _deadband_verdict(share: float) -> tuple[ControlStatus, str]:
+        """The status for ``share``, the part of the command across the move's line."""
         if share <= TRACKING_TOLERANCE:
             return ControlStatus.TRACKING, ""
         return ControlStatus.LIMITED, (

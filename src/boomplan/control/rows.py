@@ -92,6 +92,8 @@ class DamperRows:
         if boom.slew_index is not None:
             lever[boom.slew_index] = lengths.sum() + self._radius + np.abs(segments).max()
         self._lever = lever
+        #: Measurements made (coal called), for the compiled step's copy of the rows.
+        self.measurements = 0
 
     def rows(self, q: np.ndarray, data: pin.Data) -> tuple[np.ndarray, np.ndarray, list[Proximity]]:
         """(G, h, pairs) at ``q``; ``data`` holds computeJointJacobians at q and the tip frame."""
@@ -144,6 +146,7 @@ class DamperRows:
         self, q: np.ndarray, data: pin.Data
     ) -> tuple[np.ndarray, np.ndarray, list[Proximity]]:
         """Fresh rows: coal for every pair that can be within the band."""
+        self.measurements += 1
         points, first = self._points, self._q_ref is None
         if not first:
             motion = self._section_motion(float(np.abs(q - self._q_ref).sum()))

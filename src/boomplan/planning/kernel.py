@@ -40,7 +40,14 @@ from boomplan.planning.newton import ProblemBuilder, TargetOutcome
 from boomplan.solvers.closed_form import ClosedFormSolver
 from boomplan.step.problem import StepSolver, StepStatus
 
-__all__ = ["KERNEL_ENV", "kernel_available", "kernel_model", "kernel_reach", "new_kernel"]
+__all__ = [
+    "KERNEL_ENV",
+    "kernel_available",
+    "kernel_model",
+    "kernel_reach",
+    "model_parts",
+    "new_kernel",
+]
 
 #: Environment variable that turns the kernel off ("0", "off", "false", "no").
 KERNEL_ENV = "BOOMPLAN_KERNEL"
@@ -77,9 +84,10 @@ def kernel_available(closed_form: bool = False) -> bool:
     return setting == "all" or not closed_form
 
 
-def _build(boom: BoomModel) -> Any:
-    """The kernel's copy of ``boom``'s Pinocchio model, or None if it has other joint types."""
-    assert _native is not None
+def model_parts(boom: BoomModel) -> tuple | None:
+    """The arguments of the kernels' ``build_model`` for ``boom`` (its chain of revolute
+    joints: parents, kinds, axes, placements, limits, the tip frame), or None if it has
+    other joint types. The compiled control step builds its model from the same parts."""
     model = boom.pinocchio_model
     n = model.njoints - 1
     if model.nq != n or model.nv != n:
@@ -99,7 +107,7 @@ def _build(boom: BoomModel) -> Any:
             return None
         placements[4 * (i - 1) : 4 * i] = model.jointPlacements[i].homogeneous
     frame = model.frames[model.getFrameId(boom.tip_frame)]
-    return _native.build_model(
+    return (
         [int(model.parents[i]) for i in range(1, model.njoints)],
         kinds,
         axes,
@@ -109,6 +117,13 @@ def _build(boom: BoomModel) -> Any:
         int(frame.parentJoint),
         np.ascontiguousarray(frame.placement.homogeneous),
     )
+
+
+def _build(boom: BoomModel) -> Any:
+    """The kernel's copy of ``boom``'s Pinocchio model, or None if it has other joint types."""
+    assert _native is not None
+    parts = model_parts(boom)
+    return None if parts is None else _native.build_model(*parts)
 
 
 def kernel_model(boom: BoomModel) -> Any:

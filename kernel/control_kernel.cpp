@@ -1,0 +1,741 @@
+// boomplan's compiled control step: the plain cycle of boomplan.control.TipController.step
+// below Python (boomplan._control_kernel).
+//
+// Per cycle: FK + the world-aligned tip Jacobian (Pinocchio's C++ API), the bounds on q̇
+// (viable position bound, speed, acceleration, direction locks, held joints, the slew's
+// tip-speed cap), the pump-budget row (with the pending joints' share set aside), the
+// obstacle damper rows while the last measurement may be reused (rows.py's reuse rule),
+// the speed cap and singularity slow-down of the scale, eq. (18)'s weights, the task QP
+// solved by DAQP (vendored C sources, warm-started, answers checked against their bounds
+// and rows, then clipped), the status, and the integration of q.
+//
+// It mutates no Python state: it writes its results into buffers the Python side bound
+// at construction and answers a code. Everything rare is left to the Python path (the
+// reference), which then runs the whole cycle itself: a phase change (a move's start, a
+// stop, a new direction, at rest), an obstacle distance refresh (coal), a failed or
+// doubtful solve, waking dormant joints, a scale held below 1 by the limits (its reason
+// in words), the slack form. Rules (working set, directions) and obstacle measurements
+// are loaded from Python when they change. Units: SI, radians.
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/multibody.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <vector>
+
+extern "C" {
+#include "api.h"
+#include "constants.h"
+#include "types.h"
+#include "utils.h"
+}
+
+namespace nb = nanobind;
+
+namespace {
+
+using Vector = Eigen::VectorXd;
+using Array1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using Array2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using Out1 = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using Out2 = nb::ndarray<double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+
+constexpr int kDaqpEquality = 5;  // DAQP's sense of an equality row
+constexpr double kDaqpInfinity = 1e30;
+
+// Answers of cycle(): a status of the cycle done here, or kFallback (nothing changed:
+// the Python path runs the cycle).
+enum Status { kFallback = -1, kIdle = 0, kTracking = 1, kDeadband = 2, kBraking = 3 };
+// Flags of a cycle done here: the Python side calls MoveRules.lock_moved / switch.
+enum Flag { kLock = 1, kSwitch = 2 };
+enum Phase { kPhaseIdle = 0, kPhaseMoving = 1, kPhaseBraking = 2 };
+
+Vector vec(const nb::dict& d, const char* key) {
+  const auto a = nb::cast<Array1>(d[key]);
+  return Eigen::Map<const Vector>(a.data(), static_cast<long>(a.shape(0)));
+}
+double num(const nb::dict& d, const char* key) { return nb::cast<double>(d[key]); }
+std::vector<int> ints(const nb::dict& d, const char* key) {
+  return nb::cast<std::vector<int>>(d[key]);
+}
+
+// The controller's model: a serial chain of revolute joints built from its parts, as
+// boomplan._newton_kernel.build_model does (boomplan.planning.kernel.model_parts).
+pinocchio::FrameIndex build_model(pinocchio::Model& model, const std::vector<int>& parents,
+                                  const std::vector<int>& kinds, const Array2& axes,
+                                  const Array2& placements, const Array1& lower,
+                                  const Array1& upper, int tip_parent,
+                                  const Array2& tip_placement) {
+  const size_t n = kinds.size();
+  if (parents.size() != n || axes.shape(0) != n || placements.shape(0) != 4 * n ||
+      lower.shape(0) != n || upper.shape(0) != n || tip_placement.shape(0) != 4)
+    throw std::invalid_argument("control kernel: inconsistent model shapes");
+  auto se3 = [](const double* m) {
+    Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(m);
+    return pinocchio::SE3(M.topLeftCorner<3, 3>(), M.topRightCorner<3, 1>());
+  };
+  for (size_t i = 0; i < n; ++i) {
+    const pinocchio::SE3 placement = se3(placements.data() + 16 * i);
+    const std::string name = "j" + std::to_string(i + 1);
+    const Vector effort = Vector::Constant(1, 1e30);
+    const Vector lo = Vector::Constant(1, lower(i)), up = Vector::Constant(1, upper(i));
+    const auto parent = static_cast<pinocchio::JointIndex>(parents[i]);
+    switch (kinds[i]) {
+      case 0:
+        model.addJoint(parent, pinocchio::JointModelRX(), placement, name, effort, effort, lo, up);
+        break;
+      case 1:
+        model.addJoint(parent, pinocchio::JointModelRY(), placement, name, effort, effort, lo, up);
+        break;
+      case 2:
+        model.addJoint(parent, pinocchio::JointModelRZ(), placement, name, effort, effort, lo, up);
+        break;
+      case 3: {
+        const Eigen::Vector3d axis(axes(i, 0), axes(i, 1), axes(i, 2));
+        model.addJoint(parent, pinocchio::JointModelRevoluteUnaligned(axis), placement, name,
+                       effort, effort, lo, up);
+        break;
+      }
+      default:
+        throw std::invalid_argument("control kernel: unknown joint kind");
+    }
+  }
+  if (tip_parent < 0 || tip_parent > static_cast<int>(n))
+    throw std::invalid_argument("control kernel: tip parent out of range");
+  return model.addFrame(pinocchio::Frame("tip", static_cast<pinocchio::JointIndex>(tip_parent),
+                                         se3(tip_placement.data()), pinocchio::OP_FRAME));
+}
+
+// κ = sqrt(λ_max / λ_min) of a symmetric 3 x 3 M (boomplan.control.caps.condition_number).
+double condition_number(const Eigen::Matrix3d& M) {
+  const double a = M(0, 0), b = M(1, 1), c = M(2, 2), d = M(0, 1), e = M(1, 2), f = M(0, 2);
+  const double p1 = d * d + e * e + f * f;
+  const double q = (a + b + c) / 3.0;
+  const double p2 = (a - q) * (a - q) + (b - q) * (b - q) + (c - q) * (c - q) + 2.0 * p1;
+  if (p2 <= 1e-300) return 1.0;
+  const double p = std::sqrt(p2 / 6.0);
+  const double a_ = (a - q) / p, b_ = (b - q) / p, c_ = (c - q) / p;
+  const double d_ = d / p, e_ = e / p, f_ = f / p;
+  const double r =
+      0.5 * (a_ * (b_ * c_ - e_ * e_) - d_ * (d_ * c_ - e_ * f_) + f_ * (d_ * e_ - b_ * f_));
+  const double phi = std::acos(std::max(-1.0, std::min(1.0, r))) / 3.0;
+  const double largest = q + 2.0 * p * std::cos(phi);
+  const double smallest = q + 2.0 * p * std::cos(phi + 2.0 * M_PI / 3.0);
+  if (smallest <= largest * 1e-300 || smallest <= 0.0) return INFINITY;
+  return std::sqrt(largest / smallest);
+}
+
+// The rules of the current move (MoveRules and TipController._lock_masks(False)).
+struct Rules {
+  Vector dir_lo, dir_hi, c_held, c_pending, budget_row, v_hi, v_lo;
+  Vector held, pending, working, watch_lock;  // 0/1
+  Vector switched_on, boundary, span, decelerating, watch_at, watch_sign;
+  bool any_held = true, any_pending = false, any_dormant = false, any_decelerating = false;
+  double ramp_end = 0.0;
+  bool loaded = false;
+};
+
+// The last obstacle measurement (DamperRows): what its reuse rule needs.
+struct Rows {
+  Vector q_ref, h, points_ref, distance_ref, covered;  // points (S+1) x 3, distances S x O
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> G;
+  std::vector<int> watch, sections;
+  double room_others = -INFINITY;
+  int obstacles = 0;
+  bool loaded = false;
+};
+
+class ControlKernel {
+ public:
+  ControlKernel(const std::vector<int>& parents, const std::vector<int>& kinds, const Array2& axes,
+                const Array2& placements, const Array1& lower, const Array1& upper,
+                int tip_parent, const Array2& tip_placement, const nb::dict& c)
+      : tip_(build_model(model_, parents, kinds, axes, placements, lower, upper, tip_parent,
+                         tip_placement)),
+        data_(model_),
+        n_(model_.nv) {
+    lower_ = Eigen::Map<const Vector>(lower.data(), n_);
+    upper_ = Eigen::Map<const Vector>(upper.data(), n_);
+    setup_constants(c);
+    J6_.setZero(6, n_);
+    J_.setZero(3, n_);
+    lo_.setZero(n_);
+    hi_.setZero(n_);
+    w_.setZero(n_);
+    const int nv = n_ + 1, nrows = 4 + m_rows_;
+    H_.assign(static_cast<size_t>(nv * nv), 0.0);
+    f_.assign(static_cast<size_t>(nv), 0.0);
+    A_.assign(static_cast<size_t>(nrows * nv), 0.0);
+    bupper_.assign(static_cast<size_t>(nv + nrows), kDaqpInfinity);
+    blower_.assign(static_cast<size_t>(nv + nrows), -kDaqpInfinity);
+    sense_.assign(static_cast<size_t>(nv + nrows), 0);
+    x_.assign(static_cast<size_t>(nv), 0.0);
+    lam_.assign(static_cast<size_t>(nv + nrows), 0.0);
+    H_[static_cast<size_t>(n_ * nv + n_)] = scale_curvature_;
+    blower_[static_cast<size_t>(n_)] = 0.0;  // s >= 0
+    for (int r = 0; r < 3; ++r) bupper_[nv + r] = blower_[nv + r] = 0.0;
+  }
+  ~ControlKernel() { reset(); }
+  ControlKernel(const ControlKernel&) = delete;
+  ControlKernel& operator=(const ControlKernel&) = delete;
+
+  // The Python buffers the results go to: q, q̇, acceleration, tip velocity (new each
+  // cycle's values), the target, J (3 x n), lo, hi, the rules' weights.
+  void bind(Out1 q, Out1 qd, Out1 acc, Out1 tip, Out1 target, Out2 J, Out1 lo, Out1 hi,
+            Out1 weights) {
+    out_q_ = q;
+    out_qd_ = qd;
+    out_acc_ = acc;
+    out_tip_ = tip;
+    out_target_ = target;
+    out_J_ = J;
+    out_lo_ = lo;
+    out_hi_ = hi;
+    out_w_ = weights;
+    if (q.shape(0) != static_cast<size_t>(n_) || J.shape(1) != static_cast<size_t>(n_) ||
+        tip.shape(0) != 3 || target.shape(0) != 3 || weights.shape(0) != static_cast<size_t>(n_))
+      throw std::invalid_argument("control kernel: bind shapes");
+    bound_ = true;
+  }
+
+  // The current move's rules (after any change of MoveRules.version).
+  void load_rules(const nb::dict& d) {
+    Rules& r = rules_;
+    r.dir_lo = vec(d, "dir_lo");
+    r.dir_hi = vec(d, "dir_hi");
+    r.held = vec(d, "held");
+    r.pending = vec(d, "pending");
+    r.c_held = vec(d, "c_held");
+    r.c_pending = vec(d, "c_pending");
+    r.budget_row = vec(d, "budget_row");
+    r.v_hi = vec(d, "v_hi");
+    r.v_lo = vec(d, "v_lo");
+    r.working = vec(d, "working");
+    r.watch_lock = vec(d, "watch_lock");
+    r.switched_on = vec(d, "switched_on");
+    r.boundary = vec(d, "boundary");
+    r.span = vec(d, "span");
+    r.decelerating = vec(d, "decelerating");
+    r.watch_at = vec(d, "watch_at");
+    r.watch_sign = vec(d, "watch_sign");
+    r.any_held = num(d, "any_held") != 0.0;
+    r.any_pending = num(d, "any_pending") != 0.0;
+    r.any_dormant = num(d, "any_dormant") != 0.0;
+    r.any_decelerating = r.decelerating.any();
+    r.ramp_end = num(d, "ramp_end");
+    r.loaded = true;
+  }
+
+  // The last obstacle measurement of DamperRows (after each of its _measure calls).
+  void load_rows(const nb::dict& d) {
+    Rows& r = rows_;
+    r.q_ref = vec(d, "q_ref");
+    r.h = vec(d, "h");
+    const auto G = nb::cast<Array2>(d["G"]);
+    r.G = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        G.data(), static_cast<long>(G.shape(0)), n_);
+    if (G.shape(1) != static_cast<size_t>(n_) || r.G.rows() != r.h.size() || r.h.size() > m_rows_)
+      throw std::invalid_argument("control kernel: row shapes");
+    r.points_ref = vec(d, "points_ref");
+    r.distance_ref = vec(d, "distance_ref");
+    r.covered = vec(d, "covered");
+    r.watch = ints(d, "watch");
+    r.sections = ints(d, "sections");
+    r.room_others = num(d, "room_others");
+    r.obstacles = static_cast<int>(num(d, "obstacles"));
+    r.loaded = true;
+  }
+
+  // One cycle (TipController.step after its input check): (status, s, κ, share, flags,
+  // flow). Status kFallback: nothing was changed and the Python path runs the cycle.
+  std::tuple<int, double, double, double, int, double> cycle(const Array1& v_in,
+                                                             const Array1& q_in,
+                                                             const Array1& qd_in,
+                                                             const Array1& move_dir,
+                                                             const Array1& brake, double s,
+                                                             double t, double kappa, int phase) {
+    const auto fallback = std::make_tuple(static_cast<int>(kFallback), 0.0, 0.0, 0.0, 0, 0.0);
+    if (!bound_ || !rules_.loaded) return fallback;
+    const Eigen::Map<const Vector> q(q_in.data(), n_), qd(qd_in.data(), n_);
+    const Eigen::Map<const Eigen::Vector3d> v(v_in.data()), dir(move_dir.data());
+    const double speed = std::sqrt(v.dot(v));
+    bool at_rest = true;
+    for (int i = 0; i < n_; ++i) at_rest = at_rest && std::abs(qd[i]) <= a_dt_[i] * (1.0 + 1e-9);
+    // TipController._advance_phase: any change of phase is the Python path's.
+    if (phase == kPhaseMoving) {
+      if (speed <= deadband_ || v.dot(dir) < speed * cos_tolerance_) return fallback;
+    } else if (phase == kPhaseBraking) {
+      if (at_rest) return fallback;
+    } else if (speed > deadband_ && at_rest) {
+      return fallback;
+    }
+    kinematics(q);
+    const bool moving = phase == kPhaseMoving;
+    Eigen::Vector3d target = Eigen::Vector3d::Zero();
+    if (moving) target = dir * v.dot(dir);
+    Vector step = Vector::Zero(n_);
+    int status = kIdle;
+    double s_new = 0.0, share = 0.0;
+    if (phase != kPhaseIdle) {
+      bounds(q, qd);
+      double budget = 0.0;
+      if (!budget_and_rows(q, budget)) return fallback;
+      const Eigen::Map<const Eigen::Vector3d> brake_line(brake.data());
+      const Eigen::Vector3d line = moving ? target : Eigen::Vector3d(brake_line);
+      const double s_hi = moving ? scale_limit(target, s, kappa) : 1.0;
+      weights(t, q);
+      if (!solve(line, s_hi, moving)) return fallback;
+      const Eigen::Map<const Vector> x(x_.data(), n_ + 1);
+      if (moving && rules_.any_dormant && !(x[n_] >= s_hi - 1e-9)) return fallback;  // wake
+      step = x.head(n_);
+      s_new = x[n_];
+      if (!moving) {
+        status = kBraking;
+      } else if (s_new >= 1.0 - 1e-9) {
+        // TipController._deadband_status
+        const Eigen::Vector3d across = v - target;
+        share = std::sqrt(across.dot(across) / v.dot(v));
+        status = share <= tracking_tolerance_ ? kTracking : kDeadband;
+      } else {
+        return fallback;  // limited: its reason in words is the Python path's
+      }
+      if (moving) kappa = kappa_new_;
+      if (adaptive_)  // MoveRules.update_weights writes rules.weights in place
+        for (int i = 0; i < n_; ++i) out_w_.data()[i] = w_[i];
+    }
+    return std::make_tuple(status, s_new, kappa, share, finish(q, qd, step, target, moving),
+                           c_.dot(step.cwiseAbs()));
+  }
+
+ private:
+  void setup_constants(const nb::dict& c) {
+    dt_ = num(c, "dt");
+    v_max_ = vec(c, "v_max");
+    a_dt_ = vec(c, "a_dt");
+    free_lo_ = vec(c, "free_lo");
+    free_hi_ = vec(c, "free_hi");
+    c_ = vec(c, "cylinder_flows");
+    pump_flow_ = num(c, "pump_flow");
+    deadband_ = num(c, "deadband");
+    cos_tolerance_ = num(c, "cos_tolerance");
+    tracking_tolerance_ = num(c, "tracking_tolerance");
+    has_cap_ = num(c, "has_cap") != 0.0;
+    cap_single_ = num(c, "cap_single");
+    cap_combined_ = num(c, "cap_combined");
+    cap_slew_ = num(c, "cap_slew");
+    slew_ = static_cast<int>(num(c, "slew"));
+    has_singularity_ = num(c, "has_singularity") != 0.0;
+    sing_lower_ = num(c, "singularity_lower");
+    sing_upper_ = num(c, "singularity_upper");
+    cap_deceleration_ = num(c, "cap_deceleration");
+    adaptive_ = num(c, "adaptive") != 0.0;
+    T_ = vec(c, "T");
+    ramp_time_ = num(c, "ramp_time");
+    on_boundary_ = num(c, "on_boundary");
+    max_weight_ = num(c, "max_weight");
+    scale_price_ = num(c, "scale_price");
+    scale_curvature_ = num(c, "scale_curvature");
+    bound_slack_ = num(c, "bound_slack");
+    primal_tol_ = num(c, "primal_tol");
+    has_field_ = num(c, "has_field") != 0.0;
+    m_rows_ = static_cast<int>(num(c, "m_rows"));
+    row_scale_ = num(c, "row_scale");
+    reuse_motion_ = num(c, "reuse_motion");
+    within_ = num(c, "within");
+    radius_ = num(c, "radius");
+    lever_ = vec(c, "lever");
+    section_joints_ = ints(c, "section_joints");
+    if (v_max_.size() != n_ || a_dt_.size() != n_ || T_.size() != n_ || lever_.size() != n_)
+      throw std::invalid_argument("control kernel: constant shapes");
+  }
+
+  void kinematics(const Eigen::Map<const Vector>& q) {
+    q_ = q;  // a VectorXd: libpinocchio_default's instantiation serves it
+    pinocchio::computeJointJacobians(model_, data_, q_);
+    pinocchio::updateFramePlacement(model_, data_, tip_);
+    J6_.setZero();
+    pinocchio::getFrameJacobian(model_, data_, tip_, pinocchio::LOCAL_WORLD_ALIGNED, J6_);
+    J_ = J6_.topRows<3>();
+  }
+
+  // TipController._bounds(accelerate=True, wake=False), into lo_, hi_.
+  void bounds(const Eigen::Map<const Vector>& q, const Eigen::Map<const Vector>& qd) {
+    const Rules& r = rules_;
+    bool free = true;
+    for (int i = 0; i < n_; ++i) free = free && q[i] > free_lo_[i] && q[i] < free_hi_[i];
+    for (int i = 0; i < n_; ++i) {
+      double lo, hi;
+      if (free) {
+        hi = std::min(qd[i] + a_dt_[i], r.v_hi[i]);
+        lo = std::max(qd[i] - a_dt_[i], r.v_lo[i]);
+      } else {
+        hi = std::min(v_max_[i], viable(upper_[i] - q[i], a_dt_[i]));
+        lo = std::max(-v_max_[i], -viable(q[i] - lower_[i], a_dt_[i]));
+        hi = std::min(hi, qd[i] + a_dt_[i]);
+        lo = std::max(lo, qd[i] - a_dt_[i]);
+        lo = std::max(lo, r.dir_lo[i]);
+        hi = std::min(hi, r.dir_hi[i]);
+      }
+      if (r.any_held && r.held[i] != 0.0)
+        lo = hi = std::min(std::max(0.0, qd[i] - a_dt_[i]), qd[i] + a_dt_[i]);
+      lo_[i] = lo;
+      hi_[i] = hi;
+    }
+    if (has_cap_ && slew_ >= 0 && r.held[slew_] == 0.0) {
+      const double reach = std::sqrt(J_.col(slew_).dot(J_.col(slew_)));
+      const double limit = cap_slew_ / std::max(reach, 1e-9);
+      hi_[slew_] = std::min(hi_[slew_], std::max(limit, qd[slew_] - a_dt_[slew_]));
+      lo_[slew_] = std::max(lo_[slew_], std::min(-limit, qd[slew_] + a_dt_[slew_]));
+    }
+    for (int i = 0; i < n_; ++i) lo_[i] = std::min(lo_[i], hi_[i]);
+  }
+
+  // boomplan.control.limits.viable_speed for one joint.
+  double viable(double room, double a_dt) const {
+    double out = std::max(room, 0.0);
+    const double k = std::floor((std::sqrt(1.0 + 8.0 * out / (a_dt * dt_)) - 1.0) / 2.0);
+    out /= dt_ * (k + 1.0);
+    out += a_dt * k / 2.0;
+    return out;
+  }
+
+  // TipController._rows_and_budget(fresh=True): the budget's bound (pending joints' largest
+  // flow set aside, their bounds scaled) and the damper rows into the task QP; false when
+  // the obstacle rows need a fresh measurement.
+  bool budget_and_rows(const Eigen::Map<const Vector>& q, double& budget) {
+    const Rules& r = rules_;
+    double held_flow = 0.0;
+    if (r.any_held) held_flow = r.c_held.dot(lo_.cwiseAbs());
+    if (r.any_pending) {
+      double floor = 0.0, want = 0.0;
+      bool open = true;
+      for (int i = 0; i < n_; ++i) {
+        floor += std::min(r.budget_row[i] * lo_[i], r.budget_row[i] * hi_[i]);
+        want += r.c_pending[i] * std::max(std::abs(lo_[i]), std::abs(hi_[i]));
+        if (r.pending[i] != 0.0) open = open && lo_[i] <= 0.0 && hi_[i] >= 0.0;
+      }
+      const double spare = std::max(0.0, pump_flow_ - held_flow - floor);
+      if (want > spare && open) {
+        const double f = spare / want;
+        for (int i = 0; i < n_; ++i)
+          if (r.pending[i] != 0.0) {
+            lo_[i] *= f;
+            hi_[i] *= f;
+          }
+        want = spare;
+      }
+      held_flow += want;
+    }
+    budget = std::min(pump_flow_ - held_flow, 1e30);
+    const int nv = n_ + 1;
+    for (int i = 0; i < n_; ++i) A_[static_cast<size_t>(3 * nv + i)] = r.budget_row[i];
+    bupper_[static_cast<size_t>(nv + 3)] = budget;
+    int k = 0;
+    if (has_field_) {
+      if (!reusable(q)) return false;
+      const Vector shift = q - rows_.q_ref;
+      k = static_cast<int>(rows_.h.size());
+      for (int row = 0; row < k; ++row) {
+        for (int i = 0; i < n_; ++i)
+          A_[static_cast<size_t>((4 + row) * nv + i)] = rows_.G(row, i);
+        const double h = rows_.h[row] - rows_.G.row(row).dot(shift);
+        bupper_[static_cast<size_t>(nv + 4 + row)] = h * row_scale_;
+      }
+    }
+    for (int row = k; row < m_rows_; ++row) {
+      for (int i = 0; i < n_; ++i) A_[static_cast<size_t>((4 + row) * nv + i)] = 0.0;
+      bupper_[static_cast<size_t>(nv + 4 + row)] = kDaqpInfinity;
+    }
+    return true;
+  }
+
+  // DamperRows.rows's reuse rule (everything before _measure): true when the last
+  // measurement's rows, shifted to q, are this cycle's.
+  bool reusable(const Eigen::Map<const Vector>& q) {
+    const Rows& r = rows_;
+    if (!r.loaded) return false;
+    const Vector shift = q - r.q_ref;
+    const double rough = shift.cwiseAbs().dot(lever_);
+    const double rotation = shift.cwiseAbs().sum();
+    const int sections = static_cast<int>(section_joints_.size());
+    auto point = [&](int k) -> Eigen::Vector3d {
+      return k == sections ? Eigen::Vector3d(data_.oMf[tip_].translation())
+                           : Eigen::Vector3d(data_.oMi[section_joints_[k]].translation());
+    };
+    if (rough < r.room_others) {
+      if (rough <= reuse_motion_) return true;
+      double moved = 0.0;
+      for (int k : r.watch) {
+        const Eigen::Vector3d d = point(k) - r.points_ref.segment<3>(3 * k);
+        moved = std::max(moved, d.dot(d));
+      }
+      if (std::sqrt(moved) + radius_ * rotation <= reuse_motion_) return true;
+    }
+    // _section_motion, then the rows' sections and _others_clear.
+    Vector ends(sections + 1), motion(sections);
+    for (int k = 0; k <= sections; ++k) {
+      const Eigen::Vector3d d = point(k) - r.points_ref.segment<3>(3 * k);
+      ends[k] = std::sqrt(d.dot(d));
+    }
+    for (int k = 0; k < sections; ++k) motion[k] = std::max(ends[k], ends[k + 1]) + radius_ * rotation;
+    double moved = 0.0;
+    for (int k : r.sections) moved = std::max(moved, motion[k]);
+    if (!(moved <= reuse_motion_)) return false;
+    for (int k = 0; k < sections; ++k)
+      for (int j = 0; j < r.obstacles; ++j) {
+        const int at = k * r.obstacles + j;
+        if (r.covered[at] == 0.0 && !(r.distance_ref[at] - motion[k] > within_)) return false;
+      }
+    return true;
+  }
+
+  // TipController._scale_limit: s_hi of a move (tip-speed cap, singularity slow-down).
+  double scale_limit(const Eigen::Vector3d& u, double s, double kappa) {
+    const double speed = std::sqrt(u.dot(u));
+    double target = 1.0;
+    if (has_cap_) {
+      int moving = 0;
+      for (int i = 0; i < n_; ++i) moving += rules_.held[i] == 0.0 ? 1 : 0;
+      const double limit = moving <= 1 ? cap_single_ : cap_combined_;
+      target = std::min(target, limit / speed);
+    }
+    kappa_new_ = kappa;
+    if (has_singularity_) {
+      Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
+      for (int i = 0; i < n_; ++i)
+        if (rules_.working[i] != 0.0) gram += J_.col(i) * J_.col(i).transpose();
+      const double k = condition_number(gram);
+      double factor = 1.0;
+      if (k > kappa && k > sing_lower_)
+        factor = k >= sing_upper_ ? 0.0 : (sing_upper_ - k) / (sing_upper_ - sing_lower_);
+      target = std::min(target, factor);
+      kappa_new_ = k;
+    }
+    const double floor = s - cap_deceleration_ * dt_ / speed;
+    return std::min(1.0, std::max({target, floor, 0.0}));
+  }
+
+  // MoveRules.update_weights, into w_.
+  void weights(double t, const Eigen::Map<const Vector>& q) {
+    const Rules& r = rules_;
+    if (!adaptive_) {
+      w_ = T_;
+      return;
+    }
+    const bool ramping = t < r.ramp_end || r.any_decelerating;
+    for (int i = 0; i < n_; ++i) {
+      double S = T_[i];
+      if (ramping) {
+        const bool on = (t - r.switched_on[i]) < ramp_time_ || r.decelerating[i] != 0.0;
+        S = (on ? 1.0 : 0.0) * T_[i] + T_[i];
+      }
+      double w = std::max(std::abs(r.boundary[i] - q[i]), on_boundary_);
+      w = r.span[i] / w;
+      w *= S;
+      w_[i] = std::min(w, max_weight_);
+    }
+  }
+
+  // CycleQP.solve_task (task form) and _Workspace.solve, with every answer checked.
+  bool solve(const Eigen::Vector3d& u, double s_hi, bool maximise) {
+    const int nv = n_ + 1;
+    for (int i = 0; i < n_; ++i) H_[static_cast<size_t>(i * nv + i)] = w_[i];
+    const double price = maximise ? -scale_price_ : scale_price_;
+    const bool f_changed = f_[static_cast<size_t>(n_)] != price;
+    f_[static_cast<size_t>(n_)] = price;
+    for (int r = 0; r < 3; ++r) {
+      for (int i = 0; i < n_; ++i) A_[static_cast<size_t>(r * nv + i)] = J_(r, i);
+      A_[static_cast<size_t>(r * nv + n_)] = -u[r];
+    }
+    for (int i = 0; i < n_; ++i) {
+      blower_[static_cast<size_t>(i)] = lo_[i];
+      bupper_[static_cast<size_t>(i)] = hi_[i];
+    }
+    bupper_[static_cast<size_t>(n_)] = s_hi;
+    const int flag = work_ != nullptr ? update(f_changed) : setup();
+    if (flag < 0) {
+      reset();
+      return false;
+    }
+    DAQPResult result{};
+    result.x = x_.data();
+    result.lam = lam_.data();
+    daqp_solve(&result, work_);
+    has_solved_ = true;
+    if (result.exitflag != 1 || !within()) {
+      reset();  // a doubtful answer never warm-starts the next solve
+      return false;
+    }
+    for (int i = 0; i < nv; ++i)
+      x_[i] = std::max(std::min(x_[i], bupper_[static_cast<size_t>(i)]),
+                       blower_[static_cast<size_t>(i)]);
+    return true;
+  }
+
+  // _Workspace._within: x within its bounds and its rows within theirs (BOUND_SLACK).
+  bool within() const {
+    const int nv = n_ + 1, nrows = 4 + m_rows_;
+    for (int i = 0; i < nv; ++i) {
+      if (!(x_[i] >= blower_[static_cast<size_t>(i)] - bound_slack_ &&
+            x_[i] <= bupper_[static_cast<size_t>(i)] + bound_slack_))
+        return false;
+    }
+    for (int r = 0; r < nrows; ++r) {
+      double row = 0.0;
+      for (int i = 0; i < nv; ++i) row += A_[static_cast<size_t>(r * nv + i)] * x_[i];
+      if (!(row >= blower_[static_cast<size_t>(nv + r)] - bound_slack_ &&
+            row <= bupper_[static_cast<size_t>(nv + r)] + bound_slack_))
+        return false;
+    }
+    return true;
+  }
+
+  void fill_problem() {
+    const int nv = n_ + 1;
+    qp_.n = nv;
+    qp_.m = nv + 4 + m_rows_;
+    qp_.ms = nv;
+    qp_.H = H_.data();
+    qp_.f = f_.data();
+    qp_.A = A_.data();
+    qp_.bupper = bupper_.data();
+    qp_.blower = blower_.data();
+    qp_.break_points = nullptr;
+    qp_.nh = 0;
+    qp_.problem_type = 0;
+  }
+
+  // daqp.Model.setup, then the controller's settings (primal_tol).
+  int setup() {
+    reset();
+    work_ = static_cast<DAQPWorkspace*>(calloc(1, sizeof(DAQPWorkspace)));
+    allocate_daqp_settings(work_);
+    std::fill(sense_.begin(), sense_.end(), 0);
+    for (int r = 0; r < 3; ++r) sense_[static_cast<size_t>(n_ + 1 + r)] = kDaqpEquality;
+    fill_problem();
+    qp_.sense = sense_.data();
+    c_float setup_time = 0.0;
+    const int flag = setup_daqp_main(&qp_, work_, &setup_time, 0);
+    if (flag < 0) {
+      free(work_);  // setup_daqp freed the settings on failure
+      work_ = nullptr;
+      return flag;
+    }
+    has_model_ = true;
+    has_solved_ = false;
+    work_->settings->primal_tol = primal_tol_;
+    return flag;
+  }
+
+  // daqp.Model.update(H, f if changed, A, bupper, blower): the last working set warm-starts.
+  int update(bool f_changed) {
+    fill_problem();
+    qp_.sense = has_solved_ ? work_->sense : sense_.data();
+    int mask = DAQP_UPDATE_Rinv | DAQP_UPDATE_M | DAQP_UPDATE_d | DAQP_UPDATE_sense;
+    if (f_changed) mask |= DAQP_UPDATE_v;
+    return daqp_update_ldp(mask, work_, &qp_);
+  }
+
+  void reset() {
+    if (work_ != nullptr) {
+      if (has_model_) {
+        free_daqp_workspace(work_);
+        free_daqp_ldp(work_);
+      } else if (work_->settings != nullptr) {
+        free(work_->settings);
+      }
+      free(work_);
+      work_ = nullptr;
+    }
+    has_model_ = has_solved_ = false;
+  }
+
+  // TipController._finish without the rules' calls: the results into the bound buffers;
+  // the flags say which MoveRules calls the Python side makes.
+  int finish(const Eigen::Map<const Vector>& q, const Eigen::Map<const Vector>& qd,
+             const Vector& step, const Eigen::Vector3d& target, bool moving) {
+    double* q_out = out_q_.data();
+    double* qd_out = out_qd_.data();
+    double* acc = out_acc_.data();
+    const Eigen::Vector3d tip = J_ * step;
+    for (int i = 0; i < n_; ++i) {
+      q_out[i] = std::max(std::min(q[i] + step[i] * dt_, upper_[i]), lower_[i]);
+      qd_out[i] = step[i];
+      acc[i] = (step[i] - qd[i]) / dt_;
+      out_lo_.data()[i] = lo_[i];
+      out_hi_.data()[i] = hi_[i];
+    }
+    for (int r = 0; r < 3; ++r) {
+      out_tip_.data()[r] = tip[r];
+      out_target_.data()[r] = target[r];
+      for (int i = 0; i < n_; ++i) out_J_.data()[r * n_ + i] = J_(r, i);
+    }
+    if (!moving) return 0;
+    const Rules& r = rules_;
+    for (int i = 0; i < n_; ++i)
+      if (r.watch_lock[i] != 0.0 && step[i] != 0.0) return kLock | kSwitch;
+    double margin = -INFINITY;
+    for (int i = 0; i < n_; ++i) margin = std::max(margin, (q_out[i] - r.watch_at[i]) * r.watch_sign[i]);
+    return margin < 0.0 && !r.any_decelerating ? 0 : kSwitch;
+  }
+
+  pinocchio::Model model_;
+  pinocchio::FrameIndex tip_;
+  pinocchio::Data data_;
+  int n_;
+  pinocchio::Data::Matrix6x J6_;
+  Eigen::MatrixXd J_;
+  Vector lower_, upper_, v_max_, a_dt_, free_lo_, free_hi_, c_, T_, lever_;
+  Vector lo_, hi_, w_, q_;
+  double dt_ = 0.01, pump_flow_ = 0.0, deadband_ = 0.0, cos_tolerance_ = 1.0;
+  double tracking_tolerance_ = 0.01, cap_single_ = 0.0, cap_combined_ = 0.0, cap_slew_ = 0.0;
+  double sing_lower_ = 0.0, sing_upper_ = 0.0, cap_deceleration_ = 0.0, ramp_time_ = 0.0;
+  double on_boundary_ = 0.0, max_weight_ = 0.0, scale_price_ = 0.0, scale_curvature_ = 0.0;
+  double bound_slack_ = 0.0, primal_tol_ = 0.0, row_scale_ = 0.0, reuse_motion_ = 0.0;
+  double within_ = 0.0, radius_ = 0.0, kappa_new_ = 0.0;
+  bool has_cap_ = false, has_singularity_ = false, adaptive_ = true, has_field_ = false;
+  int slew_ = -1, m_rows_ = 0;
+  std::vector<int> section_joints_;
+  Rules rules_;
+  Rows rows_;
+  Out1 out_q_, out_qd_, out_acc_, out_tip_, out_target_, out_lo_, out_hi_, out_w_;
+  Out2 out_J_;
+  bool bound_ = false;
+  std::vector<double> H_, f_, A_, bupper_, blower_, x_, lam_;
+  std::vector<int> sense_;
+  DAQPWorkspace* work_ = nullptr;
+  DAQPProblem qp_{};
+  bool has_model_ = false, has_solved_ = false;
+};
+
+}  // namespace
+
+NB_MODULE(_control_kernel, m) {
+  m.doc() = "boomplan's compiled control step (TipController.step's plain cycle)";
+  m.attr("FALLBACK") = static_cast<int>(kFallback);
+  m.attr("LOCK") = static_cast<int>(kLock);
+  m.attr("SWITCH") = static_cast<int>(kSwitch);
+  nb::class_<ControlKernel>(m, "ControlKernel")
+      .def(nb::init<const std::vector<int>&, const std::vector<int>&, const Array2&,
+                    const Array2&, const Array1&, const Array1&, int, const Array2&,
+                    const nb::dict&>(),
+           nb::arg("parents"), nb::arg("kinds"), nb::arg("axes"), nb::arg("placements"),
+           nb::arg("lower"), nb::arg("upper"), nb::arg("tip_parent"), nb::arg("tip_placement"),
+           nb::arg("constants"))
+      .def("bind", &ControlKernel::bind)
+      .def("load_rules", &ControlKernel::load_rules)
+      .def("load_rows", &ControlKernel::load_rows)
+      .def("cycle", &ControlKernel::cycle);
+}

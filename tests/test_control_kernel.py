@@ -1,0 +1,106 @@
+"""The compiled control step (boomplan.control.kernel) against the Python path, cycle by cycle.
+
+The Python path is the reference: with ``BOOMPLAN_KERNEL=0`` every cycle runs in
+Python; by default the plain cycles run in ``boomplan._control_kernel``. Both
+replay the same sessions, and every cycle's q, q̇, acceleration, tip velocity,
+scale, status, reason, working set and events must agree (to DAQP's tolerance:
+the QPs are strictly convex, so their answers are unique).
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import boomplan
+from boomplan.control.kernel import control_kernel_available
+from boomplan.planning.kernel import KERNEL_ENV
+
+pytestmark = pytest.mark.skipif(
+    not control_kernel_available(), reason="the compiled control step is not built (or is off)"
+)
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+
+#: Largest difference allowed between the two paths (rad, rad/s, m/s).
+AGREE = 1e-10
+
+
+@pytest.fixture(scope="module")
+def bench():
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        yield importlib.import_module("teleop")
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+
+
+def _replay(make, commands, monkeypatch, compiled: bool):
+    with monkeypatch.context() as patch:
+        if not compiled:
+            patch.setenv(KERNEL_ENV, "0")
+        controller = make()
+    assert controller.compiled is compiled
+    return controller, [controller.step(v) for v in commands]
+
+
+def _compare(python_steps, compiled_steps) -> None:
+    assert len(python_steps) == len(compiled_steps)
+    for k, (a, b) in enumerate(zip(python_steps, compiled_steps, strict=True)):
+        where = f"cycle {k}"
+        assert a.status is b.status, (where, a.status, b.status, a.reason, b.reason)
+        assert a.working == b.working, where
+        assert a.events == b.events, where
+        assert a.reason == b.reason, where
+        assert a.move == b.move, where
+        for name in ("q", "velocity", "acceleration", "tip_velocity", "target"):
+            diff = float(np.abs(getattr(a, name) - getattr(b, name)).max())
+            assert diff <= AGREE * (100.0 if name == "acceleration" else 1.0), (where, name, diff)
+        assert abs(a.scale - b.scale) <= AGREE, where
+        assert abs(a.flow - b.flow) <= AGREE, where
+        assert a.time == b.time, where
+
+
+def test_the_benchmark_session_equals_the_python_path(bench, monkeypatch):
+    """The whole 60 s session of benchmarks/teleop.py (wall, pump budget, limits)."""
+    boom = boomplan.paper_boom()
+    _times, commands = bench.session()
+    _, python_steps = _replay(lambda: bench.controller(boom), commands, monkeypatch, False)
+    controller, compiled_steps = _replay(
+        lambda: bench.controller(boom), commands, monkeypatch, True
+    )
+    _compare(python_steps, compiled_steps)
+    kernel = controller._compiled
+    # Most cycles ran compiled (the rest: phase changes, coal refreshes, limited scales).
+    assert kernel.cycles > kernel.fallbacks, (kernel.cycles, kernel.fallbacks)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"method": "wni", "tip_speed_cap": "asme", "pump_flow": math.inf},
+        {"method": "ni", "singularity": None, "max_working": None},
+        {"tip_speed_cap": "asme", "obstacles": (), "ramp_time": 1.0},
+    ],
+)
+def test_other_settings_equal_the_python_path(bench, monkeypatch, options):
+    """Other methods, the ASME cap, no budget, no obstacles: 20 s of the session."""
+    boom = boomplan.paper_boom()
+    _times, commands = bench.session(20.0)
+    options = dict(options)
+    obstacles = options.pop("obstacles", bench.wall())
+
+    def make():
+        return boomplan.TipController(
+            boom, bench.start_pose(boom), obstacles=obstacles, clearance=0.5, **options
+        )
+
+    _, python_steps = _replay(make, commands, monkeypatch, False)
+    controller, compiled_steps = _replay(make, commands, monkeypatch, True)
+    _compare(python_steps, compiled_steps)
+    assert controller._compiled.cycles > 0
