@@ -74,7 +74,10 @@ target_include_directories(_control_kernel SYSTEM PRIVATE
   "${PINOCCHIO_INCLUDE_DIR}" "${EIGEN3_INCLUDE_DIR}" "${BOOST_INCLUDE_DIR}")
 get_target_property(_kernel_definitions _newton_kernel COMPILE_DEFINITIONS)
 target_compile_definitions(_control_kernel PRIVATE ${_kernel_definitions})
-target_link_libraries(_control_kernel PRIVATE daqp_vendored "${PINOCCHIO_DEFAULT_LIBRARY}")
+# coal (libcoal of the libcoal wheel, which the `coal` Python bindings run on) measures the
+# section-obstacle distances when the damper rows cannot be reused.
+find_library(COAL_LIBRARY coal PATHS "${CMEEL_PREFIX}/lib" NO_DEFAULT_PATH REQUIRED)
+target_link_libraries(_control_kernel PRIVATE daqp_vendored "${PINOCCHIO_DEFAULT_LIBRARY}" "${COAL_LIBRARY}")
 target_link_options(_control_kernel PRIVATE "LINKER:-rpath-link,${CMEEL_PREFIX}/lib")
 set_target_properties(_control_kernel PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS _control_kernel LIBRARY DESTINATION boomplan)

@@ -9,14 +9,19 @@
 // solved by DAQP (vendored C sources, warm-started, answers checked against their bounds
 // and rows, then clipped), the status, and the integration of q.
 //
+// When the rows cannot be reused it measures afresh as DamperRows._measure does (coal's
+// C++ API on the same capsules and obstacle shapes; its distances are those the Python
+// bindings give), and the Python side copies the measurement back when it next needs it.
+//
 // It mutates no Python state: it writes its results into buffers the Python side bound
 // at construction and answers a code. Everything rare is left to the Python path (the
 // reference), which then runs the whole cycle itself: a phase change (a move's start, a
-// stop, a new direction, at rest), an obstacle distance refresh (coal), a failed or
-// doubtful solve, waking dormant joints, a scale held below 1 by the limits (its reason
-// in words), the slack form. Rules (working set, directions) and obstacle measurements
-// are loaded from Python when they change. Units: SI, radians.
+// stop, a new direction, at rest), the first obstacle measurement, a failed or doubtful
+// solve, waking dormant joints, a scale held below 1 by the limits (its reason in words),
+// the slack form. Rules (working set, directions) and Python's obstacle measurements are
+// loaded when they change. Units: SI, radians.
 
+#include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/tuple.h>
@@ -27,8 +32,14 @@
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/multibody.hpp>
 
+#include <coal/collision_data.h>
+#include <coal/distance.h>
+#include <coal/shape/geometric_shapes.h>
+
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <memory>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -57,9 +68,10 @@ constexpr double kDaqpInfinity = 1e30;
 
 // Answers of cycle(): a status of the cycle done here, or kFallback (nothing changed:
 // the Python path runs the cycle).
-enum Status { kFallback = -1, kIdle = 0, kTracking = 1, kDeadband = 2, kBraking = 3 };
+enum Status { kFallback = -1, kIdle = 0, kTracking = 1, kDeadband = 2, kBraking = 3, kLimited = 4 };
 // Flags of a cycle done here: the Python side calls MoveRules.lock_moved / switch.
-enum Flag { kLock = 1, kSwitch = 2 };
+// kMeasured: the kernel measured the obstacle distances (DamperRows' copy is behind).
+enum Flag { kLock = 1, kSwitch = 2, kMeasured = 4 };
 enum Phase { kPhaseIdle = 0, kPhaseMoving = 1, kPhaseBraking = 2 };
 
 Vector vec(const nb::dict& d, const char* key) {
@@ -137,20 +149,38 @@ double condition_number(const Eigen::Matrix3d& M) {
   return std::sqrt(largest / smallest);
 }
 
-// The rules of the current move (MoveRules and TipController._lock_masks(False)).
+// The bounds of the direction locks and the held and pending joints of a move
+// (TipController._lock_masks(wake)).
+struct Masks {
+  Vector dir_lo, dir_hi, c_held, c_pending, budget_row, v_hi, v_lo, held, pending;  // 0/1
+  bool any_held = true, any_pending = false;
+};
+
+// The rules of the current move (MoveRules, and its masks without and with the dormant
+// joints woken).
 struct Rules {
-  Vector dir_lo, dir_hi, c_held, c_pending, budget_row, v_hi, v_lo;
-  Vector held, pending, working, watch_lock;  // 0/1
+  Masks base, wake;
+  Vector working, watch_lock;  // 0/1
   Vector switched_on, boundary, span, decelerating, watch_at, watch_sign;
-  bool any_held = true, any_pending = false, any_dormant = false, any_decelerating = false;
+  bool any_dormant = false, any_decelerating = false;
   double ramp_end = 0.0;
   bool loaded = false;
 };
 
 // The last obstacle measurement (DamperRows): what its reuse rule needs.
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// A section–obstacle pair within the band (boomplan.obstacles.Proximity).
+struct Pair {
+  int section = 0, obstacle = 0;
+  double distance = 0.0;
+  Eigen::Vector3d point, normal;
+};
+
 struct Rows {
   Vector q_ref, h, points_ref, distance_ref, covered;  // points (S+1) x 3, distances S x O
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> G;
+  RowMatrix G;
+  std::vector<Pair> pairs;  // of the kernel's own measurements (for the copy back)
   std::vector<int> watch, sections;
   double room_others = -INFINITY;
   int obstacles = 0;
@@ -194,7 +224,10 @@ class ControlKernel {
   // The Python buffers the results go to: q, q̇, acceleration, tip velocity (new each
   // cycle's values), the target, J (3 x n), lo, hi, the rules' weights.
   void bind(Out1 q, Out1 qd, Out1 acc, Out1 tip, Out1 target, Out2 J, Out1 lo, Out1 hi,
-            Out1 weights) {
+            Out1 weights, Out1 reason) {
+    out_reason_ = reason;
+    if (reason.shape(0) != static_cast<size_t>(n_ + 2 + m_rows_))
+      throw std::invalid_argument("control kernel: reason buffer shape");
     out_q_ = q;
     out_qd_ = qd;
     out_acc_ = acc;
@@ -213,15 +246,8 @@ class ControlKernel {
   // The current move's rules (after any change of MoveRules.version).
   void load_rules(const nb::dict& d) {
     Rules& r = rules_;
-    r.dir_lo = vec(d, "dir_lo");
-    r.dir_hi = vec(d, "dir_hi");
-    r.held = vec(d, "held");
-    r.pending = vec(d, "pending");
-    r.c_held = vec(d, "c_held");
-    r.c_pending = vec(d, "c_pending");
-    r.budget_row = vec(d, "budget_row");
-    r.v_hi = vec(d, "v_hi");
-    r.v_lo = vec(d, "v_lo");
+    load_masks(nb::cast<nb::dict>(d["base"]), r.base);
+    load_masks(nb::cast<nb::dict>(d["wake"]), r.wake);
     r.working = vec(d, "working");
     r.watch_lock = vec(d, "watch_lock");
     r.switched_on = vec(d, "switched_on");
@@ -230,12 +256,24 @@ class ControlKernel {
     r.decelerating = vec(d, "decelerating");
     r.watch_at = vec(d, "watch_at");
     r.watch_sign = vec(d, "watch_sign");
-    r.any_held = num(d, "any_held") != 0.0;
-    r.any_pending = num(d, "any_pending") != 0.0;
     r.any_dormant = num(d, "any_dormant") != 0.0;
     r.any_decelerating = r.decelerating.any();
     r.ramp_end = num(d, "ramp_end");
     r.loaded = true;
+  }
+
+  static void load_masks(const nb::dict& d, Masks& m) {
+    m.dir_lo = vec(d, "dir_lo");
+    m.dir_hi = vec(d, "dir_hi");
+    m.held = vec(d, "held");
+    m.pending = vec(d, "pending");
+    m.c_held = vec(d, "c_held");
+    m.c_pending = vec(d, "c_pending");
+    m.budget_row = vec(d, "budget_row");
+    m.v_hi = vec(d, "v_hi");
+    m.v_lo = vec(d, "v_lo");
+    m.any_held = num(d, "any_held") != 0.0;
+    m.any_pending = num(d, "any_pending") != 0.0;
   }
 
   // The last obstacle measurement of DamperRows (after each of its _measure calls).
@@ -255,6 +293,7 @@ class ControlKernel {
     r.sections = ints(d, "sections");
     r.room_others = num(d, "room_others");
     r.obstacles = static_cast<int>(num(d, "obstacles"));
+    r.pairs.clear();
     r.loaded = true;
   }
 
@@ -266,8 +305,12 @@ class ControlKernel {
                                                              const Array1& move_dir,
                                                              const Array1& brake, double s,
                                                              double t, double kappa, int phase) {
-    const auto fallback = std::make_tuple(static_cast<int>(kFallback), 0.0, 0.0, 0.0, 0, 0.0);
-    if (!bound_ || !rules_.loaded) return fallback;
+    measured_now_ = false;
+    const auto fallback = [this] {
+      return std::make_tuple(static_cast<int>(kFallback), 0.0, 0.0, 0.0,
+                             measured_now_ ? static_cast<int>(kMeasured) : 0, 0.0);
+    };
+    if (!bound_ || !rules_.loaded) return fallback();
     const Eigen::Map<const Vector> q(q_in.data(), n_), qd(qd_in.data(), n_);
     const Eigen::Map<const Eigen::Vector3d> v(v_in.data()), dir(move_dir.data());
     const double speed = std::sqrt(v.dot(v));
@@ -275,11 +318,11 @@ class ControlKernel {
     for (int i = 0; i < n_; ++i) at_rest = at_rest && std::abs(qd[i]) <= a_dt_[i] * (1.0 + 1e-9);
     // TipController._advance_phase: any change of phase is the Python path's.
     if (phase == kPhaseMoving) {
-      if (speed <= deadband_ || v.dot(dir) < speed * cos_tolerance_) return fallback;
+      if (speed <= deadband_ || v.dot(dir) < speed * cos_tolerance_) return fallback();
     } else if (phase == kPhaseBraking) {
-      if (at_rest) return fallback;
+      if (at_rest) return fallback();
     } else if (speed > deadband_ && at_rest) {
-      return fallback;
+      return fallback();
     }
     kinematics(q);
     const bool moving = phase == kPhaseMoving;
@@ -289,16 +332,33 @@ class ControlKernel {
     int status = kIdle;
     double s_new = 0.0, share = 0.0;
     if (phase != kPhaseIdle) {
-      bounds(q, qd);
+      const Masks* masks = &rules_.base;
+      bounds(q, qd, *masks);
       double budget = 0.0;
-      if (!budget_and_rows(q, budget)) return fallback;
+      if (!budget_and_rows(q, budget, *masks, true)) return fallback();
       const Eigen::Map<const Eigen::Vector3d> brake_line(brake.data());
       const Eigen::Vector3d line = moving ? target : Eigen::Vector3d(brake_line);
       const double s_hi = moving ? scale_limit(target, s, kappa) : 1.0;
       weights(t, q);
-      if (!solve(line, s_hi, moving)) return fallback;
-      const Eigen::Map<const Vector> x(x_.data(), n_ + 1);
-      if (moving && rules_.any_dormant && !(x[n_] >= s_hi - 1e-9)) return fallback;  // wake
+      if (solve(line, s_hi, moving) != kSolved) return fallback();
+      Vector x = Eigen::Map<const Vector>(x_.data(), n_ + 1);
+      if (moving && rules_.any_dormant && !(x[n_] >= s_hi - 1e-9)) {
+        // TipController._wake_dormant: again with the dormant joints free, kept if it
+        // reaches a larger s; else the bounds of the first solve again.
+        bounds(q, qd, rules_.wake);
+        double woken_budget = 0.0;
+        budget_and_rows(q, woken_budget, rules_.wake, false);
+        const int woken = solve(line, s_hi, true);
+        if (woken == kDoubtful) return fallback();
+        if (woken == kSolved && x_[static_cast<size_t>(n_)] > x[n_] + 1e-9) {
+          x = Eigen::Map<const Vector>(x_.data(), n_ + 1);
+          masks = &rules_.wake;
+          budget = woken_budget;
+        } else {
+          bounds(q, qd, *masks);
+          budget_and_rows(q, budget, *masks, false);
+        }
+      }
       step = x.head(n_);
       s_new = x[n_];
       if (!moving) {
@@ -309,14 +369,39 @@ class ControlKernel {
         share = std::sqrt(across.dot(across) / v.dot(v));
         status = share <= tracking_tolerance_ ? kTracking : kDeadband;
       } else {
-        return fallback;  // limited: its reason in words is the Python path's
+        status = kLimited;  // the reason's facts for TipController._reason_words
+        share = cap_target_;
+        reason(step, qd, s_new, s_hi, *masks, budget);
       }
       if (moving) kappa = kappa_new_;
       if (adaptive_)  // MoveRules.update_weights writes rules.weights in place
         for (int i = 0; i < n_; ++i) out_w_.data()[i] = w_[i];
     }
-    return std::make_tuple(status, s_new, kappa, share, finish(q, qd, step, target, moving),
-                           c_.dot(step.cwiseAbs()));
+    const int flags = finish(q, qd, step, target, moving) | (measured_now_ ? kMeasured : 0);
+    return std::make_tuple(status, s_new, kappa, share, flags, c_.dot(step.cwiseAbs()));
+  }
+
+  // The kernel's last obstacle measurement, for DamperRows: q_ref, end points, distances,
+  // covered pairs, sections, watched points, room of the others, G, h, and the pairs
+  // (sections, obstacles, distances, witness points, normals).
+  std::tuple<Vector, Vector, Vector, Vector, std::vector<int>, std::vector<int>, double,
+             RowMatrix, Vector, std::vector<int>, std::vector<int>, Vector, RowMatrix, RowMatrix>
+  rows_state() const {
+    const Rows& r = rows_;
+    const auto k = static_cast<long>(r.pairs.size());
+    std::vector<int> sections(static_cast<size_t>(k)), obstacles(static_cast<size_t>(k));
+    Vector distances(k);
+    RowMatrix points(k, 3), normals(k, 3);
+    for (long i = 0; i < k; ++i) {
+      const Pair& p = r.pairs[static_cast<size_t>(i)];
+      sections[static_cast<size_t>(i)] = p.section;
+      obstacles[static_cast<size_t>(i)] = p.obstacle;
+      distances[i] = p.distance;
+      points.row(i) = p.point.transpose();
+      normals.row(i) = p.normal.transpose();
+    }
+    return {r.q_ref,  r.points_ref, r.distance_ref, r.covered, r.sections, r.watch,
+            r.room_others, r.G, r.h, sections, obstacles, distances, points, normals};
   }
 
  private:
@@ -345,6 +430,7 @@ class ControlKernel {
     ramp_time_ = num(c, "ramp_time");
     on_boundary_ = num(c, "on_boundary");
     max_weight_ = num(c, "max_weight");
+    active_ = num(c, "active");
     scale_price_ = num(c, "scale_price");
     scale_curvature_ = num(c, "scale_curvature");
     bound_slack_ = num(c, "bound_slack");
@@ -357,6 +443,8 @@ class ControlKernel {
     radius_ = num(c, "radius");
     lever_ = vec(c, "lever");
     section_joints_ = ints(c, "section_joints");
+    can_measure_ = has_field_ && num(c, "can_measure") != 0.0;
+    if (can_measure_) setup_geometry(c);
     if (v_max_.size() != n_ || a_dt_.size() != n_ || T_.size() != n_ || lever_.size() != n_)
       throw std::invalid_argument("control kernel: constant shapes");
   }
@@ -370,9 +458,9 @@ class ControlKernel {
     J_ = J6_.topRows<3>();
   }
 
-  // TipController._bounds(accelerate=True, wake=False), into lo_, hi_.
-  void bounds(const Eigen::Map<const Vector>& q, const Eigen::Map<const Vector>& qd) {
-    const Rules& r = rules_;
+  // TipController._bounds(accelerate=True, wake), into lo_, hi_.
+  void bounds(const Eigen::Map<const Vector>& q, const Eigen::Map<const Vector>& qd,
+              const Masks& r) {
     bool free = true;
     for (int i = 0; i < n_; ++i) free = free && q[i] > free_lo_[i] && q[i] < free_hi_[i];
     for (int i = 0; i < n_; ++i) {
@@ -414,8 +502,9 @@ class ControlKernel {
   // TipController._rows_and_budget(fresh=True): the budget's bound (pending joints' largest
   // flow set aside, their bounds scaled) and the damper rows into the task QP; false when
   // the obstacle rows need a fresh measurement.
-  bool budget_and_rows(const Eigen::Map<const Vector>& q, double& budget) {
-    const Rules& r = rules_;
+  // fresh=false: this cycle's rows are in place already (a second solve).
+  bool budget_and_rows(const Eigen::Map<const Vector>& q, double& budget, const Masks& r,
+                       bool fresh) {
     double held_flow = 0.0;
     if (r.any_held) held_flow = r.c_held.dot(lo_.cwiseAbs());
     if (r.any_pending) {
@@ -442,9 +531,14 @@ class ControlKernel {
     const int nv = n_ + 1;
     for (int i = 0; i < n_; ++i) A_[static_cast<size_t>(3 * nv + i)] = r.budget_row[i];
     bupper_[static_cast<size_t>(nv + 3)] = budget;
+    if (!fresh) return true;
     int k = 0;
     if (has_field_) {
-      if (!reusable(q)) return false;
+      if (!reusable(q)) {
+        if (!can_measure_ || !rows_.loaded) return false;
+        measure(q);
+        measured_now_ = true;
+      }
       const Vector shift = q - rows_.q_ref;
       k = static_cast<int>(rows_.h.size());
       for (int row = 0; row < k; ++row) {
@@ -454,6 +548,7 @@ class ControlKernel {
         bupper_[static_cast<size_t>(nv + 4 + row)] = h * row_scale_;
       }
     }
+    k_rows_ = k;
     for (int row = k; row < m_rows_; ++row) {
       for (int i = 0; i < n_; ++i) A_[static_cast<size_t>((4 + row) * nv + i)] = 0.0;
       bupper_[static_cast<size_t>(nv + 4 + row)] = kDaqpInfinity;
@@ -501,13 +596,175 @@ class ControlKernel {
     return true;
   }
 
+  // The capsules of the sections and the obstacles' coal shapes (DamperRows.__init__).
+  void setup_geometry(const nb::dict& c) {
+    const Vector radius = vec(c, "capsule_radius"), length = vec(c, "capsule_length");
+    for (long k = 0; k < radius.size(); ++k) capsules_.emplace_back(radius[k], length[k]);
+    placements_.assign(static_cast<size_t>(radius.size()), coal::Transform3s());
+    const std::vector<int> kinds = ints(c, "obstacle_kinds");
+    const Vector params = vec(c, "obstacle_params"), R = vec(c, "obstacle_rotation"),
+                 t = vec(c, "obstacle_translation");
+    for (size_t j = 0; j < kinds.size(); ++j) {
+      const double* p = params.data() + 4 * j;
+      if (kinds[j] == 0)
+        shapes_.push_back(std::make_shared<coal::Box>(p[0], p[1], p[2]));
+      else if (kinds[j] == 1)
+        shapes_.push_back(std::make_shared<coal::Capsule>(p[0], p[1]));
+      else
+        shapes_.push_back(std::make_shared<coal::Halfspace>(coal::Vec3s(p[0], p[1], p[2]), p[3]));
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rotation(R.data() + 9 * j);
+      where_.emplace_back(coal::Matrix3s(rotation), coal::Vec3s(t.segment<3>(3 * static_cast<long>(j))));
+    }
+    safe_distance_ = num(c, "safe_distance");
+    max_rows_ = static_cast<int>(num(c, "max_rows"));
+    carried_ = vec(c, "carried");
+  }
+
+  Eigen::Vector3d section_point(int k) const {
+    return k == static_cast<int>(section_joints_.size())
+               ? Eigen::Vector3d(data_.oMf[tip_].translation())
+               : Eigen::Vector3d(data_.oMi[section_joints_[k]].translation());
+  }
+
+  // DamperRows._measure (not the first): coal for every pair that can be within the band.
+  void measure(const Eigen::Map<const Vector>& q) {
+    Rows& r = rows_;
+    const int sections = static_cast<int>(section_joints_.size()), O = r.obstacles;
+    Vector points(3 * (sections + 1)), ends(sections + 1);
+    for (int k = 0; k <= sections; ++k) {
+      points.segment<3>(3 * k) = section_point(k);
+      const Eigen::Vector3d d = points.segment<3>(3 * k) - r.points_ref.segment<3>(3 * k);
+      ends[k] = std::sqrt(d.dot(d));
+    }
+    const double rotation = (q - r.q_ref).cwiseAbs().sum();
+    std::vector<Pair> pairs;
+    const Eigen::Vector3d z(0.0, 0.0, 1.0);
+    for (int k = 0; k < sections; ++k) {
+      const double motion = std::max(ends[k], ends[k + 1]) + radius_ * rotation;
+      const Eigen::Vector3d a = points.segment<3>(3 * k), b = points.segment<3>(3 * k + 3);
+      bool placed = false;
+      for (int j = 0; j < O; ++j) {
+        double& reference = r.distance_ref[k * O + j];
+        const double lower = reference - motion;
+        if (lower > within_) {
+          reference = lower;  // still a valid lower bound
+          continue;
+        }
+        coal::Transform3s& placement = placements_[static_cast<size_t>(k)];
+        if (!placed) {
+          placement.setRotation(Eigen::Quaterniond::FromTwoVectors(z, b - a).toRotationMatrix());
+          placement.setTranslation((a + b) * 0.5);
+          placed = true;
+        }
+        result_.clear();
+        const double distance = coal::distance(&capsules_[static_cast<size_t>(k)], placement,
+                                               shapes_[static_cast<size_t>(j)].get(),
+                                               where_[static_cast<size_t>(j)], request_, result_);
+        reference = distance;
+        if (distance <= within_)
+          pairs.push_back(Pair{k, j, distance, result_.nearest_points[0], result_.normal});
+      }
+    }
+    r.q_ref = q;
+    r.points_ref = points;
+    r.covered.setZero(static_cast<long>(sections) * O);
+    std::vector<int> with_rows;
+    for (const Pair& p : pairs) {
+      r.covered[p.section * O + p.obstacle] = 1.0;
+      with_rows.push_back(p.section);
+    }
+    std::sort(with_rows.begin(), with_rows.end());
+    with_rows.erase(std::unique(with_rows.begin(), with_rows.end()), with_rows.end());
+    r.sections = with_rows;
+    r.watch.clear();
+    for (int k : with_rows) {
+      r.watch.push_back(k);
+      r.watch.push_back(k + 1);
+    }
+    std::sort(r.watch.begin(), r.watch.end());
+    r.watch.erase(std::unique(r.watch.begin(), r.watch.end()), r.watch.end());
+    double others = INFINITY;
+    for (long at = 0; at < r.distance_ref.size(); ++at)
+      if (r.covered[at] == 0.0) others = std::min(others, r.distance_ref[at]);
+    r.room_others = others - within_;
+    linearise(pairs);
+  }
+
+  // DamperRows._linearise and _distinct: G, h of the pairs, tightest first.
+  void linearise(const std::vector<Pair>& pairs) {
+    Rows& r = rows_;
+    std::vector<Pair> keep;
+    for (const Pair& p : pairs) {
+      bool repeat = false;
+      for (const Pair& o : keep)
+        repeat = repeat || (o.obstacle == p.obstacle &&
+                            (o.point - p.point).cwiseAbs().maxCoeff() < 1e-3 &&
+                            o.normal.dot(p.normal) > 1.0 - 1e-6);
+      if (!repeat) keep.push_back(p);
+    }
+    if (static_cast<int>(keep.size()) > max_rows_) {
+      std::stable_sort(keep.begin(), keep.end(),
+                       [](const Pair& x, const Pair& y) { return x.distance < y.distance; });
+      keep.resize(static_cast<size_t>(max_rows_));
+    }
+    const auto k = static_cast<long>(keep.size());
+    r.G.setZero(k, n_);
+    r.h.resize(k);
+    const auto& J = data_.J;
+    for (long row = 0; row < k; ++row) {
+      const Pair& p = keep[static_cast<size_t>(row)];
+      const Eigen::Vector3d m = p.point.cross(p.normal);
+      for (int i = 0; i < n_; ++i) {
+        const double linear = p.normal[0] * J(0, i) + p.normal[1] * J(1, i) + p.normal[2] * J(2, i);
+        const double angular = m[0] * J(3, i) + m[1] * J(4, i) + m[2] * J(5, i);
+        r.G(row, i) = carried_[p.section * n_ + i] != 0.0 ? 0.0 : linear + angular;
+      }
+      r.h[row] = p.distance - safe_distance_;
+    }
+    r.pairs = keep;
+  }
+
+  // TipController._reason_codes into the bound buffer: per joint 0 (no bound active),
+  // 1 speed, 2 acceleration, 3 direction, 4 position limit; then the speed cap, the pump
+  // flow, and each obstacle row (1: active).
+  void reason(const Vector& qd, const Eigen::Map<const Vector>& qd_prev, double s, double s_hi,
+              const Masks& m, double budget) {
+    double* out = out_reason_.data();
+    for (int i = 0; i < n_; ++i) {
+      out[i] = 0.0;
+      if (m.held[i] != 0.0) continue;
+      const double tol = active_ * (1.0 + v_max_[i]);
+      const bool at_hi = qd[i] >= hi_[i] - tol, at_lo = qd[i] <= lo_[i] + tol;
+      if (!(at_hi || at_lo)) continue;
+      const double bound = at_hi ? hi_[i] : lo_[i];
+      const double step = qd_prev[i] + (at_hi ? a_dt_[i] : -a_dt_[i]);
+      if (std::abs(bound) >= v_max_[i] - tol)
+        out[i] = 1.0;
+      else if (std::abs(bound - step) <= tol)
+        out[i] = 2.0;
+      else if (std::abs(bound) <= tol)
+        out[i] = 3.0;
+      else
+        out[i] = 4.0;
+    }
+    out[n_] = s >= s_hi - active_ && s_hi < 1.0 ? 1.0 : 0.0;
+    out[n_ + 1] = m.budget_row.dot(qd) >= budget * (1 - 1e-7) ? 1.0 : 0.0;
+    const int nv = n_ + 1;
+    for (int row = 0; row < m_rows_; ++row) {
+      double g = 0.0;
+      for (int i = 0; i < n_; ++i) g += A_[static_cast<size_t>((4 + row) * nv + i)] * qd[i];
+      const double h = bupper_[static_cast<size_t>(nv + 4 + row)];
+      out[n_ + 2 + row] = row < k_rows_ && g >= h - 1e-7 * (1.0 + std::abs(h)) ? 1.0 : 0.0;
+    }
+  }
+
   // TipController._scale_limit: s_hi of a move (tip-speed cap, singularity slow-down).
   double scale_limit(const Eigen::Vector3d& u, double s, double kappa) {
     const double speed = std::sqrt(u.dot(u));
     double target = 1.0;
     if (has_cap_) {
       int moving = 0;
-      for (int i = 0; i < n_; ++i) moving += rules_.held[i] == 0.0 ? 1 : 0;
+      for (int i = 0; i < n_; ++i) moving += rules_.base.held[i] == 0.0 ? 1 : 0;
       const double limit = moving <= 1 ? cap_single_ : cap_combined_;
       target = std::min(target, limit / speed);
     }
@@ -523,6 +780,7 @@ class ControlKernel {
       target = std::min(target, factor);
       kappa_new_ = k;
     }
+    cap_target_ = target;
     const double floor = s - cap_deceleration_ * dt_ / speed;
     return std::min(1.0, std::max({target, floor, 0.0}));
   }
@@ -549,7 +807,8 @@ class ControlKernel {
   }
 
   // CycleQP.solve_task (task form) and _Workspace.solve, with every answer checked.
-  bool solve(const Eigen::Vector3d& u, double s_hi, bool maximise) {
+  enum Solve { kDoubtful = -1, kNotFound = 0, kSolved = 1 };
+  int solve(const Eigen::Vector3d& u, double s_hi, bool maximise) {
     const int nv = n_ + 1;
     for (int i = 0; i < n_; ++i) H_[static_cast<size_t>(i * nv + i)] = w_[i];
     const double price = maximise ? -scale_price_ : scale_price_;
@@ -564,24 +823,34 @@ class ControlKernel {
       bupper_[static_cast<size_t>(i)] = hi_[i];
     }
     bupper_[static_cast<size_t>(n_)] = s_hi;
-    const int flag = work_ != nullptr ? update(f_changed) : setup();
-    if (flag < 0) {
-      reset();
-      return false;
+    // _Workspace.solve: a warm solve that finds nothing is repeated cold once.
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      const bool warm = work_ != nullptr;
+      const int flag = warm ? update(f_changed) : setup();
+      if (flag < 0) {
+        reset();
+        return kDoubtful;
+      }
+      DAQPResult result{};
+      result.x = x_.data();
+      result.lam = lam_.data();
+      daqp_solve(&result, work_);
+      has_solved_ = true;
+      if (result.exitflag != 1) {
+        reset();  // a failed solve never warm-starts the next one
+        if (warm) continue;
+        return kNotFound;
+      }
+      if (!within()) {
+        reset();
+        return kDoubtful;  // the Python path decides (it checks answers after failures only)
+      }
+      for (int i = 0; i < nv; ++i)
+        x_[i] = std::max(std::min(x_[i], bupper_[static_cast<size_t>(i)]),
+                         blower_[static_cast<size_t>(i)]);
+      return kSolved;
     }
-    DAQPResult result{};
-    result.x = x_.data();
-    result.lam = lam_.data();
-    daqp_solve(&result, work_);
-    has_solved_ = true;
-    if (result.exitflag != 1 || !within()) {
-      reset();  // a doubtful answer never warm-starts the next solve
-      return false;
-    }
-    for (int i = 0; i < nv; ++i)
-      x_[i] = std::max(std::min(x_[i], bupper_[static_cast<size_t>(i)]),
-                       blower_[static_cast<size_t>(i)]);
-    return true;
+    return kNotFound;
   }
 
   // _Workspace._within: x within its bounds and its rows within theirs (BOUND_SLACK).
@@ -710,6 +979,18 @@ class ControlKernel {
   std::vector<int> section_joints_;
   Rules rules_;
   Rows rows_;
+  bool can_measure_ = false, measured_now_ = false;
+  std::vector<coal::Capsule> capsules_;
+  std::vector<coal::Transform3s> placements_, where_;
+  std::vector<std::shared_ptr<coal::ShapeBase>> shapes_;
+  coal::DistanceRequest request_;
+  coal::DistanceResult result_;
+  double safe_distance_ = 0.0;
+  int max_rows_ = 0;
+  Vector carried_;
+  Out1 out_reason_;
+  int k_rows_ = 0;
+  double cap_target_ = 1.0, active_ = 1e-7;
   Out1 out_q_, out_qd_, out_acc_, out_tip_, out_target_, out_lo_, out_hi_, out_w_;
   Out2 out_J_;
   bool bound_ = false;
@@ -727,6 +1008,7 @@ NB_MODULE(_control_kernel, m) {
   m.attr("FALLBACK") = static_cast<int>(kFallback);
   m.attr("LOCK") = static_cast<int>(kLock);
   m.attr("SWITCH") = static_cast<int>(kSwitch);
+  m.attr("MEASURED") = static_cast<int>(kMeasured);
   nb::class_<ControlKernel>(m, "ControlKernel")
       .def(nb::init<const std::vector<int>&, const std::vector<int>&, const Array2&,
                     const Array2&, const Array1&, const Array1&, int, const Array2&,
@@ -737,5 +1019,6 @@ NB_MODULE(_control_kernel, m) {
       .def("bind", &ControlKernel::bind)
       .def("load_rules", &ControlKernel::load_rules)
       .def("load_rows", &ControlKernel::load_rows)
-      .def("cycle", &ControlKernel::cycle);
+      .def("cycle", &ControlKernel::cycle)
+      .def("rows_state", &ControlKernel::rows_state);
 }

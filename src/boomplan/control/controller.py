@@ -138,12 +138,22 @@ class ControlStep:
     events: tuple[str, ...]
 
 
+#: Which bound holds a joint (the codes of TipController._reason_codes 1-4), in words.
+_BOUND_WORDS = (
+    "",
+    "at its speed limit",
+    "at its acceleration limit",
+    "held by its direction",
+    "braking for its position limit",
+)
+
 #: The compiled step's status codes (boomplan.control.kernel: IDLE … BRAKING).
 _KERNEL_STATUS = (
     ControlStatus.IDLE,
     ControlStatus.TRACKING,
     ControlStatus.TRACKING,  # DEADBAND: _deadband_verdict decides
     ControlStatus.BRAKING,
+    ControlStatus.LIMITED,
 )
 
 
@@ -233,7 +243,7 @@ class TipController:
         self._qp = CycleQP(boom.nq, self._m_rows)
         self._setup_state()
         # The compiled step (boomplan.control.kernel), None where it does not apply.
-        self._compiled = compiled.new_compiled_step(self, TRACKING_TOLERANCE)
+        self._compiled = compiled.new_compiled_step(self, TRACKING_TOLERANCE, _ACTIVE)
 
     # ------------------------------------------------------------------ set-up
     def _setup_rules(
@@ -460,6 +470,8 @@ class TipController:
             status, reason = self._deadband_verdict(share)
         elif code == compiled.BRAKING:
             reason = "braking to rest"
+        elif code == compiled.LIMITED:
+            status, reason = ControlStatus.LIMITED, self._reason_words(kernel.reason, share)
         q, qd = kernel.q.copy(), kernel.qd.copy()
         self._q, self._qd = q, qd
         self._v_achieved[:] = kernel.tip
@@ -734,9 +746,14 @@ class TipController:
 
     def _reason(self, qd: np.ndarray, s: float, s_hi: float) -> str:
         """Which constraints hold the scale below 1, in words."""
-        names, found = self.boom.joint_names, []
-        if s >= s_hi - _ACTIVE and s_hi < 1.0:
-            found.append(f"speed cap (s ≤ {self._cap_target:.3g})")
+        return self._reason_words(self._reason_codes(qd, s, s_hi), self._cap_target)
+
+    def _reason_codes(self, qd: np.ndarray, s: float, s_hi: float) -> np.ndarray:
+        """The facts of the reason (the compiled step gives the same): per joint 0 (no
+        bound active), 1 speed, 2 acceleration, 3 direction, 4 position limit; then the
+        speed cap, the pump flow and each obstacle row (1: active)."""
+        n, m = self.boom.nq, self._m_rows
+        codes = np.zeros(n + 2 + m)
         tol = _ACTIVE * (1.0 + self.v_max)
         for i in np.flatnonzero(~self._held):
             at_hi, at_lo = qd[i] >= self._hi[i] - tol[i], qd[i] <= self._lo[i] + tol[i]
@@ -745,22 +762,34 @@ class TipController:
             bound = self._hi[i] if at_hi else self._lo[i]
             step = self._qd[i] + (self._a_dt[i] if at_hi else -self._a_dt[i])
             if abs(bound) >= self.v_max[i] - tol[i]:
-                found.append(f"{names[i]} at its speed limit")
+                codes[i] = 1
             elif abs(bound - step) <= tol[i]:
-                found.append(f"{names[i]} at its acceleration limit")
+                codes[i] = 2
             elif abs(bound) <= tol[i]:
-                found.append(f"{names[i]} held by its direction")
+                codes[i] = 3
             else:
-                found.append(f"{names[i]} braking for its position limit")
-        if self._budget_row @ qd >= self._qp.budget * (1 - 1e-7):
-            found.append("pump flow")
-        G, h, pairs = self._rows
+                codes[i] = 4
+        codes[n] = s >= s_hi - _ACTIVE and s_hi < 1.0
+        codes[n + 1] = self._budget_row @ qd >= self._qp.budget * (1 - 1e-7)
+        G, h, _pairs = self._rows
         if len(h):
-            active = G @ qd >= h - 1e-7 * (1.0 + np.abs(h))
-            for k in np.flatnonzero(active):
-                p = pairs[k]
-                label = self.field.obstacles[p.obstacle].label if self.field else ""
-                found.append(f"section {p.section + 1} {p.distance:.2f} m from {label}")
+            codes[n + 2 : n + 2 + len(h)] = G @ qd >= h - 1e-7 * (1.0 + np.abs(h))
+        return codes
+
+    def _reason_words(self, codes: np.ndarray, cap_target: float) -> str:
+        """The reason of :meth:`_reason_codes`'s facts, in words."""
+        names, n, found = self.boom.joint_names, self.boom.nq, []
+        if codes[n]:
+            found.append(f"speed cap (s ≤ {cap_target:.3g})")
+        for i in np.flatnonzero(codes[:n]):
+            found.append(f"{names[i]} {_BOUND_WORDS[int(codes[i])]}")
+        if codes[n + 1]:
+            found.append("pump flow")
+        pairs = self._damper._rows[2] if self._damper is not None else []
+        for k in np.flatnonzero(codes[n + 2 :]):
+            p = pairs[k]
+            label = self.field.obstacles[p.obstacle].label if self.field else ""
+            found.append(f"section {p.section + 1} {p.distance:.2f} m from {label}")
         return "; ".join(dict.fromkeys(found)) or "limits"
 
     def _finish(

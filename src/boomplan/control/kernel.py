@@ -30,16 +30,18 @@ from __future__ import annotations
 import os
 from typing import TYPE_CHECKING, Any
 
+import coal
 import numpy as np
 
 from boomplan.control import qp as cycle_qp
 from boomplan.control.working import MAX_WEIGHT
-from boomplan.obstacles.clearance import REUSE_MOTION
+from boomplan.obstacles.clearance import REUSE_MOTION, Proximity
 from boomplan.planning.kernel import KERNEL_ENV, model_parts
 from boomplan.tolerances import ON_BOUNDARY
 
 if TYPE_CHECKING:  # pragma: no cover
     from boomplan.control.controller import TipController
+    from boomplan.control.rows import DamperRows
 
 __all__ = ["CompiledStep", "control_kernel_available", "new_compiled_step"]
 
@@ -58,22 +60,29 @@ def control_kernel_available() -> bool:
 
 
 #: Codes of the kernel's cycle: idle, tracking, met in full but the move line's deadband
-#: decides (TipController._deadband_verdict), braking; negative: the Python path runs it.
-IDLE, TRACKING, DEADBAND, BRAKING = 0, 1, 2, 3
+#: decides (TipController._deadband_verdict), braking, limited (the facts of its reason in
+#: :attr:`CompiledStep.reason`); negative: the Python path runs it.
+IDLE, TRACKING, DEADBAND, BRAKING, LIMITED = 0, 1, 2, 3, 4
 
-#: Flags of a cycle: MoveRules.lock_moved, MoveRules.switch are due.
-LOCK, SWITCH = 1, 2
+#: Flags of a cycle: MoveRules.lock_moved, MoveRules.switch are due; the kernel measured
+#: the obstacle distances (coal) and DamperRows' copy is behind.
+LOCK, SWITCH, MEASURED = 1, 2, 4
 
 
-def new_compiled_step(ctrl: TipController, tracking_tolerance: float) -> CompiledStep | None:
-    """The compiled step for ``ctrl``, or None (no extension, switched off, other joints)."""
+def new_compiled_step(
+    ctrl: TipController, tracking_tolerance: float, active: float
+) -> CompiledStep | None:
+    """The compiled step for ``ctrl``, or None (no extension, switched off, other joints).
+
+    ``tracking_tolerance`` and ``active`` are the controller's TRACKING_TOLERANCE and _ACTIVE.
+    """
     if not control_kernel_available():
         return None
     parts = model_parts(ctrl.boom)
-    return None if parts is None else CompiledStep(ctrl, parts, tracking_tolerance)
+    return None if parts is None else CompiledStep(ctrl, parts, tracking_tolerance, active)
 
 
-def _constants(ctrl: TipController, tracking_tolerance: float) -> dict[str, Any]:
+def _constants(ctrl: TipController, tracking_tolerance: float, active: float) -> dict[str, Any]:
     """The controller's fixed settings, as the kernel reads them."""
     boom, rules, cap, sing, damper = (
         ctrl.boom,
@@ -108,6 +117,7 @@ def _constants(ctrl: TipController, tracking_tolerance: float) -> dict[str, Any]
         "ramp_time": rules.ramp_time,
         "on_boundary": ON_BOUNDARY,
         "max_weight": MAX_WEIGHT,
+        "active": active,
         "scale_price": cycle_qp.SCALE_PRICE,
         "scale_curvature": cycle_qp.SCALE_CURVATURE,
         "bound_slack": cycle_qp.BOUND_SLACK,
@@ -120,18 +130,76 @@ def _constants(ctrl: TipController, tracking_tolerance: float) -> dict[str, Any]
         "radius": damper._radius if damper else 0.0,
         "lever": damper._lever if damper else np.zeros(n),
         "section_joints": [int(j) for j in boom.section_frames.joint_ids],
+        **_geometry(damper),
+    }
+
+
+def _masks(masks: tuple) -> dict[str, Any]:
+    """TipController._lock_masks's tuple as the kernel reads it."""
+    dir_lo, dir_hi, held, pending, any_held, any_pending, c_held, c_pending, row, hi, lo = masks
+    return {
+        "dir_lo": dir_lo,
+        "dir_hi": dir_hi,
+        "held": held.astype(float),
+        "pending": pending.astype(float),
+        "c_held": c_held,
+        "c_pending": c_pending,
+        "budget_row": row,
+        "v_hi": hi,
+        "v_lo": lo,
+        "any_held": float(any_held),
+        "any_pending": float(any_pending),
+    }
+
+
+def _geometry(damper: DamperRows | None) -> dict[str, Any]:
+    """The sections' capsules and the obstacles' coal shapes, for the kernel's own
+    measurements; ``can_measure`` 0 where a shape is of a kind it does not build."""
+    if damper is None:
+        return {"can_measure": 0.0}
+    kinds, params, rotations, translations = [], [], [], []
+    for shape, where in damper._shapes:
+        if isinstance(shape, coal.Box):
+            kinds.append(0)
+            params.append([*(2.0 * np.asarray(shape.halfSide)), 0.0])
+        elif isinstance(shape, coal.Capsule):
+            kinds.append(1)
+            params.append([shape.radius, 2.0 * shape.halfLength, 0.0, 0.0])
+        elif isinstance(shape, coal.Halfspace):
+            kinds.append(2)
+            params.append([*np.asarray(shape.n), shape.d])
+        else:
+            return {"can_measure": 0.0}
+        rotations.append(np.asarray(where.getRotation()).ravel())
+        translations.append(np.asarray(where.getTranslation()))
+    return {
+        "can_measure": 1.0,
+        "capsule_radius": np.array([c.radius for c in damper._capsules]),
+        "capsule_length": np.array([2.0 * c.halfLength for c in damper._capsules]),
+        "obstacle_kinds": kinds,
+        "obstacle_params": np.ravel(params),
+        "obstacle_rotation": np.ravel(rotations),
+        "obstacle_translation": np.ravel(translations),
+        "safe_distance": damper.field.safe_distance,
+        "max_rows": damper.max_rows,
+        "carried": damper._carried.astype(float).ravel(),
     }
 
 
 class CompiledStep:
     """One controller's compiled cycle (its own Pinocchio Data and DAQP workspace)."""
 
-    def __init__(self, ctrl: TipController, parts: tuple, tracking_tolerance: float) -> None:
+    def __init__(
+        self, ctrl: TipController, parts: tuple, tracking_tolerance: float, active: float
+    ) -> None:
         assert _native is not None
         n = ctrl.boom.nq
-        self._native = _native.ControlKernel(*parts, _constants(ctrl, tracking_tolerance))
+        self._native = _native.ControlKernel(*parts, _constants(ctrl, tracking_tolerance, active))
         #: The kernel's results of the last cycle: q, q̇, acceleration, tip velocity.
         self.q, self.qd, self.acc, self.tip = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(3)
+        #: A limited cycle's facts (TipController._reason_codes): per joint 0-4, the
+        #: speed cap, the pump flow, each obstacle row.
+        self.reason = np.zeros(n + 2 + ctrl._m_rows)
         self._native.bind(
             self.q,
             self.qd,
@@ -142,29 +210,22 @@ class CompiledStep:
             ctrl._lo,
             ctrl._hi,
             ctrl.rules.weights,
+            self.reason,
         )
         self._version = -1
         self._measured = -1
+        #: The kernel measured since DamperRows' state was last copied from it.
+        self._rows_behind = False
         #: Cycles run here, and handed to the Python path (counts, for reports).
         self.cycles = 0
         self.fallbacks = 0
 
     def _load_rules(self, ctrl: TipController) -> None:
         rules = ctrl.rules
-        dir_lo, dir_hi, held, pending, any_held, any_pending, c_held, c_pending, row, hi, lo = (
-            ctrl._lock_masks(False)
-        )
         self._native.load_rules(
             {
-                "dir_lo": dir_lo,
-                "dir_hi": dir_hi,
-                "held": held.astype(float),
-                "pending": pending.astype(float),
-                "c_held": c_held,
-                "c_pending": c_pending,
-                "budget_row": row,
-                "v_hi": hi,
-                "v_lo": lo,
+                "base": _masks(ctrl._lock_masks(False)),
+                "wake": _masks(ctrl._lock_masks(True)),
                 "working": rules.working.astype(float),
                 "watch_lock": (rules.pending | rules.dormant).astype(float),
                 "switched_on": rules.switched_on,
@@ -173,8 +234,6 @@ class CompiledStep:
                 "decelerating": rules.decelerating.astype(float),
                 "watch_at": rules._watch_at,
                 "watch_sign": rules._watch_sign,
-                "any_held": float(any_held),
-                "any_pending": float(any_pending),
                 "any_dormant": float(rules.dormant.any()),
                 "ramp_end": rules._ramp_end,
             }
@@ -201,6 +260,33 @@ class CompiledStep:
         )
         self._measured = damper.measurements
 
+    def _pull_rows(self, ctrl: TipController) -> None:
+        """The kernel's last obstacle measurement into DamperRows (as its _measure leaves it)."""
+        damper = ctrl._damper
+        assert damper is not None
+        q_ref, points, distances, covered, sections, watch, room, G, h, *pairs = (
+            self._native.rows_state()
+        )
+        damper._q_ref = q_ref
+        damper._points_ref[:] = points.reshape(damper._points_ref.shape)
+        damper._distance_ref[:] = distances.reshape(damper._distance_ref.shape)
+        damper._covered[:] = covered.reshape(damper._covered.shape) != 0.0
+        damper._sections = np.array(sections, dtype=int)
+        damper._watch = list(watch)
+        damper._room_others = float(room)
+        section, obstacle, distance, point, normal = pairs
+        damper._rows = (
+            G,
+            h,
+            [
+                Proximity(int(s), int(o), float(d), p, m)
+                for s, o, d, p, m in zip(section, obstacle, distance, point, normal, strict=True)
+            ],
+        )
+        damper.measurements += 1
+        self._measured = damper.measurements
+        self._rows_behind = False
+
     def sync(self, ctrl: TipController) -> None:
         """Load what changed since the last cycle: the rules, an obstacle measurement."""
         if ctrl.rules.version != self._version:
@@ -222,6 +308,12 @@ class CompiledStep:
             v, ctrl._q, ctrl._qd, ctrl._move_dir, ctrl._brake, ctrl._s, ctrl._t, ctrl._kappa,
             ctrl._phase.value,
         )  # fmt: skip
+        if out[4] & MEASURED:
+            self._rows_behind = True
+        if self._rows_behind and (out[0] < 0 or out[0] == LIMITED):
+            # The Python path goes on from the kernel's measurement; a limited cycle's
+            # reason names the pairs of its rows.
+            self._pull_rows(ctrl)
         if out[0] < 0:
             self.fallbacks += 1
             return None
