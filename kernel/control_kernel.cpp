@@ -361,6 +361,9 @@ class ControlKernel {
       }
       step = x.head(n_);
       s_new = x[n_];
+      last_masks_ = masks;
+      last_budget_ = budget;
+      last_s_hi_ = s_hi;
       if (!moving) {
         status = kBraking;
       } else if (s_new >= 1.0 - 1e-9) {
@@ -379,6 +382,33 @@ class ControlKernel {
     }
     const int flags = finish(q, qd, step, target, moving) | (measured_now_ ? kMeasured : 0);
     return std::make_tuple(status, s_new, kappa, share, flags, c_.dot(step.cwiseAbs()));
+  }
+
+  // The last cycle's constraints (white box, for tests): lo, hi, s_hi, the budget row and
+  // its bound, G and h of the obstacle rows in use.
+  std::tuple<Vector, Vector, double, Vector, double, RowMatrix, Vector> constraints() const {
+    const int nv = n_ + 1;
+    RowMatrix G(k_rows_, n_);
+    Vector h(k_rows_);
+    for (int row = 0; row < k_rows_; ++row) {
+      for (int i = 0; i < n_; ++i) G(row, i) = A_[static_cast<size_t>((4 + row) * nv + i)];
+      h[row] = bupper_[static_cast<size_t>(nv + 4 + row)];
+    }
+    const Vector row = last_masks_ != nullptr ? last_masks_->budget_row : Vector::Zero(n_);
+    return {lo_, hi_, last_s_hi_, row, last_budget_, G, h};
+  }
+
+  // The sections, obstacles and distances of the rows' pairs (of the kernel's own last
+  // measurement): what a limited cycle's reason names.
+  std::tuple<std::vector<int>, std::vector<int>, std::vector<double>> pair_facts() const {
+    std::vector<int> sections, obstacles;
+    std::vector<double> distances;
+    for (const Pair& p : rows_.pairs) {
+      sections.push_back(p.section);
+      obstacles.push_back(p.obstacle);
+      distances.push_back(p.distance);
+    }
+    return {sections, obstacles, distances};
   }
 
   // The kernel's last obstacle measurement, for DamperRows: q_ref, end points, distances,
@@ -989,6 +1019,8 @@ class ControlKernel {
   int max_rows_ = 0;
   Vector carried_;
   Out1 out_reason_;
+  const Masks* last_masks_ = nullptr;
+  double last_budget_ = 0.0, last_s_hi_ = 1.0;
   int k_rows_ = 0;
   double cap_target_ = 1.0, active_ = 1e-7;
   Out1 out_q_, out_qd_, out_acc_, out_tip_, out_target_, out_lo_, out_hi_, out_w_;
@@ -1020,5 +1052,7 @@ NB_MODULE(_control_kernel, m) {
       .def("load_rules", &ControlKernel::load_rules)
       .def("load_rows", &ControlKernel::load_rows)
       .def("cycle", &ControlKernel::cycle)
-      .def("rows_state", &ControlKernel::rows_state);
+      .def("rows_state", &ControlKernel::rows_state)
+      .def("pair_facts", &ControlKernel::pair_facts)
+      .def("constraints", &ControlKernel::constraints);
 }

@@ -347,9 +347,9 @@ def test_limited_scale_is_the_largest_the_constraints_allow(bench, boom):
         J, n = boom.position_jacobian(q), boom.nq
         c = np.zeros(n + 1)
         c[n] = -1.0
-        A_ub = [np.r_[controller._budget_row, 0.0]]
-        b_ub = [controller._qp.budget]
-        G, h, _ = controller._rows
+        lo, hi, s_hi, budget_row, budget, G, h = controller.cycle_constraints()
+        A_ub = [np.r_[budget_row, 0.0]]
+        b_ub = [budget]
         for g, bound in zip(G, h, strict=True):
             A_ub.append(np.r_[g, 0.0])
             b_ub.append(bound)
@@ -359,7 +359,7 @@ def test_limited_scale_is_the_largest_the_constraints_allow(bench, boom):
             b_ub=np.array(b_ub),
             A_eq=np.hstack([J, -st.target[:, None]]),
             b_eq=np.zeros(3),
-            bounds=[*zip(controller._lo, controller._hi, strict=True), (0.0, controller._s_hi)],
+            bounds=[*zip(lo, hi, strict=True), (0.0, s_hi)],
             method="highs",
         )
         assert result.status == 0

@@ -244,6 +244,7 @@ class TipController:
         self._setup_state()
         # The compiled step (boomplan.control.kernel), None where it does not apply.
         self._compiled = compiled.new_compiled_step(self, TRACKING_TOLERANCE, _ACTIVE)
+        self._last_compiled = False
 
     # ------------------------------------------------------------------ set-up
     def _setup_rules(
@@ -419,9 +420,27 @@ class TipController:
             )
         if self._compiled is not None:
             done = self._compiled.cycle(self, v)
+            self._last_compiled = done is not None
             if done is not None:
                 return self._commit(v, *done)
         return self._step_python(v)
+
+    def cycle_constraints(self) -> tuple:
+        """The last cycle's QP constraints, as solved (white box, for tests): (lo, hi in
+        rad/s, s_hi, the budget row in m³/rad and its bound in m³/s, G and h in m/s of the
+        obstacle rows in use), from the compiled step if it ran the cycle."""
+        if self._compiled is not None and self._last_compiled:
+            return self._compiled.constraints()
+        G, h, _pairs = self._rows
+        return (
+            self._lo.copy(),
+            self._hi.copy(),
+            self._s_hi,
+            self._budget_row.copy(),
+            self._qp.budget,
+            G,
+            h,
+        )
 
     @property
     def compiled(self) -> bool:
@@ -471,7 +490,8 @@ class TipController:
         elif code == compiled.BRAKING:
             reason = "braking to rest"
         elif code == compiled.LIMITED:
-            status, reason = ControlStatus.LIMITED, self._reason_words(kernel.reason, share)
+            words = self._reason_words(kernel.reason, share, kernel.pair_facts(self))
+            status, reason = ControlStatus.LIMITED, words
         q, qd = kernel.q.copy(), kernel.qd.copy()
         self._q, self._qd = q, qd
         self._v_achieved[:] = kernel.tip
@@ -746,7 +766,9 @@ class TipController:
 
     def _reason(self, qd: np.ndarray, s: float, s_hi: float) -> str:
         """Which constraints hold the scale below 1, in words."""
-        return self._reason_words(self._reason_codes(qd, s, s_hi), self._cap_target)
+        pairs = self._damper._rows[2] if self._damper is not None else []
+        facts = [(p.section, p.obstacle, p.distance) for p in pairs]
+        return self._reason_words(self._reason_codes(qd, s, s_hi), self._cap_target, facts)
 
     def _reason_codes(self, qd: np.ndarray, s: float, s_hi: float) -> np.ndarray:
         """The facts of the reason (the compiled step gives the same): per joint 0 (no
@@ -776,8 +798,11 @@ class TipController:
             codes[n + 2 : n + 2 + len(h)] = G @ qd >= h - 1e-7 * (1.0 + np.abs(h))
         return codes
 
-    def _reason_words(self, codes: np.ndarray, cap_target: float) -> str:
-        """The reason of :meth:`_reason_codes`'s facts, in words."""
+    def _reason_words(
+        self, codes: np.ndarray, cap_target: float, pairs: list[tuple[int, int, float]]
+    ) -> str:
+        """The reason of :meth:`_reason_codes`'s facts, in words; ``pairs``: (section,
+        obstacle, distance in m) of each obstacle row."""
         names, n, found = self.boom.joint_names, self.boom.nq, []
         if codes[n]:
             found.append(f"speed cap (s ≤ {cap_target:.3g})")
@@ -785,11 +810,10 @@ class TipController:
             found.append(f"{names[i]} {_BOUND_WORDS[int(codes[i])]}")
         if codes[n + 1]:
             found.append("pump flow")
-        pairs = self._damper._rows[2] if self._damper is not None else []
         for k in np.flatnonzero(codes[n + 2 :]):
-            p = pairs[k]
-            label = self.field.obstacles[p.obstacle].label if self.field else ""
-            found.append(f"section {p.section + 1} {p.distance:.2f} m from {label}")
+            section, obstacle, distance = pairs[k]
+            label = self.field.obstacles[obstacle].label if self.field else ""
+            found.append(f"section {section + 1} {distance:.2f} m from {label}")
         return "; ".join(dict.fromkeys(found)) or "limits"
 
     def _finish(

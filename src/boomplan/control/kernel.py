@@ -287,6 +287,18 @@ class CompiledStep:
         self._measured = damper.measurements
         self._rows_behind = False
 
+    def constraints(self) -> tuple:
+        """The last cycle's constraints (see TipController.cycle_constraints)."""
+        return tuple(self._native.constraints())
+
+    def pair_facts(self, ctrl: TipController) -> list[tuple[int, int, float]]:
+        """(section, obstacle, distance in m) of each obstacle row of this cycle."""
+        if not self._rows_behind:
+            damper = ctrl._damper
+            pairs = damper._rows[2] if damper is not None else []
+            return [(p.section, p.obstacle, p.distance) for p in pairs]
+        return list(zip(*self._native.pair_facts(), strict=True))
+
     def sync(self, ctrl: TipController) -> None:
         """Load what changed since the last cycle: the rules, an obstacle measurement."""
         if ctrl.rules.version != self._version:
@@ -310,10 +322,8 @@ class CompiledStep:
         )  # fmt: skip
         if out[4] & MEASURED:
             self._rows_behind = True
-        if self._rows_behind and (out[0] < 0 or out[0] == LIMITED):
-            # The Python path goes on from the kernel's measurement; a limited cycle's
-            # reason names the pairs of its rows.
-            self._pull_rows(ctrl)
+        if self._rows_behind and out[0] < 0:
+            self._pull_rows(ctrl)  # the Python path goes on from the kernel's measurement
         if out[0] < 0:
             self.fallbacks += 1
             return None
