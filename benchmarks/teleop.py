@@ -126,6 +126,7 @@ def _replay(boom: boomplan.BoomModel, duration: float) -> dict[str, np.ndarray]:
         out["ours_cpu"][k], out["pink_cpu"][k] = (c1 - c0) / 1e6, (c2 - c1) / 1e6
         statuses.append(step.status.value)
     out["statuses"] = np.array(statuses)
+    out["cycle_counts"] = np.array(ctrl.cycle_counts)
     return out
 
 
@@ -166,12 +167,19 @@ def main(argv: list[str] | None = None) -> int:
     ratio = np.median(best["ours"]) / np.median(best["pink"])
     ratio_cpu = np.median(best["ours_cpu"]) / np.median(best["pink_cpu"])
     moving = len(best["ours"]) - statuses["idle"]
+    compiled_cycles = int(runs[0]["cycle_counts"][0])
     summary = [
         f"median ratio ours / pink: {ratio:.2f} (wall), {ratio_cpu:.2f} (CPU)",
         f"statuses: {dict(statuses)}",
         # The wording readme_figures.py reads (block teleop-fallback).
         f"fallback (accel_limited): {statuses['accel_limited'] / moving:.1%} of moving cycles"
         " (the QP's slack form)",
+        (
+            f"cycles in the compiled step (boomplan._control_kernel): {compiled_cycles} of"
+            f" {len(best['ours'])}, the rest in Python"
+            if compiled_cycles
+            else "compiled step off (BOOMPLAN_KERNEL=0, or not built): every cycle in Python"
+        ),
         f"load average at the end: {load_average()} on {os.cpu_count()} CPUs",
     ]
     n = len(best["ours"])

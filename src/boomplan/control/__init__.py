@@ -7,6 +7,7 @@
 * :mod:`boomplan.control.budget`: the hydraulic budget and the default cylinder sizing.
 * :mod:`boomplan.control.caps`: tip-speed cap (ASME B30.27 figures), singularity slow-down.
 * :mod:`boomplan.control.trace`: command traces in, trajectories out.
+* :mod:`boomplan.control.kernel`: the cycle in the compiled step (C++), Python for the rare.
 """
 
 from boomplan.control.caps import ASME_B30_27, SingularitySlowdown, TipSpeedCap

@@ -245,6 +245,7 @@ class TipController:
         # The compiled step (boomplan.control.kernel), None where it does not apply.
         self._compiled = compiled.new_compiled_step(self, TRACKING_TOLERANCE, _ACTIVE)
         self._last_compiled = False
+        self._python_cycles = 0
 
     # ------------------------------------------------------------------ set-up
     def _setup_rules(
@@ -447,8 +448,14 @@ class TipController:
         """Whether cycles run in the compiled step (:mod:`boomplan.control.kernel`)."""
         return self._compiled is not None
 
+    @property
+    def cycle_counts(self) -> tuple[int, int]:
+        """(cycles run in the compiled step, cycles run in Python) so far."""
+        return (0 if self._compiled is None else self._compiled.cycles), self._python_cycles
+
     def _step_python(self, v: np.ndarray) -> ControlStep:
         """The cycle in Python: the reference, and every cycle the compiled step leaves."""
+        self._python_cycles += 1
         model, data = self._model, self._data
         pin.computeJointJacobians(model, data, self._q)
         pin.updateFramePlacement(model, data, self._tip_id)
