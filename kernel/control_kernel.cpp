@@ -179,7 +179,8 @@ struct Pair {
 
 struct Rows {
   Vector q_ref, h, points_ref, distance_ref, covered;  // points (S+1) x 3, distances S x O
-  RowMatrix G;
+  RowMatrix G;  // max_rows x n, of which the first k rows are in use (h likewise)
+  int k = 0;
   std::vector<Pair> pairs;  // of the kernel's own measurements (for the copy back)
   std::vector<int> watch, sections;
   double room_others = -INFINITY;
@@ -204,6 +205,19 @@ class ControlKernel {
     lo_.setZero(n_);
     hi_.setZero(n_);
     w_.setZero(n_);
+    q_.setZero(n_);
+    step_.setZero(n_);
+    xs_.setZero(n_ + 1);
+    shift_.setZero(n_);
+    const auto sections = static_cast<long>(section_joints_.size());
+    ends_.setZero(sections + 1);
+    motion_.setZero(sections);
+    points_.setZero(3 * (sections + 1));
+    rows_.G.setZero(m_rows_, n_);
+    rows_.h.setZero(m_rows_);
+    pairs_.reserve(static_cast<size_t>(sections) * 8);
+    keep_.reserve(static_cast<size_t>(sections) * 8);
+    with_rows_.reserve(static_cast<size_t>(sections));
     const int nv = n_ + 1, nrows = 4 + m_rows_;
     H_.assign(static_cast<size_t>(nv * nv), 0.0);
     f_.assign(static_cast<size_t>(nv), 0.0);
@@ -280,12 +294,14 @@ class ControlKernel {
   void load_rows(const nb::dict& d) {
     Rows& r = rows_;
     r.q_ref = vec(d, "q_ref");
-    r.h = vec(d, "h");
+    const Vector h = vec(d, "h");
     const auto G = nb::cast<Array2>(d["G"]);
-    r.G = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-        G.data(), static_cast<long>(G.shape(0)), n_);
-    if (G.shape(1) != static_cast<size_t>(n_) || r.G.rows() != r.h.size() || r.h.size() > m_rows_)
+    const auto k = static_cast<long>(G.shape(0));
+    if (G.shape(1) != static_cast<size_t>(n_) || k != h.size() || k > m_rows_)
       throw std::invalid_argument("control kernel: row shapes");
+    r.G.topRows(k) = Eigen::Map<const RowMatrix>(G.data(), k, n_);
+    r.h.head(k) = h;
+    r.k = static_cast<int>(k);
     r.points_ref = vec(d, "points_ref");
     r.distance_ref = vec(d, "distance_ref");
     r.covered = vec(d, "covered");
@@ -328,7 +344,8 @@ class ControlKernel {
     const bool moving = phase == kPhaseMoving;
     Eigen::Vector3d target = Eigen::Vector3d::Zero();
     if (moving) target = dir * v.dot(dir);
-    Vector step = Vector::Zero(n_);
+    Vector& step = step_;
+    step.setZero();
     int status = kIdle;
     double s_new = 0.0, share = 0.0;
     if (phase != kPhaseIdle) {
@@ -341,7 +358,8 @@ class ControlKernel {
       const double s_hi = moving ? scale_limit(target, s, kappa) : 1.0;
       weights(t, q);
       if (solve(line, s_hi, moving) != kSolved) return fallback();
-      Vector x = Eigen::Map<const Vector>(x_.data(), n_ + 1);
+      Vector& x = xs_;
+      x = Eigen::Map<const Vector>(x_.data(), n_ + 1);
       if (moving && rules_.any_dormant && !(x[n_] >= s_hi - 1e-9)) {
         // TipController._wake_dormant: again with the dormant joints free, kept if it
         // reaches a larger s; else the bounds of the first solve again.
@@ -431,7 +449,8 @@ class ControlKernel {
       normals.row(i) = p.normal.transpose();
     }
     return {r.q_ref,  r.points_ref, r.distance_ref, r.covered, r.sections, r.watch,
-            r.room_others, r.G, r.h, sections, obstacles, distances, points, normals};
+            r.room_others, r.G.topRows(r.k), r.h.head(r.k), sections, obstacles, distances,
+            points, normals};
   }
 
  private:
@@ -569,8 +588,8 @@ class ControlKernel {
         measure(q);
         measured_now_ = true;
       }
-      const Vector shift = q - rows_.q_ref;
-      k = static_cast<int>(rows_.h.size());
+      const Vector& shift = shift_ = q - rows_.q_ref;
+      k = rows_.k;
       for (int row = 0; row < k; ++row) {
         for (int i = 0; i < n_; ++i)
           A_[static_cast<size_t>((4 + row) * nv + i)] = rows_.G(row, i);
@@ -591,7 +610,7 @@ class ControlKernel {
   bool reusable(const Eigen::Map<const Vector>& q) {
     const Rows& r = rows_;
     if (!r.loaded) return false;
-    const Vector shift = q - r.q_ref;
+    const Vector& shift = shift_ = q - r.q_ref;
     const double rough = shift.cwiseAbs().dot(lever_);
     const double rotation = shift.cwiseAbs().sum();
     const int sections = static_cast<int>(section_joints_.size());
@@ -609,7 +628,7 @@ class ControlKernel {
       if (std::sqrt(moved) + radius_ * rotation <= reuse_motion_) return true;
     }
     // _section_motion, then the rows' sections and _others_clear.
-    Vector ends(sections + 1), motion(sections);
+    Vector &ends = ends_, &motion = motion_;
     for (int k = 0; k <= sections; ++k) {
       const Eigen::Vector3d d = point(k) - r.points_ref.segment<3>(3 * k);
       ends[k] = std::sqrt(d.dot(d));
@@ -660,14 +679,16 @@ class ControlKernel {
   void measure(const Eigen::Map<const Vector>& q) {
     Rows& r = rows_;
     const int sections = static_cast<int>(section_joints_.size()), O = r.obstacles;
-    Vector points(3 * (sections + 1)), ends(sections + 1);
+    Vector &points = points_, &ends = ends_;
     for (int k = 0; k <= sections; ++k) {
       points.segment<3>(3 * k) = section_point(k);
       const Eigen::Vector3d d = points.segment<3>(3 * k) - r.points_ref.segment<3>(3 * k);
       ends[k] = std::sqrt(d.dot(d));
     }
-    const double rotation = (q - r.q_ref).cwiseAbs().sum();
-    std::vector<Pair> pairs;
+    shift_ = q - r.q_ref;
+    const double rotation = shift_.cwiseAbs().sum();
+    std::vector<Pair>& pairs = pairs_;
+    pairs.clear();
     const Eigen::Vector3d z(0.0, 0.0, 1.0);
     for (int k = 0; k < sections; ++k) {
       const double motion = std::max(ends[k], ends[k + 1]) + radius_ * rotation;
@@ -698,7 +719,8 @@ class ControlKernel {
     r.q_ref = q;
     r.points_ref = points;
     r.covered.setZero(static_cast<long>(sections) * O);
-    std::vector<int> with_rows;
+    std::vector<int>& with_rows = with_rows_;
+    with_rows.clear();
     for (const Pair& p : pairs) {
       r.covered[p.section * O + p.obstacle] = 1.0;
       with_rows.push_back(p.section);
@@ -723,7 +745,8 @@ class ControlKernel {
   // DamperRows._linearise and _distinct: G, h of the pairs, tightest first.
   void linearise(const std::vector<Pair>& pairs) {
     Rows& r = rows_;
-    std::vector<Pair> keep;
+    std::vector<Pair>& keep = keep_;
+    keep.clear();
     for (const Pair& p : pairs) {
       bool repeat = false;
       for (const Pair& o : keep)
@@ -738,8 +761,7 @@ class ControlKernel {
       keep.resize(static_cast<size_t>(max_rows_));
     }
     const auto k = static_cast<long>(keep.size());
-    r.G.setZero(k, n_);
-    r.h.resize(k);
+    r.k = static_cast<int>(k);
     const auto& J = data_.J;
     for (long row = 0; row < k; ++row) {
       const Pair& p = keep[static_cast<size_t>(row)];
@@ -1019,6 +1041,10 @@ class ControlKernel {
   int max_rows_ = 0;
   Vector carried_;
   Out1 out_reason_;
+  // Scratch of the cycle, sized once: a cycle allocates nothing but its result.
+  Vector step_, xs_, shift_, ends_, motion_, points_;
+  std::vector<Pair> pairs_, keep_;
+  std::vector<int> with_rows_;
   const Masks* last_masks_ = nullptr;
   double last_budget_ = 0.0, last_s_hi_ = 1.0;
   int k_rows_ = 0;
