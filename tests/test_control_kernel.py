@@ -104,3 +104,18 @@ def test_other_settings_equal_the_python_path(bench, monkeypatch, options):
     controller, compiled_steps = _replay(make, commands, monkeypatch, True)
     _compare(python_steps, compiled_steps)
     assert controller._compiled.cycles > 0
+
+
+def test_without_the_extension_the_python_path_runs(bench, monkeypatch):
+    """A source tree without the build (no boomplan._control_kernel): every cycle in Python."""
+    import boomplan.control.kernel as compiled
+
+    monkeypatch.setattr(compiled, "_native", None)
+    assert not compiled.control_kernel_available()
+    boom = boomplan.paper_boom()
+    controller = bench.controller(boom)
+    assert not controller.compiled
+    _times, commands = bench.session(2.0)
+    for v in commands:
+        controller.step(v)
+    assert controller.cycle_counts == (0, len(commands))
