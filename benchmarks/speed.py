@@ -6,6 +6,9 @@ hits all of them alike:
 
 * boomplan AWNI-QP (the default: DAQP called natively, warm-started; its Newton
   loops in the compiled kernel, :mod:`boomplan.planning.kernel`, when it is built);
+* the same with the kernel called once per sub-trajectory (``BOOMPLAN_KERNEL_RUNS=0``:
+  the policy between targets in Python, as before the kernel's runs,
+  :mod:`boomplan.planning.kernel_run`);
 * the same on the pure-Python path (``DAQPBackend(kernel=False)``), the reference;
 * boomplan WNI in the closed form (the weighted least-norm step), on the Python
   path (the default) and with the kernel's closed-form step (``BOOMPLAN_KERNEL=all``);
@@ -54,6 +57,7 @@ import boomplan
 from boomplan.io import atomic_write_text
 from boomplan.paper.cases import CASES
 from boomplan.planning.kernel import KERNEL_ENV, kernel_available
+from boomplan.planning.kernel_run import RUNS_ENV
 from boomplan.solvers.persistent import DAQPBackend
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -124,17 +128,29 @@ def python_path_plan(boom, q0, path) -> boomplan.PlanResult:
     return boomplan.plan(boom, q0, path, "awni", step_solver=DAQPBackend(kernel=False))
 
 
-def closed_form_kernel_plan(boom, q0, path) -> boomplan.PlanResult:
-    """WNI in the closed form with the kernel's closed-form step (BOOMPLAN_KERNEL=all)."""
-    before = os.environ.get(KERNEL_ENV)
-    os.environ[KERNEL_ENV] = "all"
+def with_environment(name: str, value: str, fn, *args):
+    """``fn(*args)`` with the environment variable ``name`` set to ``value``."""
+    before = os.environ.get(name)
+    os.environ[name] = value
     try:
-        return boomplan.plan(boom, q0, path, "wni", "closed-form", "wln")
+        return fn(*args)
     finally:
         if before is None:
-            del os.environ[KERNEL_ENV]
+            del os.environ[name]
         else:
-            os.environ[KERNEL_ENV] = before
+            os.environ[name] = before
+
+
+def closed_form_kernel_plan(boom, q0, path) -> boomplan.PlanResult:
+    """WNI in the closed form with the kernel's closed-form step (BOOMPLAN_KERNEL=all)."""
+    return with_environment(
+        KERNEL_ENV, "all", boomplan.plan, boom, q0, path, "wni", "closed-form", "wln"
+    )
+
+
+def per_target_plan(boom, q0, path) -> boomplan.PlanResult:
+    """AWNI-QP with the kernel called per sub-trajectory, no runs (BOOMPLAN_KERNEL_RUNS=0)."""
+    return with_environment(RUNS_ENV, "0", boomplan.plan, boom, q0, path, "awni")
 
 
 def per_path_times(bare: ModuleType, rounds: int) -> dict[str, dict[int, float]]:
@@ -150,6 +166,7 @@ def per_path_times(bare: ModuleType, rounds: int) -> dict[str, dict[int, float]]
         assert np.allclose(q0, q_bare), "bare_loops starts from the paper's pose"
         runs[c] = {
             "AWNI-QP": (boomplan.plan, boom, q0, path, "awni", "qp", "daqp-native"),
+            "AWNI-QP, kernel per target": (per_target_plan, boom, q0, path),
             "AWNI-QP Python path": (python_path_plan, boom, q0, path),
             "WNI closed form": (boomplan.plan, boom, q0, path, "wni", "closed-form", "wln"),
             "WNI closed form, kernel (opt-in)": (closed_form_kernel_plan, boom, q0, path),
@@ -177,8 +194,10 @@ TARGETS = (
     ("AWNI-QP", "bare QP loop", 2.0, "low"),
     ("WNI closed form", "bare WLN loop", 1.5, "low"),
     ("WNI closed form, kernel (opt-in)", "bare WLN loop", 1.5, "low"),
-    # Not an issue target: what the compiled kernel gains over the Python path.
+    # Not issue targets: what the compiled kernel gains over the Python path, and what
+    # its runs of sub-trajectories gain over calling it per target.
     ("AWNI-QP Python path", "AWNI-QP", 1.0, "high"),
+    ("AWNI-QP, kernel per target", "AWNI-QP", 1.0, "high"),
 )
 
 

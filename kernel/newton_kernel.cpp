@@ -86,6 +86,17 @@ OutArray to_numpy(const Vector& v) {
   return OutArray(data, 1, shape, owner);
 }
 
+using BoolArray = nb::ndarray<const bool, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using Int8Array = nb::ndarray<const int8_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using Int64Array = nb::ndarray<const int64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using OutRows = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
+
+std::vector<char> to_flags(const BoolArray& a, const char* what, long n) {
+  if (static_cast<long>(a.shape(0)) != n)
+    throw std::invalid_argument(std::string(what) + ": wrong length");
+  return std::vector<char>(a.data(), a.data() + n);
+}
+
 // A Pinocchio model of a serial chain of revolute joints, built from its parts.
 struct KernelModel {
   pinocchio::Model model;
@@ -164,6 +175,156 @@ struct Outcome {
   double residual = NAN;
   double solve_time = 0.0;
 };
+
+// ---------------------------------------------------------------------------------------
+// The policy of WorkingSetPolicy (boomplan.methods.paper) between sub-trajectories, for
+// runs of sub-trajectories that need no decision of Python's: begin_target's eq. (18)
+// weights and boxes, and the test whether end_target would do anything (lock a free
+// direction, a joint at its threshold, a decelerating joint that stopped). The
+// arithmetic is that of the Python code, operation by operation, so the weights and
+// bounds are bitwise the same (tests/test_kernel.py compares them).
+
+// Tolerances of boomplan.tolerances used by the policy.
+constexpr double kOnBoundary = 1e-6;       // ON_BOUNDARY, rad
+constexpr double kMaxWeightFactor = 1e6;   // MAX_WEIGHT_FACTOR
+constexpr double kLockEpsilon = 1e-9;      // LOCK_EPSILON, rad
+
+// What a run ends on (RUN_* in Python).
+enum RunEnd {
+  kRunDone = 0,      // every target of the run planned, none needing Python
+  kRunDeferred = 1,  // the Newton loop deferred at the next target: Python plans it
+  kRunPolicy = 2,    // the last row was reached; its end_target is Python's
+};
+
+// The constant part of a WorkingSetPolicy (WorkingSetPolicy.kernel_policy).
+struct RunPolicy {
+  Vector T, S;                       // T_i and S_i of eq. (18)
+  std::vector<char> adaptive, boom;  // eq. (18) applies; a boom joint (not the slew)
+  double threshold = 0.0;            // Δθ_threshold, rad
+  long ramp_steps = 0;
+  bool nearest = false;              // boundary_rule "nearest"
+  bool lock_directions = false, switching = false;
+  double stop_fraction = 0.0;
+};
+
+// The switchable state (WorkingState): constant over a run, since any change ends it.
+struct RunState {
+  std::vector<char> working;
+  std::vector<int> direction;
+  std::vector<long> activated_at;
+  Vector crossing_motion;
+};
+
+// boomplan.weights.adaptive.adaptive_weight: W_i of eq. (18), +inf on the boundary.
+double adaptive_weight(double T, double S, double q, double lower, double upper, int direction,
+                       double margin) {
+  double boundary;
+  if (direction > 0)
+    boundary = upper;
+  else if (direction < 0)
+    boundary = lower;
+  else
+    boundary = upper - q <= q - lower ? upper : lower;
+  const double threshold = boundary + (boundary == upper ? -1.0 : 1.0) * margin;
+  const double span = std::abs(boundary - threshold);
+  const double distance = std::abs(boundary - q);
+  if (!(distance > kOnBoundary)) return INFINITY;
+  const double factor = span / distance;
+  if (!(factor <= kMaxWeightFactor)) return INFINITY;
+  return (T + S) * factor;
+}
+
+// WorkingSetPolicy.begin_target at sub-trajectory k from q: the weights and the box.
+void begin_target(long k, const Vector& q, const RunPolicy& p, const RunState& s,
+                  const Vector& q_lower, const Vector& q_upper, Vector& weights, Box& box) {
+  const long n = q.size();
+  weights = p.T;
+  box.room_lower = q_lower;
+  box.room_upper = q_upper;
+  box.lower_free.resize(n);
+  box.upper_free.resize(n);
+  box.mask_lower.resize(n);
+  box.mask_upper.resize(n);
+  box.locked = box.held = false;
+  for (long i = 0; i < n; ++i) {
+    bool fixed = !s.working[i];
+    if (p.adaptive[i] && s.working[i]) {
+      // S_i while accelerating (ramp) or decelerating (past the threshold).
+      const bool active = k - s.activated_at[i] <= p.ramp_steps || s.crossing_motion[i] > 0.0;
+      const double w = adaptive_weight(p.T[i], active ? p.S[i] : 0.0, q[i], q_lower[i],
+                                       q_upper[i], p.nearest ? 0 : s.direction[i], p.threshold);
+      if (std::isfinite(w))
+        weights[i] = w;
+      else
+        fixed = true;  // on its boundary: cannot move on
+    }
+    box.lower_free[i] = s.direction[i] > 0 ? 0.0 : -INFINITY;
+    box.upper_free[i] = s.direction[i] < 0 ? 0.0 : INFINITY;
+    box.mask_lower[i] = fixed ? 0.0 : -INFINITY;
+    box.mask_upper[i] = fixed ? 0.0 : INFINITY;
+    box.locked = box.locked || s.direction[i] != 0;
+    box.held = box.held || fixed;
+  }
+}
+
+// True when WorkingSetPolicy.end_target after a sub-trajectory from q_before to q_after
+// only records the motion (stall_steps unset): no free direction to lock, no working boom
+// joint past its threshold, none decelerating that has stopped or stands on its limit.
+bool quiet_end(const Vector& q_before, const Vector& q_after, const RunPolicy& p,
+               const RunState& s, const Vector& q_lower, const Vector& q_upper) {
+  const long n = q_before.size();
+  for (long i = 0; i < n; ++i) {
+    const double motion = q_after[i] - q_before[i];
+    if (p.lock_directions && s.direction[i] == 0 && std::abs(motion) > kLockEpsilon) return false;
+  }
+  if (!p.switching) return true;
+  for (long i = 0; i < n; ++i) {
+    if (!(s.working[i] && p.boom[i])) continue;
+    const double motion = q_after[i] - q_before[i];
+    if (s.crossing_motion[i] > 0.0) {
+      const bool stopped = std::abs(motion) <= p.stop_fraction * s.crossing_motion[i];
+      if (stopped || q_after[i] == q_lower[i] || q_after[i] == q_upper[i]) return false;
+      continue;
+    }
+    // Unlocked directions: the threshold the joint is moving towards (_past_threshold).
+    const int direction = s.direction[i] != 0 ? s.direction[i] : (motion > 0.0) - (motion < 0.0);
+    if (direction == 0) continue;
+    const double boundary = direction > 0 ? q_upper[i] : q_lower[i];
+    const double threshold = boundary + (boundary == q_upper[i] ? -1.0 : 1.0) * p.threshold;
+    if (direction > 0 ? q_after[i] >= threshold : q_after[i] <= threshold) return false;
+  }
+  return true;
+}
+
+// The rows of a run: one per sub-trajectory planned (row-major, as numpy wants them).
+struct RunRows {
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  int end = kRunDone;
+  long count = 0;
+  Rows q, tip, weights;
+  std::vector<int> iterations;
+  std::vector<double> residual, solve_time;
+};
+
+RunState to_state(const BoolArray& working, const Int8Array& direction,
+                  const Int64Array& activated_at, const Array1& crossing_motion, long n) {
+  if (static_cast<long>(direction.shape(0)) != n || static_cast<long>(activated_at.shape(0)) != n)
+    throw std::invalid_argument("state: wrong length");
+  RunState s;
+  s.working = to_flags(working, "working", n);
+  s.direction.assign(direction.data(), direction.data() + n);
+  s.activated_at.assign(activated_at.data(), activated_at.data() + n);
+  s.crossing_motion = to_vector(crossing_motion, "crossing_motion", n);
+  return s;
+}
+
+OutRows to_numpy_rows(const RunRows::Rows& rows) {
+  auto* data = new double[rows.size()];
+  std::copy(rows.data(), rows.data() + rows.size(), data);
+  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<double*>(p); });
+  size_t shape[2] = {static_cast<size_t>(rows.rows()), static_cast<size_t>(rows.cols())};
+  return OutRows(data, 2, shape, owner);
+}
 
 class NewtonKernel {
  public:
@@ -260,6 +421,51 @@ class NewtonKernel {
     }
     out.reason = "iteration cap";
     return out;
+  }
+
+  // A run of sub-trajectories k0, k0 + 1, ... towards the rows of `targets`, each as
+  // plan() would plan it with a WorkingSetPolicy (begin_target, the Newton loop of
+  // reach(), end_target), for as long as the policy takes no decision: it stops after
+  // the first row whose end_target is not quiet (or row `policy_row`, a corner of the
+  // path, whose end Python handles), kRunPolicy, with that row's outcome included; or
+  // before a row whose Newton loop deferred, kRunDeferred (nothing of that row kept).
+  RunRows run(const Vector& q0, const RunRows::Rows& targets, long k0,
+              long policy_row, const RunPolicy& policy, const RunState& state,
+              const Vector& q_lower, const Vector& q_upper, double tolerance, int max_iterations,
+              double max_step, double max_condition, int mode) {
+    const long m = targets.rows();
+    RunRows rows;
+    rows.q.resize(m, n_);
+    rows.tip.resize(m, 3);
+    rows.weights.resize(m, n_);
+    Vector q = q0, weights(n_);
+    Box box;
+    for (long row = 0; row < m; ++row) {
+      begin_target(k0 + row, q, policy, state, q_lower, q_upper, weights, box);
+      const Eigen::Vector3d target = targets.row(row).transpose();
+      const Outcome out = reach(q, target, weights, box, q_lower, q_upper, tolerance,
+                                max_iterations, max_step, max_condition, mode);
+      if (out.code != kReached) {
+        rows.end = kRunDeferred;
+        break;
+      }
+      rows.q.row(row) = out.q.transpose();
+      rows.tip.row(row) = out.tip.transpose();
+      rows.weights.row(row) = weights.transpose();
+      rows.iterations.push_back(out.iterations);
+      rows.residual.push_back(out.residual);
+      rows.solve_time.push_back(out.solve_time);
+      rows.count = row + 1;
+      if (row == policy_row || !quiet_end(q, out.q, policy, state, q_lower, q_upper)) {
+        rows.end = kRunPolicy;
+        break;
+      }
+      q = out.q;
+    }
+    rows.q.conservativeResize(rows.count, n_);
+    rows.tip.conservativeResize(rows.count, 3);
+    rows.weights.conservativeResize(rows.count, n_);
+    return rows;
   }
 
  private:
@@ -465,6 +671,54 @@ NB_MODULE(_newton_kernel, m) {
         nb::arg("placements"), nb::arg("lower"), nb::arg("upper"), nb::arg("tip_parent"),
         nb::arg("tip_placement"));
 
+  nb::class_<RunPolicy>(m, "RunPolicy")
+      .def(
+          "__init__",
+          [](RunPolicy* p, const Array1& T, const Array1& S, const BoolArray& adaptive,
+             const BoolArray& boom, double threshold, long ramp_steps, bool nearest,
+             bool lock_directions, bool switching, double stop_fraction) {
+            const long n = static_cast<long>(T.shape(0));
+            new (p) RunPolicy();
+            p->T = to_vector(T, "T", n);
+            p->S = to_vector(S, "S", n);
+            p->adaptive = to_flags(adaptive, "adaptive", n);
+            p->boom = to_flags(boom, "boom", n);
+            p->threshold = threshold;
+            p->ramp_steps = ramp_steps;
+            p->nearest = nearest;
+            p->lock_directions = lock_directions;
+            p->switching = switching;
+            p->stop_fraction = stop_fraction;
+          },
+          nb::arg("T"), nb::arg("S"), nb::arg("adaptive"), nb::arg("boom"), nb::arg("threshold"),
+          nb::arg("ramp_steps"), nb::arg("nearest"), nb::arg("lock_directions"),
+          nb::arg("switching"), nb::arg("stop_fraction"))
+      .def("begin_target",
+           [](const RunPolicy& p, long k, const Array1& q, const BoolArray& working,
+              const Int8Array& direction, const Int64Array& activated_at,
+              const Array1& crossing_motion, const Array1& q_lower, const Array1& q_upper) {
+             const long n = static_cast<long>(p.T.size());
+             const RunState s = to_state(working, direction, activated_at, crossing_motion, n);
+             Vector weights(n);
+             Box box;
+             begin_target(k, to_vector(q, "q", n), p, s, to_vector(q_lower, "q_lower", n),
+                          to_vector(q_upper, "q_upper", n), weights, box);
+             return nb::make_tuple(to_numpy(weights), to_numpy(box.lower_free),
+                                   to_numpy(box.upper_free), to_numpy(box.mask_lower),
+                                   to_numpy(box.mask_upper), box.locked, box.held);
+           })
+      .def("quiet_end",
+           [](const RunPolicy& p, const Array1& q_before, const Array1& q_after,
+              const BoolArray& working, const Int8Array& direction,
+              const Int64Array& activated_at, const Array1& crossing_motion,
+              const Array1& q_lower, const Array1& q_upper) {
+             const long n = static_cast<long>(p.T.size());
+             const RunState s = to_state(working, direction, activated_at, crossing_motion, n);
+             return quiet_end(to_vector(q_before, "q_before", n), to_vector(q_after, "q_after", n),
+                              p, s, to_vector(q_lower, "q_lower", n),
+                              to_vector(q_upper, "q_upper", n));
+           });
+
   nb::class_<NewtonKernel>(m, "NewtonKernel")
       .def(nb::init<std::shared_ptr<KernelModel>>(), nb::arg("model"))
       .def_prop_ro("nq", &NewtonKernel::nq)
@@ -526,7 +780,41 @@ NB_MODULE(_newton_kernel, m) {
           nb::arg("mask_lower"), nb::arg("mask_upper"), nb::arg("locked"), nb::arg("held"),
           nb::arg("q_lower"), nb::arg("q_upper"), nb::arg("tolerance"),
           nb::arg("max_iterations"), nb::arg("max_step"), nb::arg("max_condition"),
-          nb::arg("mode"));
+          nb::arg("mode"))
+      .def(
+          "run",
+          [](NewtonKernel& k, const RunPolicy& policy, const Array1& q0, const Array2& targets,
+             long k0, long policy_row, const BoolArray& working, const Int8Array& direction,
+             const Int64Array& activated_at, const Array1& crossing_motion,
+             const Array1& q_lower, const Array1& q_upper, double tolerance, int max_iterations,
+             double max_step, double max_condition, int mode) {
+            const long n = k.nq();
+            if (policy.T.size() != n) throw std::invalid_argument("policy: wrong length");
+            if (targets.shape(1) != 3) throw std::invalid_argument("targets: 3 columns");
+            const Vector q = to_vector(q0, "q0", n);
+            const RunRows::Rows goals = Eigen::Map<const RunRows::Rows>(
+                targets.data(), static_cast<long>(targets.shape(0)), 3);
+            const RunState state = to_state(working, direction, activated_at, crossing_motion, n);
+            const Vector lo = to_vector(q_lower, "q_lower", n);
+            const Vector up = to_vector(q_upper, "q_upper", n);
+            RunRows rows;
+            {
+              nb::gil_scoped_release release;  // inputs copied: no Python object below
+              rows = k.run(q, goals, k0, policy_row, policy, state, lo, up, tolerance,
+                           max_iterations, max_step, max_condition, mode);
+            }
+            return nb::make_tuple(rows.end, to_numpy_rows(rows.q), to_numpy_rows(rows.tip),
+                                  to_numpy_rows(rows.weights), rows.iterations, rows.residual,
+                                  rows.solve_time);
+          },
+          nb::arg("policy"), nb::arg("q0"), nb::arg("targets"), nb::arg("k0"),
+          nb::arg("policy_row"), nb::arg("working"), nb::arg("direction"),
+          nb::arg("activated_at"), nb::arg("crossing_motion"), nb::arg("q_lower"),
+          nb::arg("q_upper"), nb::arg("tolerance"), nb::arg("max_iterations"),
+          nb::arg("max_step"), nb::arg("max_condition"), nb::arg("mode"));
+  m.attr("RUN_DONE") = static_cast<int>(kRunDone);
+  m.attr("RUN_DEFERRED") = static_cast<int>(kRunDeferred);
+  m.attr("RUN_POLICY") = static_cast<int>(kRunPolicy);
   m.attr("STEP_QP") = static_cast<int>(kQP);
   m.attr("STEP_WLN") = static_cast<int>(kWLN);
 }

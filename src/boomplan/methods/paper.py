@@ -92,6 +92,7 @@ __all__ = [
     "DEFAULT_THRESHOLD",
     "METHODS",
     "KernelBox",
+    "KernelPolicy",
     "MethodSettings",
     "WorkingSetPolicy",
     "default_weights",
@@ -286,6 +287,36 @@ class KernelBox(NamedTuple):
     mask_upper: np.ndarray
     locked: bool
     held: bool
+
+
+class KernelPolicy(NamedTuple):
+    """The constant part of a :class:`WorkingSetPolicy`, for the kernel's runs of
+    sub-trajectories (:mod:`boomplan.planning.kernel_run`): what :meth:`~WorkingSetPolicy.
+    begin_target` (eq. (18)) and :meth:`~WorkingSetPolicy.end_target` read besides the
+    :class:`WorkingState`.
+
+    Attributes:
+        T, S: T_i and S_i of eq. (18) per joint (q order).
+        adaptive: Joints whose weight follows eq. (18).
+        is_boom: Boom joints (not the slew).
+        threshold: Δθ_threshold, rad.
+        ramp_steps: Sub-trajectories after switch-on during which S_i applies.
+        nearest: ``boundary_rule == "nearest"``.
+        lock_directions: Free directions lock at the first motion.
+        switching: Algorithm 2's switching is on (``max_working`` set).
+        stop_fraction: A decelerating joint's stop rule.
+    """
+
+    T: np.ndarray
+    S: np.ndarray
+    adaptive: np.ndarray
+    is_boom: np.ndarray
+    threshold: float
+    ramp_steps: int
+    nearest: bool
+    lock_directions: bool
+    switching: bool
+    stop_fraction: float
 
 
 def _check_switching_settings(boom: BoomModel, settings: MethodSettings) -> None:
@@ -653,6 +684,30 @@ class WorkingSetPolicy:
             mask_lower, mask_upper, locked, held,
         )  # fmt: skip
 
+    def kernel_policy(self) -> KernelPolicy | None:
+        """The policy's constants for the kernel's runs of sub-trajectories, or None where a
+        run could not reproduce it (a subclass or a patched hook, the stall rule).
+
+        A run (:mod:`boomplan.planning.kernel_run`) does in C++ what :meth:`begin_target`
+        does, and plans on while :meth:`end_target` would only record the motion
+        (:meth:`quiet_end_target`); it hands every other sub-trajectory back.
+        """
+        s = self.settings
+        if s.stall_steps is not None or any(
+            getattr(type(self), name) is not original for name, original in _RUN_HOOKS.items()
+        ):
+            return None
+        return KernelPolicy(
+            self.T, self.S, self.adaptive, self.is_boom, float(s.threshold), int(s.ramp_steps),
+            s.boundary_rule == "nearest", bool(s.lock_directions), self.switching,
+            float(s.stop_fraction),
+        )  # fmt: skip
+
+    def quiet_end_target(self, q_before: np.ndarray, q_after: np.ndarray) -> None:
+        """What :meth:`end_target` does after a sub-trajectory the kernel found quiet
+        (no direction to lock, no switching): it records the motion, rad."""
+        self._last_motion = np.abs(q_after - q_before)
+
     def end_target(
         self, k: int, q_before: np.ndarray, q_after: np.ndarray, next_target: np.ndarray | None
     ) -> list[Event]:
@@ -804,3 +859,12 @@ class WorkingSetPolicy:
 
 #: The build_problem the compiled kernel reproduces (kernel_box answers None for any other).
 _BUILD_PROBLEM = WorkingSetPolicy.build_problem
+
+#: The hooks a kernel run reproduces (kernel_policy answers None if any is overridden).
+_RUN_HOOKS = {
+    name: getattr(WorkingSetPolicy, name)
+    for name in (
+        "begin_target", "build_problem", "end_target", "kernel_box", "_past_threshold",
+        "_stopped", "_stalled", "quiet_end_target",
+    )
+}  # fmt: skip

@@ -40,7 +40,14 @@ from boomplan.planning.newton import ProblemBuilder, TargetOutcome
 from boomplan.solvers.closed_form import ClosedFormSolver
 from boomplan.step.problem import StepSolver, StepStatus
 
-__all__ = ["KERNEL_ENV", "kernel_available", "kernel_model", "kernel_reach", "new_kernel"]
+__all__ = [
+    "KERNEL_ENV",
+    "kernel_available",
+    "kernel_model",
+    "kernel_reach",
+    "kernel_workspace",
+    "new_kernel",
+]
 
 #: Environment variable that turns the kernel off ("0", "off", "false", "no").
 KERNEL_ENV = "BOOMPLAN_KERNEL"
@@ -132,7 +139,7 @@ def new_kernel(boom: BoomModel) -> Any:
     return None if model is None else _native.NewtonKernel(model)
 
 
-def _kernel_for(solver: object, boom: BoomModel) -> tuple[Any, int]:
+def kernel_workspace(solver: object, boom: BoomModel) -> tuple[Any, int]:
     """(kernel workspace, step mode) for ``solver`` on ``boom``; (None, 0) where none applies.
 
     The QP step: :class:`~boomplan.solvers.persistent.DAQPBackend` gives its own
@@ -175,7 +182,7 @@ def kernel_reach(
     kernel_box = getattr(policy, "kernel_box", None)
     if kernel_box is None or build != getattr(policy, "build_problem", None):
         return None
-    kernel, mode = _kernel_for(solver, boom)
+    kernel, mode = kernel_workspace(solver, boom)
     if kernel is None:
         return None
     box = kernel_box()

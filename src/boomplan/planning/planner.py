@@ -33,6 +33,7 @@ from boomplan.obstacles.shapes import Obstacle
 from boomplan.paths import TipPath
 from boomplan.planning.diagnostics import explain_stop, lock_conflict_events
 from boomplan.planning.kernel import kernel_reach
+from boomplan.planning.kernel_run import KernelRun, KernelRunner, kernel_runner
 from boomplan.planning.newton import (
     DEFAULT_MAX_ITERATIONS,
     DEFAULT_MAX_STEP,
@@ -200,12 +201,15 @@ def _plan_target(
     solvers: StepSolvers,
     newton: NewtonSettings = NewtonSettings(),
     build: ProblemBuilder | None = None,
+    kernel_tried: bool = False,
 ) -> TargetPlan:
-    """:func:`plan_target` without the argument checks (plan() has made its arguments)."""
+    """:func:`plan_target` without the argument checks (plan() has made its arguments);
+    ``kernel_tried``: a kernel run deferred at this target, so its first Newton loop is
+    the Python path's (what :func:`_reach` runs after the kernel defers)."""
     build = policy.build_problem if build is None else build
     events: list[Event] = []
     policy.begin_target(k, q)
-    outcome = _reach(boom, policy, build, q, target, k, solvers, newton, events)
+    outcome = _reach(boom, policy, build, q, target, k, solvers, newton, events, kernel_tried)
     if outcome.reached:
         return TargetPlan(outcome, events)
     detail = f"{outcome.status}: {outcome.message}"
@@ -233,19 +237,20 @@ def _reach(
     solvers: StepSolvers,
     newton: NewtonSettings,
     events: list[Event],
+    kernel_tried: bool = False,
 ) -> TargetOutcome:
     """Newton iterations with the primary solver, then the fallback if the primary failed.
 
     The compiled kernel runs them where it applies (:mod:`boomplan.planning.kernel`);
-    where it does not, or defers, the Python path does.
+    where it does not, or defers (``kernel_tried``: it has, in a run), the Python path does.
     """
     primary, fallback = solvers.primary, solvers.fallback
 
-    def run(solver: StepSolver) -> TargetOutcome:
+    def run(solver: StepSolver, kernel: bool = True) -> TargetOutcome:
         fast = kernel_reach(
             boom, policy, build, solver, q, target,
             newton.tolerance, newton.max_iterations, newton.max_step,
-        )  # fmt: skip
+        ) if kernel else None  # fmt: skip
         if fast is not None:
             return fast
         return reach_target(
@@ -253,7 +258,7 @@ def _reach(
             newton.tolerance, newton.max_iterations, newton.max_step,
         )  # fmt: skip
 
-    outcome = run(primary)
+    outcome = run(primary, not kernel_tried)
     if outcome.reached or fallback is None or outcome.status is not StepStatus.SOLVER_FAILED:
         return outcome
     events.append(Event(k, EventKind.SOLVER_FAILURE, None, f"{primary.name}: {outcome.message}"))
@@ -449,6 +454,12 @@ class _PlanRun:
 
     def plan_all(self, callback: PlanCallback | None) -> None:
         """Plan k = 1…N until the path ends, a target is out of reach or the callback stops."""
+        runner = None
+        if callback is None and self.field is None:
+            runner = kernel_runner(self.boom, self.policy, self.build, self.solvers.primary)
+        if runner is not None:
+            self.plan_runs(runner)
+            return
         for k in range(1, self.path.n_steps + 1):
             self.k = k
             step_started = time.perf_counter()
@@ -469,12 +480,72 @@ class _PlanRun:
                 self.cancel(f"cancelled by the callback after {self.where(k)}", k)
                 return
 
-    def plan_one(self, k: int) -> bool:
-        """Plan sub-trajectory k and record it; False (with the status set) if out of reach."""
+    def plan_runs(self, runner: KernelRunner) -> None:
+        """Plan k = 1…N as :meth:`plan_all` does, in runs of the compiled kernel
+        (:mod:`boomplan.planning.kernel_run`); Python plans each target a run hands back."""
+        n, newton = self.path.n_steps, self.newton
+        corners = sorted(self.inner_corners)
+        k = 1
+        while k <= n:
+            self.k = k
+            corner = next((c for c in corners if c >= k), -1)
+            run = runner.run(
+                k, self.q, self.path.points[k:], corner - k if corner > 0 else -1,
+                newton.tolerance, newton.max_iterations, newton.max_step,
+            )  # fmt: skip
+            self._commit_run(k, run)
+            k += run.quiet
+            if k > n or not (run.deferred or run.policy_end):
+                return
+            self.k = k
+            reached = run.outcome(run.quiet) if run.policy_end else None
+            if not self.plan_one(k, reached, kernel_tried=run.deferred):
+                return
+            k += 1
+
+    def _commit_run(self, k: int, run: KernelRun) -> None:
+        """Record the quiet sub-trajectories k, k + 1, … of ``run``."""
+        quiet = run.quiet
+        if quiet == 0:
+            return
+        working, points = self.policy.working_names, self.path.points
+        records = [
+            SubTrajectory(
+                k + j,
+                points[k + j].copy(),
+                run.iterations[j],
+                working,
+                run.weights[j].copy(),
+                run.residual[j],
+                StepStatus.SOLVED,
+                run.solve_time[j],
+            )
+            for j in range(quiet)
+        ]
+        # The trajectory first: an interrupt trims it to the records (interrupted()).
+        self.trajectory.extend(run.q[:quiet])
+        self.tips.extend(run.tip[:quiet])
+        self.q = run.q[quiet - 1]
+        self.records.extend(records)
+
+    def plan_one(
+        self, k: int, reached: TargetOutcome | None = None, kernel_tried: bool = False
+    ) -> bool:
+        """Plan sub-trajectory k and record it; False (with the status set) if out of reach.
+
+        ``reached``: its Newton loop, already run by a kernel run (the policy's
+        ``begin_target`` sets the weights it ran with); ``kernel_tried``: a kernel run
+        deferred at it.
+        """
         target = self.path.points[k]
-        planned = _plan_target(
-            self.boom, self.policy, self.q, target, k, self.solvers, self.newton, self.build
-        )
+        if reached is not None:
+            self.policy.begin_target(k, self.q)
+            planned = TargetPlan(reached)
+        else:
+            planned = _plan_target(
+                self.boom, self.policy, self.q, target, k, self.solvers, self.newton,
+                self.build, kernel_tried,
+            )  # fmt: skip
         outcome, step_events = planned.outcome, planned.events
         blocked = None if self.field is None else _blocked(self.field, self.q, outcome)
         if not planned.reached or blocked:

@@ -1,0 +1,152 @@
+"""Runs of sub-trajectories in the compiled kernel: the policy between targets below Python.
+
+Where the compiled kernel plans a sub-trajectory's Newton loop
+(:mod:`boomplan.planning.kernel`) and the policy is a plain
+:class:`~boomplan.methods.paper.WorkingSetPolicy` (NI, WNI, AWNI, with any boundary or
+direction rule but the stall rule), most sub-trajectories need no decision: the policy
+only sets the eq. (18) weights W_i = (T_i + S_i)(θ_boundary − θ_threshold)/(θ_boundary −
+θ_original) and the box bounds (``begin_target``), and afterwards finds no free
+direction to lock and no joint at its threshold (``end_target``). One kernel call
+(``NewtonKernel.run``) plans such a run of sub-trajectories, computing the weights and
+bounds with the Python code's operations (so bitwise the same) and testing
+``end_target``'s conditions, and hands back to Python:
+
+* after a sub-trajectory whose ``end_target`` would act (a direction locks, a joint
+  passes its threshold or stops decelerating), or that ends at a corner of the path:
+  Python takes that sub-trajectory's Newton loop as it is and runs its own policy;
+* before a sub-trajectory whose Newton loop deferred (anything doubtful): Python
+  plans it on its reference path, as it would after the kernel's single-target call.
+
+The Newton loops are the single-target kernel's, in the same order on the same DAQP
+workspace, so plans are those of the per-target kernel to the bit, and of the Python
+path to rounding (tests/test_kernel.py). A plan with a callback or obstacles plans
+target by target. ``BOOMPLAN_KERNEL_RUNS=0`` turns the runs off (the per-target kernel
+stays on).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from boomplan.model.boom import BoomModel
+from boomplan.planning.kernel import _native, kernel_workspace
+from boomplan.planning.newton import ProblemBuilder, TargetOutcome
+from boomplan.step.problem import StepSolver, StepStatus
+
+__all__ = ["RUNS_ENV", "KernelRun", "KernelRunner", "kernel_runner"]
+
+#: Environment variable that turns the runs off ("0", "off", "false", "no").
+RUNS_ENV = "BOOMPLAN_KERNEL_RUNS"
+
+
+class KernelRun(NamedTuple):
+    """What one run planned, from sub-trajectory k0 on.
+
+    Attributes:
+        q, tip: Joint angles (rad) and tip positions (m) after each planned
+            sub-trajectory, rows in order.
+        weights: The weights W of each (all joints).
+        iterations, residual, solve_time: Newton iterations, final ‖e‖ (m) and
+            step-solver time (s) of each.
+        deferred: The run stopped before sub-trajectory ``k0 + len(q)``, whose Newton
+            loop the kernel left to the Python path.
+        policy_end: The last row's ``end_target`` is Python's (it is not quiet, or
+            the row ends at a corner of the path).
+    """
+
+    q: np.ndarray
+    tip: np.ndarray
+    weights: np.ndarray
+    iterations: list[int]
+    residual: list[float]
+    solve_time: list[float]
+    deferred: bool
+    policy_end: bool
+
+    @property
+    def quiet(self) -> int:
+        """Rows whose ``end_target`` only records the motion."""
+        return len(self.q) - int(self.policy_end)
+
+    def outcome(self, row: int) -> TargetOutcome:
+        """The Newton loop of ``row`` as :func:`~boomplan.planning.kernel.kernel_reach` gives it."""
+        return TargetOutcome(
+            True, self.q[row], self.iterations[row], self.residual[row], StepStatus.SOLVED,
+            "", self.solve_time[row], set(), [], self.tip[row],
+        )  # fmt: skip
+
+
+class KernelRunner:
+    """Runs of one plan: the kernel workspace of its step solver and its policy's constants."""
+
+    def __init__(
+        self, boom: BoomModel, policy: Any, solver: StepSolver, kernel: Any, mode: int, native: Any
+    ) -> None:
+        self.boom, self.policy, self.solver = boom, policy, solver
+        self._kernel, self._mode, self._native = kernel, mode, native
+        self._max_condition = float(getattr(solver, "max_condition", math.inf))
+
+    def run(
+        self,
+        k0: int,
+        q: np.ndarray,
+        targets: np.ndarray,
+        policy_row: int,
+        tolerance: float,
+        max_iterations: int,
+        max_step: float,
+    ) -> KernelRun:
+        """Plan sub-trajectories k0, k0 + 1, … from ``q`` (rad) towards the rows of
+        ``targets`` (m) while the policy takes no decision (module docstring); row
+        ``policy_row`` (−1: none) ends at a corner, where Python's ``end_target`` runs."""
+        state = self.policy.state
+        claim = getattr(self.solver, "_claim", None)
+        if claim is not None:
+            claim()  # one plan at a time in a persistent solver (SolverInUseError otherwise)
+        try:
+            end, qs, tips, weights, iterations, residual, solve_time = self._kernel.run(
+                self._native, q, targets, k0, policy_row, state.working, state.direction,
+                state.activated_at, state.crossing_motion, self.boom.lower, self.boom.upper,
+                tolerance, max_iterations, max_step, self._max_condition, self._mode,
+            )  # fmt: skip
+        finally:
+            if claim is not None:
+                self.solver._in_use.release()  # type: ignore[attr-defined]
+        run = KernelRun(
+            qs, tips, weights, iterations, residual, solve_time,
+            end == _native.RUN_DEFERRED, end == _native.RUN_POLICY,
+        )  # fmt: skip
+        if run.quiet > 0:  # what end_target did after the last quiet sub-trajectory
+            before = q if run.quiet == 1 else qs[run.quiet - 2]
+            self.policy.quiet_end_target(before, qs[run.quiet - 1])
+        return run
+
+
+def runs_enabled() -> bool:
+    """False when :data:`RUNS_ENV` turns the runs off."""
+    return os.environ.get(RUNS_ENV, "1").strip().lower() not in ("0", "off", "false", "no")
+
+
+def kernel_runner(
+    boom: BoomModel, policy: object, build: ProblemBuilder, solver: StepSolver
+) -> KernelRunner | None:
+    """The runner of a plan with ``policy`` and ``solver``, or None where runs do not apply
+    (no kernel for the solver, a policy other than a plain WorkingSetPolicy, the problems
+    posed otherwise, e.g. with obstacles, or :data:`RUNS_ENV` off)."""
+    if _native is None or not runs_enabled():
+        return None
+    kernel_policy = getattr(policy, "kernel_policy", None)
+    if kernel_policy is None or build != getattr(policy, "build_problem", None):
+        return None
+    constants = kernel_policy()
+    if constants is None:
+        return None
+    kernel, mode = kernel_workspace(solver, boom)
+    if kernel is None:
+        return None
+    native = _native.RunPolicy(*constants)
+    return KernelRunner(boom, policy, solver, kernel, mode, native)
