@@ -192,3 +192,258 @@ def test_threads_sharing_a_boom_plan_as_alone():
         t.join()
     for a, b in zip(alone, together, strict=True):
         assert b is not None and a.q.tobytes() == b.q.tobytes()
+
+
+# ------------------------------------------------------------------ runs of sub-trajectories
+# The kernel plans runs of sub-trajectories (boomplan.planning.kernel_run): the eq. (18)
+# weights, the boxes and end_target's "nothing to do" test in C++. References: the same
+# plan with the kernel called per target (BOOMPLAN_KERNEL_RUNS=0: the policy in Python,
+# the same Newton loops, so equal to the bit) and the pure-Python path (to 1e-10 rad).
+
+
+@pytest.fixture
+def kernel_runs(monkeypatch):
+    """(k0, rows planned, deferred, policy end) of every kernel run."""
+    from boomplan.planning.kernel_run import KernelRunner
+
+    runs = []
+    original = KernelRunner.run
+
+    def counted(self, k0, *args, **kwargs):
+        run = original(self, k0, *args, **kwargs)
+        runs.append((k0, len(run.q), run.deferred, run.policy_end))
+        return run
+
+    monkeypatch.setattr(KernelRunner, "run", counted)
+    return runs
+
+
+def _per_target(boom, q0, path, method="awni", **options):
+    """The plan with the kernel called per sub-trajectory and the policy in Python."""
+    from boomplan.planning.kernel_run import RUNS_ENV
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv(RUNS_ENV, "0")
+        return boomplan.plan(boom, q0, path, method, **options)
+
+
+def _same_bits(fast: boomplan.PlanResult, reference: boomplan.PlanResult) -> None:
+    assert (fast.status, fast.message) == (reference.status, reference.message)
+    assert fast.q.tobytes() == reference.q.tobytes()
+    assert fast.tip.tobytes() == reference.tip.tobytes()
+    assert fast.events == reference.events
+    assert len(fast.steps) == len(reference.steps)
+    for a, b in zip(fast.steps, reference.steps, strict=True):
+        assert (a.index, a.iterations, a.working, a.residual) == (
+            b.index, b.iterations, b.working, b.residual,
+        )  # fmt: skip
+        assert a.target.tobytes() == b.target.tobytes()
+        assert a.weights.tobytes() == b.weights.tobytes()
+        assert (a.solver_status, a.events) == (b.solver_status, b.events)
+
+
+_RUN_SETTINGS = [
+    ("awni", {}),
+    ("awni", {"lock_directions": False}),
+    ("awni", {"boundary_rule": "nearest"}),
+    ("awni", {"lock_directions": False, "boundary_rule": "nearest"}),
+    ("awni", {"direction_rule": "pre-plan"}),
+    ("awni", {"direction_rule": "pre-plan", "boundary_rule": "nearest"}),
+    ("awni", {"threshold_rule": "switch", "threshold": np.radians(8)}),
+    ("awni", {"max_working": 3, "ramp_steps": 1}),
+    ("wni", {}),
+    ("ni", {}),
+]
+
+
+@pytest.mark.parametrize(("method", "options"), _RUN_SETTINGS)
+def test_runs_equal_the_per_target_kernel_to_the_bit(method, options, kernel_runs, python_loops):
+    boom = boomplan.paper_boom()
+    for number in (3, 6):
+        case = CASES[number]
+        q0, path = case.start(boom), case.path(boom)
+        kernel_runs.clear()
+        fast = boomplan.plan(boom, q0, path, method, **options)
+        in_runs = sum(rows for _, rows, _, _ in kernel_runs)
+        assert in_runs >= 0.9 * path.n_steps  # the runs planned (nearly) all of it
+        _same_bits(fast, _per_target(boom, q0, path, method, **options))
+        reference = boomplan.plan(
+            boom, q0, path, method, step_solver=DAQPBackend(kernel=False), **options
+        )
+        _same_plan(fast, reference)
+
+
+def test_runs_hand_back_events_deferrals_and_corners(kernel_runs, python_loops):
+    boom = boomplan.paper_boom()
+    case = CASES[3]  # a threshold at 89, an infeasible target at 98 (a working-set change)
+    fast = boomplan.plan(boom, case.start(boom), case.path(boom))
+    assert any(policy_end for *_, policy_end in kernel_runs)
+    assert any(deferred for _, _, deferred, _ in kernel_runs)
+    _same_bits(fast, _per_target(boom, case.start(boom), case.path(boom)))
+    # A polyline: every run ends at a corner at the latest (corner_new_move is Python's).
+    q0 = case.start(boom)
+    p0 = boom.tip_position(q0)
+    legs = np.array([[0.0, 0, 0], [3.0, 0, 0], [3.0, 0, 2.0], [1.0, 0, 2.5]])
+    path = boomplan.polyline(p0 + legs)
+    kernel_runs.clear()
+    fast = boomplan.plan(boom, q0, path)
+    corners = [c for c in path.corners if 0 < c < path.n_steps]
+    ends = [k0 + rows - 1 for k0, rows, deferred, _ in kernel_runs if not deferred]
+    assert set(corners) <= set(ends)
+    _same_bits(fast, _per_target(boom, q0, path))
+    _same_plan(fast, _reference(boom, q0, path))
+
+
+def test_runs_on_a_second_boom_and_a_stopping_plan(kernel_runs, python_loops):
+    boom5 = boomplan.second_boom()
+    q5 = boom5.q_from_degrees_vector([30, 60, 130, 140, 140, 90])
+    path5 = boomplan.line(boom5.tip_position(q5), [5, 0, -2])
+    boom = boomplan.paper_boom()
+    q0 = boom.q_from_degrees(slew=0, boom=[75, 140, 150, 150, 130, 90])
+    far = boomplan.line(boom.tip_position(q0), [40.0, 0, 0], step=0.5)
+    for b, q, path, options in (
+        (boom5, q5, path5, {}),
+        (boom5, q5, path5, {"lock_directions": False, "boundary_rule": "nearest"}),
+        (boom, q0, far, {}),
+    ):
+        kernel_runs.clear()
+        fast = boomplan.plan(b, q, path, **options)
+        assert kernel_runs
+        _same_bits(fast, _per_target(b, q, path, **options))
+    assert fast.status != "completed"  # the far move stops: its last target went to Python
+    assert kernel_runs[-1][2]
+
+
+def test_no_runs_where_python_decides_every_target(kernel_runs):
+    boom = boomplan.paper_boom()
+    q0 = CASES[4].start(boom)
+    path = boomplan.line(boom.tip_position(q0), [2.0, 0, 0])
+    assert boomplan.plan(boom, q0, path, callback=lambda progress, partial: None).ok
+    assert boomplan.plan(boom, q0, path, stall_steps=3).ok
+    assert boomplan.plan(boom, q0, path, "awni-smooth").ok
+    assert boomplan.plan(boom, q0, path, step_solver=DAQPBackend(kernel=False)).ok
+    assert kernel_runs == []
+    assert boomplan.plan(boom, q0, path).ok and kernel_runs  # and the default does run
+
+
+def _random_state(policy, rng):
+    """A WorkingState of ``policy`` drawn at random (directions, ramps, decelerations)."""
+    n = policy.boom.nq
+    state = policy.state
+    state.working[:] = rng.random(n) < 0.7
+    state.direction[:] = rng.integers(-1, 2, n)
+    state.activated_at[:] = np.where(state.working, rng.integers(0, 40, n), -1)
+    state.crossing_motion[:] = np.where(rng.random(n) < 0.25, rng.uniform(1e-4, 2e-2, n), 0.0)
+    return state
+
+
+def _random_pose(boom, rng):
+    """Angles across the range, some joints within the thresholds or a hair off a limit."""
+    q = rng.uniform(boom.lower, boom.upper)
+    near = rng.random(boom.nq) < 0.3
+    edge = np.where(rng.random(boom.nq) < 0.5, boom.lower, boom.upper)
+    inwards = np.where(edge == boom.lower, 1.0, -1.0)
+    offset = np.where(rng.random(boom.nq) < 0.5, rng.uniform(0, 1e-5), rng.uniform(0, 0.12))
+    q[near] = (edge + inwards * offset)[near]
+    return np.clip(q, boom.lower, boom.upper)
+
+
+def _native_policy(policy):
+    from boomplan.planning.kernel import _native
+
+    constants = policy.kernel_policy()
+    assert constants is not None
+    return _native.RunPolicy(*constants)
+
+
+@pytest.mark.parametrize(
+    "options", [{}, {"boundary_rule": "nearest"}, {"lock_directions": False}, {"ramp_steps": 0}]
+)
+def test_kernel_begin_target_is_python_to_the_bit(options):
+    from boomplan.methods.registry import make_policy
+
+    rng = np.random.default_rng(11)
+    boom = boomplan.paper_boom()
+    policy = make_policy(boom, "awni", **options)
+    native = _native_policy(policy)
+    held = 0
+    for _ in range(300):
+        state = _random_state(policy, rng)
+        q, k = _random_pose(boom, rng), int(rng.integers(1, 50))
+        got = native.begin_target(
+            k, q, state.working, state.direction, state.activated_at, state.crossing_motion,
+            boom.lower, boom.upper,
+        )  # fmt: skip
+        policy.begin_target(k, q)
+        box = policy.kernel_box()
+        expected = (box.weights, box.lower_free, box.upper_free, box.mask_lower, box.mask_upper)
+        for a, b in zip(got[:5], expected, strict=True):
+            assert a.tobytes() == b.tobytes()
+        assert got[5:] == (box.locked, box.held)
+        held += len(policy._setup.blocked)
+    assert held > 0  # joints on their boundary (held by eq. (18)'s infinite weight) occurred
+
+
+@pytest.mark.parametrize(
+    ("method", "options"),
+    [
+        ("awni", {}),
+        ("awni", {"lock_directions": False}),
+        ("awni", {"max_working": 2}),
+        ("wni", {"lock_directions": True}),
+    ],
+)
+def test_kernel_quiet_end_is_python_end_target_doing_nothing(method, options):
+    from boomplan.methods.registry import make_policy
+
+    rng = np.random.default_rng(5)
+    boom = boomplan.paper_boom()
+    policy = make_policy(boom, method, **options)
+    native = _native_policy(policy)
+    verdicts = []
+    for trial in range(400):
+        state = _random_state(policy, rng)
+        if method == "wni":
+            state.working[:] = True
+        q_before = _random_pose(boom, rng)
+        motion = rng.normal(0, 0.02, boom.nq) * state.working
+        motion[rng.random(boom.nq) < 0.2] = 0.0
+        q_after = np.clip(q_before + motion, boom.lower, boom.upper)
+        if trial % 10 == 0:  # a decelerating joint standing on its limit
+            i = int(rng.integers(1, boom.nq))
+            q_after[i] = boom.upper[i] if rng.random() < 0.5 else boom.lower[i]
+        before = state.copy()
+        quiet = native.quiet_end(
+            q_before, q_after, state.working, state.direction, state.activated_at,
+            state.crossing_motion, boom.lower, boom.upper,
+        )  # fmt: skip
+        events = policy.end_target(1, q_before, q_after, None)
+        after = policy.state
+        unchanged = all(
+            np.array_equal(getattr(before, f), getattr(after, f))
+            for f in ("working", "direction", "activated_at", "retired", "crossing_motion")
+        )
+        assert quiet == (not events and unchanged)
+        verdicts.append(quiet)
+    assert any(verdicts) and not all(verdicts)
+
+
+@pytest.mark.parametrize("options", [{}, {"lock_directions": False, "boundary_rule": "nearest"}])
+def test_threads_sharing_a_boom_run_as_alone(options, kernel_runs):
+    boom = boomplan.paper_boom()
+    jobs = [(CASES[n].start(boom), CASES[n].path(boom)) for n in (3, 4, 5, 6)]
+    alone = [_per_target(boom, q0, path, **options) for q0, path in jobs]
+    together: list = [None] * len(jobs)
+
+    def run(i: int) -> None:
+        together[i] = boomplan.plan(boom, *jobs[i], **options)
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(len(jobs))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(kernel_runs) >= len(jobs)
+    for a, b in zip(alone, together, strict=True):
+        assert b is not None
+        _same_bits(b, a)
