@@ -15,6 +15,11 @@
 // divergence, the iteration cap) it answers DEFER and the Python reference path
 // redoes the target from its start, with its full diagnosis. Units: SI, radians.
 //
+// NewtonKernel.run plans a run of sub-trajectories with the same loop, doing between
+// them what boomplan.methods.paper.WorkingSetPolicy does (eq. (18) weights and boxes in
+// begin_target, the test whether end_target would act), until the policy has a decision
+// to take or a loop defers: boomplan.planning.kernel_run hands those back to Python.
+//
 // Threads: a KernelModel (a pinocchio::Model) is read only and shared; each
 // NewtonKernel owns its pinocchio::Data and DAQP workspace and is used by one plan
 // (one thread) at a time. The GIL is released during reach().

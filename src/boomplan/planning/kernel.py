@@ -9,7 +9,9 @@ warm-started as :class:`~boomplan.solvers.persistent.DAQPBackend` does, and the
 cheap checks of :func:`~boomplan.step.problem.check_solution` (equality residual,
 bounds, stationarity with DAQP's multipliers); for the closed form, the weighted
 least-norm step W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e of the free joints. Python keeps the policy (weights,
-bounds, switching), events, diagnostics and callbacks.
+bounds, switching), events, diagnostics and callbacks; :mod:`boomplan.planning.kernel_run`
+also runs the policy's routine part in the kernel, planning runs of sub-trajectories
+with these same Newton loops.
 
 The kernel only handles the plain case: whenever anything is doubtful (a
 Jacobian that may be singular, DAQP finding nothing, a failed check, a closed-form
