@@ -508,14 +508,15 @@ class _PlanRun:
         quiet = run.quiet
         if quiet == 0:
             return
-        working, points = self.policy.working_names, self.path.points
+        # The records' targets and weights: rows of two fresh blocks (one copy each).
+        working, targets = self.policy.working_names, self.path.points[k : k + quiet].copy()
         records = [
             SubTrajectory(
                 k + j,
-                points[k + j].copy(),
+                targets[j],
                 run.iterations[j],
                 working,
-                run.weights[j].copy(),
+                run.weights[j],
                 run.residual[j],
                 StepStatus.SOLVED,
                 run.solve_time[j],
