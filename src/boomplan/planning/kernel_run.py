@@ -109,9 +109,13 @@ class KernelRunner:
             claim()  # one plan at a time in a persistent solver (SolverInUseError otherwise)
         try:
             end, qs, tips, weights, iterations, residual, solve_time = self._kernel.run(
-                self._native, q, targets, k0, policy_row, state.working, state.direction,
-                state.activated_at, state.crossing_motion, self.boom.lower, self.boom.upper,
-                tolerance, max_iterations, max_step, self._max_condition, self._mode,
+                self._native, _floats(q), _floats(targets), k0, policy_row,
+                np.ascontiguousarray(state.working, dtype=np.bool_),
+                np.ascontiguousarray(state.direction, dtype=np.int8),
+                np.ascontiguousarray(state.activated_at, dtype=np.int64),
+                _floats(state.crossing_motion), _floats(self.boom.lower),
+                _floats(self.boom.upper), tolerance, max_iterations, max_step,
+                self._max_condition, self._mode,
             )  # fmt: skip
         finally:
             if claim is not None:
@@ -124,6 +128,11 @@ class KernelRunner:
             before = q if run.quiet == 1 else qs[run.quiet - 2]
             self.policy.quiet_end_target(before, qs[run.quiet - 1])
         return run
+
+
+def _floats(values: np.ndarray) -> np.ndarray:
+    """``values`` as the kernel takes them: C-contiguous float64 (no copy when they are)."""
+    return np.ascontiguousarray(values, dtype=np.float64)
 
 
 def runs_enabled() -> bool:
