@@ -447,3 +447,28 @@ def test_threads_sharing_a_boom_run_as_alone(options, kernel_runs):
     for a, b in zip(alone, together, strict=True):
         assert b is not None
         _same_bits(b, a)
+
+
+def test_a_wrapped_policy_hook_turns_the_runs_off(monkeypatch, kernel_runs):
+    # A hook wrapped on the policy (as benchmarks/common.py's clock does) must see every
+    # sub-trajectory: the plan then calls the kernel per target.
+    make_policy = planner_module.make_policy
+    seen = []
+
+    def wrapped_policy(*args, **kwargs):
+        policy = make_policy(*args, **kwargs)
+        begin_target = policy.begin_target
+
+        def begin(k, q):
+            seen.append(k)
+            begin_target(k, q)
+
+        policy.begin_target = begin
+        return policy
+
+    monkeypatch.setattr(planner_module, "make_policy", wrapped_policy)
+    boom = boomplan.paper_boom()
+    q0 = CASES[5].start(boom)
+    path = boomplan.line(boom.tip_position(q0), [2.0, 0, 0])
+    assert boomplan.plan(boom, q0, path).ok
+    assert kernel_runs == [] and sorted(set(seen)) == list(range(1, path.n_steps + 1))

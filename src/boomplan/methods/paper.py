@@ -694,8 +694,9 @@ class WorkingSetPolicy:
         """
         s = self.settings
         if s.stall_steps is not None or any(
-            getattr(type(self), name) is not original for name, original in _RUN_HOOKS.items()
-        ):
+            getattr(type(self), name) is not original or name in vars(self)
+            for name, original in _RUN_HOOKS.items()
+        ):  # a hook overridden by a subclass, patched on the class or wrapped on the policy
             return None
         return KernelPolicy(
             self.T, self.S, self.adaptive, self.is_boom, float(s.threshold), int(s.ramp_steps),
