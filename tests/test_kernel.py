@@ -472,3 +472,20 @@ def test_a_wrapped_policy_hook_turns_the_runs_off(monkeypatch, kernel_runs):
     path = boomplan.line(boom.tip_position(q0), [2.0, 0, 0])
     assert boomplan.plan(boom, q0, path).ok
     assert kernel_runs == [] and sorted(set(seen)) == list(range(1, path.n_steps + 1))
+
+
+def test_an_extension_without_runs_plans_per_target(monkeypatch, kernel_runs):
+    # A kernel built before the runs (no RunPolicy, no NewtonKernel.run): per target.
+    import types
+
+    from boomplan.planning import kernel_run
+
+    old = types.SimpleNamespace(
+        **{k: v for k, v in vars(kernel_module._native).items() if k != "RunPolicy"}
+    )
+    monkeypatch.setattr(kernel_run, "_native", old)
+    boom = boomplan.paper_boom()
+    q0 = CASES[6].start(boom)
+    path = boomplan.line(boom.tip_position(q0), [2.0, 0, 0])
+    _same_bits(boomplan.plan(boom, q0, path), _per_target(boom, q0, path))
+    assert kernel_runs == []

@@ -146,7 +146,8 @@ def kernel_runner(
     """The runner of a plan with ``policy`` and ``solver``, or None where runs do not apply
     (no kernel for the solver, a policy other than a plain WorkingSetPolicy, the problems
     posed otherwise, e.g. with obstacles, or :data:`RUNS_ENV` off)."""
-    if _native is None or not runs_enabled():
+    # An extension built before the runs existed (no RunPolicy) still plans per target.
+    if _native is None or not hasattr(_native, "RunPolicy") or not runs_enabled():
         return None
     kernel_policy = getattr(policy, "kernel_policy", None)
     if kernel_policy is None or build != getattr(policy, "build_problem", None):
