@@ -9,7 +9,9 @@ warm-started as :class:`~boomplan.solvers.persistent.DAQPBackend` does, and the
 cheap checks of :func:`~boomplan.step.problem.check_solution` (equality residual,
 bounds, stationarity with DAQP's multipliers); for the closed form, the weighted
 least-norm step W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e of the free joints. Python keeps the policy (weights,
-bounds, switching), events, diagnostics and callbacks.
+bounds, switching), events, diagnostics and callbacks; :mod:`boomplan.planning.kernel_run`
+also runs the policy's routine part in the kernel, planning runs of sub-trajectories
+with these same Newton loops.
 
 The kernel only handles the plain case: whenever anything is doubtful (a
 Jacobian that may be singular, DAQP finding nothing, a failed check, a closed-form
@@ -45,6 +47,7 @@ __all__ = [
     "kernel_available",
     "kernel_model",
     "kernel_reach",
+    "kernel_workspace",
     "model_parts",
     "new_kernel",
 ]
@@ -147,7 +150,7 @@ def new_kernel(boom: BoomModel) -> Any:
     return None if model is None else _native.NewtonKernel(model)
 
 
-def _kernel_for(solver: object, boom: BoomModel) -> tuple[Any, int]:
+def kernel_workspace(solver: object, boom: BoomModel) -> tuple[Any, int]:
     """(kernel workspace, step mode) for ``solver`` on ``boom``; (None, 0) where none applies.
 
     The QP step: :class:`~boomplan.solvers.persistent.DAQPBackend` gives its own
@@ -190,7 +193,7 @@ def kernel_reach(
     kernel_box = getattr(policy, "kernel_box", None)
     if kernel_box is None or build != getattr(policy, "build_problem", None):
         return None
-    kernel, mode = _kernel_for(solver, boom)
+    kernel, mode = kernel_workspace(solver, boom)
     if kernel is None:
         return None
     box = kernel_box()
