@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from boomplan.control import kernel as compiled
 from boomplan.control.budget import DEFAULT_PUMP_FLOW, default_cylinder_flows
 from boomplan.control.caps import ASME_B30_27, SingularitySlowdown, TipSpeedCap, condition_number
 from boomplan.control.limits import joint_rate_limits, viable_speed
@@ -137,6 +138,25 @@ class ControlStep:
     events: tuple[str, ...]
 
 
+#: Which bound holds a joint (the codes of TipController._reason_codes 1-4), in words.
+_BOUND_WORDS = (
+    "",
+    "at its speed limit",
+    "at its acceleration limit",
+    "held by its direction",
+    "braking for its position limit",
+)
+
+#: The compiled step's status codes (boomplan.control.kernel: IDLE … BRAKING).
+_KERNEL_STATUS = (
+    ControlStatus.IDLE,
+    ControlStatus.TRACKING,
+    ControlStatus.TRACKING,  # DEADBAND: _deadband_verdict decides
+    ControlStatus.BRAKING,
+    ControlStatus.LIMITED,
+)
+
+
 class _Phase(Enum):
     IDLE = 0
     MOVING = 1
@@ -222,6 +242,10 @@ class TipController:
         self._setup_obstacles(obstacles, clearance, damper_gain, max_obstacle_rows)
         self._qp = CycleQP(boom.nq, self._m_rows)
         self._setup_state()
+        # The compiled step (boomplan.control.kernel), None where it does not apply.
+        self._compiled = compiled.new_compiled_step(self, TRACKING_TOLERANCE, _ACTIVE)
+        self._last_compiled = False
+        self._python_cycles = 0
 
     # ------------------------------------------------------------------ set-up
     def _setup_rules(
@@ -395,6 +419,43 @@ class TipController:
                 f"tip_velocity must be 3 finite numbers in m/s (speed ≤ {MAX_COMMAND:g}), "
                 f"got {tip_velocity!r}"
             )
+        if self._compiled is not None:
+            done = self._compiled.cycle(self, v)
+            self._last_compiled = done is not None
+            if done is not None:
+                return self._commit(v, *done)
+        return self._step_python(v)
+
+    def cycle_constraints(self) -> tuple:
+        """The last cycle's QP constraints, as solved (white box, for tests): (lo, hi in
+        rad/s, s_hi, the budget row in m³/rad and its bound in m³/s, G and h in m/s of the
+        obstacle rows in use), from the compiled step if it ran the cycle."""
+        if self._compiled is not None and self._last_compiled:
+            return self._compiled.constraints()
+        G, h, _pairs = self._rows
+        return (
+            self._lo.copy(),
+            self._hi.copy(),
+            self._s_hi,
+            self._budget_row.copy(),
+            self._qp.budget,
+            G,
+            h,
+        )
+
+    @property
+    def compiled(self) -> bool:
+        """Whether cycles run in the compiled step (:mod:`boomplan.control.kernel`)."""
+        return self._compiled is not None
+
+    @property
+    def cycle_counts(self) -> tuple[int, int]:
+        """(cycles run in the compiled step, cycles run in Python) so far."""
+        return (0 if self._compiled is None else self._compiled.cycles), self._python_cycles
+
+    def _step_python(self, v: np.ndarray) -> ControlStep:
+        """The cycle in Python: the reference, and every cycle the compiled step leaves."""
+        self._python_cycles += 1
         model, data = self._model, self._data
         pin.computeJointJacobians(model, data, self._q)
         pin.updateFramePlacement(model, data, self._tip_id)
@@ -416,11 +477,64 @@ class TipController:
                 status, reason = self._deadband_status(v, target)
         return self._finish(v, qd, qd_prev, s, status, reason, events)
 
+    def _commit(
+        self,
+        v: np.ndarray,
+        code: int,
+        s: float,
+        kappa: float,
+        share: float,
+        flags: int,
+        flow: float,
+    ) -> ControlStep:
+        """A cycle done in the compiled step: its results into the state, the rules' due
+        calls (as _finish makes them), the result."""
+        kernel = self._compiled
+        assert kernel is not None
+        status, reason = _KERNEL_STATUS[code], ""
+        if code == compiled.DEADBAND:
+            status, reason = self._deadband_verdict(share)
+        elif code == compiled.BRAKING:
+            reason = "braking to rest"
+        elif code == compiled.LIMITED:
+            words = self._reason_words(kernel.reason, share, kernel.pair_facts(self))
+            status, reason = ControlStatus.LIMITED, words
+        q, qd = kernel.q.copy(), kernel.qd.copy()
+        self._q, self._qd = q, qd
+        self._v_achieved[:] = kernel.tip
+        self._s, self._kappa = s, kappa
+        self._t += self.dt
+        events: list[str] = []
+        if flags & compiled.LOCK:
+            self.rules.lock_moved(qd)
+        if flags & compiled.SWITCH:
+            events.extend(self.rules.switch(self._t, q, qd, self._a_dt, self._J, v))
+        return ControlStep(
+            time=self._t,
+            q=q.copy(),
+            velocity=qd.copy(),
+            acceleration=kernel.acc.copy(),
+            tip_velocity=kernel.tip.copy(),
+            command=v,
+            target=self._target.copy(),
+            scale=s,
+            working=self.rules.working_names,
+            status=status,
+            reason=reason,
+            move=self._move,
+            flow=flow,
+            events=tuple(events),
+        )
+
     def _deadband_status(self, v: np.ndarray, target: np.ndarray) -> tuple[ControlStatus, str]:
         """TRACKING, or LIMITED where the move line's deadband leaves more than
         TRACKING_TOLERANCE of the command (its part across the line) unmet."""
         across = v - target
-        share = math.sqrt(float(across @ across) / float(v @ v))
+        return self._deadband_verdict(math.sqrt(float(across @ across) / float(v @ v)))
+
+    @staticmethod
+    def _deadband_verdict(share: float) -> tuple[ControlStatus, str]:
+        """The status for ``share``, the part of the command across the move's line."""
         if share <= TRACKING_TOLERANCE:
             return ControlStatus.TRACKING, ""
         return ControlStatus.LIMITED, (
@@ -659,9 +773,16 @@ class TipController:
 
     def _reason(self, qd: np.ndarray, s: float, s_hi: float) -> str:
         """Which constraints hold the scale below 1, in words."""
-        names, found = self.boom.joint_names, []
-        if s >= s_hi - _ACTIVE and s_hi < 1.0:
-            found.append(f"speed cap (s ≤ {self._cap_target:.3g})")
+        pairs = self._damper._rows[2] if self._damper is not None else []
+        facts = [(p.section, p.obstacle, p.distance) for p in pairs]
+        return self._reason_words(self._reason_codes(qd, s, s_hi), self._cap_target, facts)
+
+    def _reason_codes(self, qd: np.ndarray, s: float, s_hi: float) -> np.ndarray:
+        """The facts of the reason (the compiled step gives the same): per joint 0 (no
+        bound active), 1 speed, 2 acceleration, 3 direction, 4 position limit; then the
+        speed cap, the pump flow and each obstacle row (1: active)."""
+        n, m = self.boom.nq, self._m_rows
+        codes = np.zeros(n + 2 + m)
         tol = _ACTIVE * (1.0 + self.v_max)
         for i in np.flatnonzero(~self._held):
             at_hi, at_lo = qd[i] >= self._hi[i] - tol[i], qd[i] <= self._lo[i] + tol[i]
@@ -670,22 +791,36 @@ class TipController:
             bound = self._hi[i] if at_hi else self._lo[i]
             step = self._qd[i] + (self._a_dt[i] if at_hi else -self._a_dt[i])
             if abs(bound) >= self.v_max[i] - tol[i]:
-                found.append(f"{names[i]} at its speed limit")
+                codes[i] = 1
             elif abs(bound - step) <= tol[i]:
-                found.append(f"{names[i]} at its acceleration limit")
+                codes[i] = 2
             elif abs(bound) <= tol[i]:
-                found.append(f"{names[i]} held by its direction")
+                codes[i] = 3
             else:
-                found.append(f"{names[i]} braking for its position limit")
-        if self._budget_row @ qd >= self._qp.budget * (1 - 1e-7):
-            found.append("pump flow")
-        G, h, pairs = self._rows
+                codes[i] = 4
+        codes[n] = s >= s_hi - _ACTIVE and s_hi < 1.0
+        codes[n + 1] = self._budget_row @ qd >= self._qp.budget * (1 - 1e-7)
+        G, h, _pairs = self._rows
         if len(h):
-            active = G @ qd >= h - 1e-7 * (1.0 + np.abs(h))
-            for k in np.flatnonzero(active):
-                p = pairs[k]
-                label = self.field.obstacles[p.obstacle].label if self.field else ""
-                found.append(f"section {p.section + 1} {p.distance:.2f} m from {label}")
+            codes[n + 2 : n + 2 + len(h)] = G @ qd >= h - 1e-7 * (1.0 + np.abs(h))
+        return codes
+
+    def _reason_words(
+        self, codes: np.ndarray, cap_target: float, pairs: list[tuple[int, int, float]]
+    ) -> str:
+        """The reason of :meth:`_reason_codes`'s facts, in words; ``pairs``: (section,
+        obstacle, distance in m) of each obstacle row."""
+        names, n, found = self.boom.joint_names, self.boom.nq, []
+        if codes[n]:
+            found.append(f"speed cap (s ≤ {cap_target:.3g})")
+        for i in np.flatnonzero(codes[:n]):
+            found.append(f"{names[i]} {_BOUND_WORDS[int(codes[i])]}")
+        if codes[n + 1]:
+            found.append("pump flow")
+        for k in np.flatnonzero(codes[n + 2 :]):
+            section, obstacle, distance = pairs[k]
+            label = self.field.obstacles[obstacle].label if self.field else ""
+            found.append(f"section {section + 1} {distance:.2f} m from {label}")
         return "; ".join(dict.fromkeys(found)) or "limits"
 
     def _finish(
