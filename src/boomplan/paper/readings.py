@@ -21,8 +21,10 @@ are the table's own rows (not re-run). The JSON gains ``"awni_readings"``.
 Each row's default (:data:`DEFAULT_READINGS`) is the reading :func:`recommended` picks
 for it: the closest to Table 2 of those that keep every invariant and the row's own
 targets, and cost no more Newton iterations than :data:`COST_REFERENCE` (the reading
-issue 14's speed figures were measured with: pink / AWNI-QP ≥ 3×, at 3.08× on the day,
-no room for a second plan). The targets: for AWNI, completing each of
+issue 14's speed figures were measured with: pink / AWNI-QP ≥ 3×, at 3.08× when the rule
+was set, no room for a second plan; with the compiled policy runs merged since, a run of
+benchmarks/speed.py measured 12.4× for the default and 9.5× for pre-plan + direction, so
+the bound is the one to revisit). The targets: for AWNI, completing each of
 :data:`LIMIT_STARTS` seeded unseen moves that start with joints on their limits
 (:func:`limit_start_moves`) that the other boundary rule completes with the same
 direction rule; for AWNI-smooth issue 11's jerk target (the peak jerk after the start
