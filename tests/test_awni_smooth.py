@@ -248,7 +248,8 @@ def test_pre_plan_directions_are_the_unlocked_runs_net_motion(boom):
     expected = np.sign(np.round(unlocked.q[-1] - unlocked.q[0], 9)).astype(int)
     plan = boomplan.plan(boom, q0, path, method="awni", direction_rule="pre-plan")
     assert plan.ok, plan.message
-    assert tuple(plan.settings["directions"]) == tuple(expected)
+    # A straight line is one move: one tuple of directions for the whole path.
+    assert [tuple(m) for m in plan.settings["move_directions"]] == [tuple(expected)]
     moved = np.diff(plan.q, axis=0)
     for i, d in enumerate(expected):
         if d != 0:  # never against its pre-planned direction

@@ -6,6 +6,8 @@ The review's moves: from slew 30°, booms [60, 120, 160, 140, 120, 100] deg, 5 m
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 import pytest
 from invariants import assert_plan_invariants
@@ -46,7 +48,9 @@ def test_turn_angles_of_paths(boom):
 @pytest.mark.parametrize("method", ["awni", "awni-smooth"])
 def test_corner_polyline_completes_with_a_new_move(boom, corner, method):
     q0, path = corner
-    plan = boomplan.plan(boom, q0, path, method=method)
+    # The first-step rule's directions after the corner come from the step towards the
+    # next target, and some reverse (the pre-plan's need not: the tests below).
+    plan = boomplan.plan(boom, q0, path, method=method, direction_rule="first-step")
     assert plan.status is PlanStatus.COMPLETED, plan.message
     # ≤ 4 boom joints at once, every target within 0.1 mm, no reversal within a segment.
     assert_plan_invariants(plan, 1e-4, max_boom_moving=4, no_reversal=True, move_starts=(50,))
@@ -73,7 +77,10 @@ def test_corner_polyline_completes_with_a_new_move(boom, corner, method):
 
 def test_without_new_moves_the_locks_stop_at_the_corner(boom, corner):
     q0, path = corner
-    plan = boomplan.plan(boom, q0, path, method="awni", corner_new_move=False)
+    # First-step locks (the pre-plan's whole-path signs happen to fit this path).
+    plan = boomplan.plan(
+        boom, q0, path, method="awni", corner_new_move=False, direction_rule="first-step"
+    )
     assert plan.status is PlanStatus.INFEASIBLE and plan.stopped_at == 51
     conflicts = [e for e in plan.events_of(EventKind.INFEASIBLE_STEP) if e.joint]
     assert conflicts and all("against its locked direction" in e.detail for e in conflicts)
@@ -115,3 +122,61 @@ def test_long_reach_names_its_cause(boom, method, status):
     for event in needed:  # named in the message with the direction it needs
         sign = "increasing" if "needs it increasing" in event.detail else "decreasing"
         assert f"{event.joint} {sign}" in plan.message.split("needs", 1)[1]
+
+
+def _segment_signs(unlocked, cuts):
+    """Independent per-move signs: the unlocked run's net motion between the cuts."""
+    return [
+        tuple(int(v) for v in np.sign(np.round(unlocked.q[b] - unlocked.q[a], 9)))
+        for a, b in pairwise(cuts)
+    ]
+
+
+def _check_move_directions(boom, q0, path, cuts):
+    unlocked = boomplan.plan(boom, q0, path, method="awni", lock_directions=False)
+    assert unlocked.status is PlanStatus.COMPLETED, unlocked.message
+    expected = _segment_signs(unlocked, cuts)
+    plan = boomplan.plan(boom, q0, path, method="awni", direction_rule="pre-plan")
+    assert plan.status is PlanStatus.COMPLETED, plan.message
+    assert plan.completed_steps == path.n_steps
+    assert [tuple(m) for m in plan.settings["move_directions"]] == expected
+    dq = np.diff(plan.q, axis=0)
+    for (a, b), signs in zip(pairwise(cuts), expected, strict=True):
+        for i, d in enumerate(signs):
+            if d != 0:  # never against the move's pre-planned direction
+                assert np.all(d * dq[a:b, i] >= -1e-12), (boom.joint_names[i], a)
+    assert_plan_invariants(
+        plan, 1e-4, max_boom_moving=4, no_reversal=True, move_starts=tuple(cuts[1:-1])
+    )
+    return plan, expected
+
+
+def test_pre_plan_directions_are_per_move(boom, corner):
+    """direction_rule="pre-plan" takes each move's directions from the unlocked run's net
+    motion over that move (the corner at 50 splits the path), recomputed here from an
+    unlocked plan of the same path."""
+    q0, path = corner
+    _check_move_directions(boom, q0, path, [0, 50, 100])
+
+
+def test_pre_plan_per_move_lets_a_joint_reverse_at_a_corner(boom, corner):
+    """Out and back (5 m +X, then 5 m −X and 3 m up): joints reverse at the corner.
+    Whole-path signs stop there; the per-move directions complete the path."""
+    q0, _ = corner
+    p0 = boom.tip_position(q0)
+    path = boomplan.polyline([p0, p0 + np.array([5.0, 0, 0]), p0 + np.array([0.0, 0, 3.0])])
+    corner_at = path.turning_corners(np.radians(30))
+    assert corner_at == (50,)
+    plan, expected = _check_move_directions(boom, q0, path, [0, 50, path.n_steps])
+    reversing = [i for i, (a, b) in enumerate(zip(*expected, strict=True)) if a * b < 0]
+    assert reversing
+    recorded = {
+        e.joint
+        for e in plan.events
+        if e.step == 50 and e.kind is EventKind.DIRECTION_LOCK and "reverses" in e.detail
+    }
+    assert {boom.joint_names[i] for i in reversing} <= recorded
+    unlocked = boomplan.plan(boom, q0, path, method="awni", lock_directions=False)
+    whole = _segment_signs(unlocked, [0, path.n_steps])[0]
+    held = boomplan.plan(boom, q0, path, method="awni", directions=whole)
+    assert not held.ok and held.completed_steps <= 51

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import boomplan
-from boomplan.methods.paper import MethodSettings
+from boomplan.methods.paper import METHODS
 from boomplan.methods.smooth import SmoothSettings
 from boomplan.paper.cases import CASES
 from boomplan.paper.experiments import TABLE_METHODS, run_reproduction
@@ -21,6 +21,7 @@ from boomplan.paper.published import PAPER_VARIATION_DEG
 from boomplan.paper.readings import (
     DEFAULT_READINGS,
     LIMIT_STARTS,
+    MEASURED_SPEED_RATIO,
     READING_METHODS,
     SMOOTH_MOVES,
     limit_start_moves,
@@ -92,14 +93,15 @@ def test_default_distance_is_the_table_rows(reproduction, document):
 
 def test_package_defaults_are_the_recommended_readings(document):
     # The settings' defaults (what plan() uses without options) are the rule's choice.
-    for key, settings in (("AWNI", MethodSettings("AWNI")), ("AWNI-smooth", SmoothSettings())):
+    for key, settings in (("AWNI", METHODS["AWNI"]), ("AWNI-smooth", SmoothSettings())):
         chosen = (settings.direction_rule, settings.boundary_rule)
         assert chosen == DEFAULT_READINGS[key]
         assert document["recommended"][key] == {
             "direction_rule": chosen[0],
             "boundary_rule": chosen[1],
         }
-    assert document["default_changed"] == {"AWNI": False, "AWNI-smooth": False}
+    # Both moved from first-step + direction (2026-12-16, tests/data/PINS.md).
+    assert document["default_changed"] == {"AWNI": True, "AWNI-smooth": True}
 
 
 def test_nearest_reading_is_replanned_with_its_options(reproduction, document):
@@ -124,7 +126,15 @@ def test_limit_start_moves_recomputed(reproduction, document):
         done[rule] = {
             i
             for i, (q0, path) in enumerate(moves)
-            if plan(boom, q0, path, method="awni", formulation="closed-form", boundary_rule=rule).ok
+            if plan(
+                boom,
+                q0,
+                path,
+                method="awni",
+                formulation="closed-form",
+                direction_rule="first-step",
+                boundary_rule=rule,
+            ).ok
         }
         figures = _reading(document, "first-step", rule)["methods"]["AWNI"]["limit_starts"]
         assert set(figures["completed"]) == done[rule]
@@ -141,8 +151,9 @@ def test_nearest_holds_a_joint_resting_on_the_limit_behind_it(boom5):
     # held, so the move cannot start; the direction reading plans it.
     q0 = np.array([boom5.lower[0], boom5.lower[1], boom5.upper[2], 2.13802833, 4.276e-12, 0.0])
     path = boomplan.line(boom5.tip_position(q0), [-0.9899925, 0.14112, 0.0])
-    assert boomplan.plan(boom5, q0, path, "awni", "qp", boundary_rule="direction").ok
-    near = boomplan.plan(boom5, q0, path, "awni", "qp", boundary_rule="nearest")
+    first = {"direction_rule": "first-step"}  # boom4 locked up by its first step
+    assert boomplan.plan(boom5, q0, path, "awni", "qp", boundary_rule="direction", **first).ok
+    near = boomplan.plan(boom5, q0, path, "awni", "qp", boundary_rule="nearest", **first)
     assert not near.ok and near.completed_steps == 0
 
 
@@ -164,7 +175,10 @@ def test_smooth_jerk_target_recomputed_on_the_unseen_moves(reproduction, documen
     for name, (case, move) in SMOOTH_MOVES.items():
         q0 = CASES[case].start(boom)
         path = boomplan.line(boom.tip_position(q0), move)
-        result = plan(boom, q0, path, method="awni-smooth", boundary_rule=boundary_rule)
+        result = plan(
+            boom, q0, path, method="awni-smooth", direction_rule="first-step",
+            boundary_rule=boundary_rule,
+        )  # fmt: skip
         start, after = _jerks_by_hand(result.q, path.step_lengths)
         assert row["unseen_moves"][name]["jerk_start"] == pytest.approx(start, rel=1e-9)
         assert row["unseen_moves"][name]["jerk_after"] == pytest.approx(after, rel=1e-9)
@@ -212,16 +226,39 @@ def test_closest_is_the_closest_fair_reading(document, key):
             assert _score(best, key) <= _score(reading, key)
 
 
+def _ratio(document, key, reading):
+    """pink / AWNI-QP of a reading, recomputed: measured for the AWNI row where
+    benchmarks/speed.py measured it, else the measured first-step + direction ratio
+    scaled by the row's Newton iterations."""
+    name = (reading["direction_rule"], reading["boundary_rule"])
+    if key == "AWNI" and name in MEASURED_SPEED_RATIO:
+        return MEASURED_SPEED_RATIO[name]
+    base = _reading(document, "first-step", "direction")["methods"][key]["newton_iterations"]
+    return (
+        MEASURED_SPEED_RATIO[("first-step", "direction")]
+        * base
+        / (reading["methods"][key]["newton_iterations"])
+    )
+
+
 @pytest.mark.parametrize("key", list(READING_METHODS))
-def test_recommended_is_the_closest_fair_reading_within_the_cost_bound(document, key):
-    cost = _reading(document, **document["cost_reference"])["methods"][key]["newton_iterations"]
-    best = _reading(document, **document["recommended"][key])
-    assert _fair(best, key) and best["methods"][key]["newton_iterations"] <= cost
+def test_recommended_is_the_closest_fair_reading_within_the_speed_target(document, key):
+    # Issue 14's aim: pink / AWNI-QP >= 5x (its requirement is 3x).
+    assert document["speed_target"] == 5.0
     for reading in document["readings"]:
-        if _fair(reading, key) and reading["methods"][key]["newton_iterations"] <= cost:
+        label = f"{reading['direction_rule']} + {reading['boundary_rule']}"
+        figure = document["speed_ratio"][key][label]
+        assert figure["ratio"] == pytest.approx(_ratio(document, key, reading), rel=1e-12)
+    best = _reading(document, **document["recommended"][key])
+    assert _fair(best, key) and _ratio(document, key, best) >= 5.0
+    for reading in document["readings"]:
+        if _fair(reading, key) and _ratio(document, key, reading) >= 5.0:
             assert _score(best, key) <= _score(reading, key)
-    # Within the bound only readings without a pre-plan (a second plan of the path) fit.
-    assert document["recommended"][key]["direction_rule"] == "first-step"
+    # A pre-plan (a second plan of the path) now fits; "nearest" misses its targets.
+    assert document["recommended"][key] == {
+        "direction_rule": "pre-plan",
+        "boundary_rule": "direction",
+    }
 
 
 def test_preplan_cost_is_counted(document):
@@ -239,9 +276,11 @@ def test_section_states_the_default_and_why(document):
         runtime_s=0.0, readings=document,
     )  # fmt: skip
     text = "\n".join(readings(data))
-    assert "**AWNI: first-step + direction** (the rule's choice)" in text
-    assert "**AWNI-smooth: first-step + direction** (the rule's choice)" in text
-    assert "Without the cost bound **pre-plan + direction** would be closer" in text
+    assert "**AWNI: pre-plan + direction** (the rule's choice)" in text
+    assert "**AWNI-smooth: pre-plan + direction** (the rule's choice)" in text
+    assert "The cost criterion changed on 2026-12-16" in text
+    assert "AWNI: first-step + direction 12.4×, first-step + nearest" in text
+    assert "pre-plan + direction 9.5×," in text
     assert "first-step + nearest misses" in text and "fails: up-back" in text
     assert "pending" not in text
     assert text.count("| AWNI |") + text.count("| AWNI (default) |") == 4

@@ -17,23 +17,26 @@ and 2).
 
 Choices the paper leaves open, and how they are made here:
 
-* **Direction of a joint** (``direction_rule``, by default ``"first-step"``).
-  Fixed when the joint starts working (at the start of the move for the initial
-  working set): the sign of its weighted least-norm step, over the working
-  joints, towards the next target. A joint whose step is below 1e-9 rad (the
-  slew in an in-plane move) is left free and locked to the sign of its first
-  sub-trajectory with motion. Directions are kept for the whole move, also when
-  a joint stops working and is later switched on again, so that no joint
-  reverses within a move. ``"pre-plan"`` reads them from an unlocked run of the
-  whole path instead (:mod:`boomplan.methods.directions`).
+* **Direction of a joint** (``direction_rule``; AWNI's default ``"pre-plan"``).
+  ``"pre-plan"`` (:mod:`boomplan.methods.directions`): one unlocked run of the whole
+  path with the same method, then each joint locked, per move, to the sign of its net
+  motion over that move in the run. ``"first-step"`` (the default before issue 11, and
+  of the other methods' optional locks): fixed when the joint starts working (at the
+  start of the move for the initial working set), the sign of its weighted least-norm
+  step, over the working joints, towards the next target; a joint whose step is below
+  1e-9 rad (the slew in an in-plane move) is left free and locked to the sign of its
+  first sub-trajectory with motion. Under either rule directions are kept for the
+  whole move, also when a joint stops working and is later switched on again, so that
+  no joint reverses within a move.
 * **θ_boundary of eq. (18)** (``boundary_rule``, by default ``"direction"``): the
   limit the joint's locked direction moves it towards (the nearer limit while it is
-  free); ``"nearest"``: always the nearer limit. Issue 11 kept the defaults after
-  measuring all four readings (:mod:`boomplan.paper.readings`): ``"nearest"`` is
-  closer to Table 2 in cases 3–6, but a joint resting on the limit behind it then
-  has an infinite weight and is held for good, so moves that start on a limit fail
-  where ``"direction"`` completes them; ``"pre-plan"`` directions are closer too, but
-  plan every path twice.
+  free); ``"nearest"``: always the nearer limit. Issue 11 chose the default reading by
+  measuring all four (:mod:`boomplan.paper.readings`, 2026-12-16): pre-plan +
+  direction is 5.02° from Table 2 in cases 3–6 (first-step + direction 6.22°) and
+  keeps every invariant; its second plan of the path keeps pink / AWNI-QP at 9.5×
+  (benchmarks/speed.py; issue 14 aims at 5×). ``"nearest"`` is closer still, but a
+  joint resting on the limit behind it then has an infinite weight and is held for
+  good, so moves that start on a limit fail where ``"direction"`` completes them.
 * **Moves of a polyline** (``corner_new_move``, on by default). A vertex where the
   path turns by more than ``corner_angle`` (30° by default) starts a new move for
   the direction rule, as the TipController starts one per command: after the
@@ -41,8 +44,9 @@ Choices the paper leaves open, and how they are made here:
   afresh from their weighted step towards the next target (a reversal at the
   corner is allowed and recorded as a ``direction_lock`` event), and joints
   switched off past a threshold may work again. "No reversal" then holds per
-  segment. A straight line has no such vertex, so nothing changes there; nor with
-  ``directions`` given (they hold for the whole path).
+  segment. Under ``"pre-plan"`` each move's directions are the unlocked run's over
+  that move (``move_directions``). A straight line has no such vertex, so nothing
+  changes there; nor with ``directions`` given (they hold for the whole path).
 * **S_i of eq. (18).** S_i = T_i (by default) while a joint accelerates (the
   first ``ramp_steps`` sub-trajectories after it starts working) and while it
   decelerates (past its threshold), else 0.
@@ -151,16 +155,21 @@ class MethodSettings:
             (motion ≤ ``STALLED_MOTION``) for this many consecutive sub-trajectories,
             outside its ramp window, is switched off and replaced like a joint at
             its threshold (None, the default: never; awni-smooth turns it on).
-        direction_rule: How directions are chosen: ``"first-step"`` (default, the
-            module docstring) or ``"pre-plan"`` (the net motion of each joint in an
+        direction_rule: How directions are chosen: ``"first-step"`` (the field's
+            default, used by a method's optional locks) or ``"pre-plan"`` (AWNI's and
+            awni-smooth's default: per move, the net motion of each joint in an
             unlocked run of the whole path, :mod:`boomplan.methods.directions`;
-            resolved by :func:`boomplan.plan` into ``directions``).
+            resolved by :func:`boomplan.plan` into ``move_directions``).
         boundary_rule: θ_boundary of eq. (18): ``"direction"`` (default: the limit
             the joint's locked direction moves it towards) or ``"nearest"`` (the
             nearer limit). The default pair is issue 11's choice
             (:func:`boomplan.paper.readings.recommended`; REPORT.md, "AWNI's direction
             and boundary readings").
-        directions: Given directions, +1/−1/0 per joint (q order), locked at the start.
+        directions: Given directions, +1/−1/0 per joint (q order), locked at the start
+            and kept for the whole path (no new move at a corner).
+        move_directions: Directions per move, one tuple like ``directions`` for each
+            move of the path (split where ``corner_new_move`` starts one), locked at the
+            move's start; set by :func:`boomplan.plan` from the ``"pre-plan"`` rule.
         corner_new_move: A polyline vertex turning by more than ``corner_angle``
             starts a new move for the direction rule (module docstring).
         corner_angle: Least turn of the path at a vertex, rad, that starts a new move.
@@ -184,6 +193,7 @@ class MethodSettings:
     direction_rule: str = "first-step"
     boundary_rule: str = "direction"
     directions: tuple[int, ...] | None = None
+    move_directions: tuple[tuple[int, ...], ...] | None = None
     corner_new_move: bool = True
     corner_angle: float = DEFAULT_CORNER_ANGLE
 
@@ -198,7 +208,10 @@ class MethodSettings:
 METHODS: dict[str, MethodSettings] = {
     "NI": MethodSettings("NI", unit_weights=True),
     "WNI": MethodSettings("WNI"),
-    "AWNI": MethodSettings("AWNI", adaptive=True, max_working=4, lock_directions=True),
+    # direction_rule: issue 11's choice, pre-plan + direction (module docstring).
+    "AWNI": MethodSettings(
+        "AWNI", adaptive=True, max_working=4, lock_directions=True, direction_rule="pre-plan"
+    ),
 }
 
 
@@ -227,10 +240,24 @@ def method_settings(method: str | MethodSettings, **overrides: object) -> Method
     if overrides.get("directions") is not None:
         values = finite_array("directions", overrides["directions"])
         overrides["directions"] = tuple(int(v) if v in (-1, 0, 1) else 2 for v in values)
+    if overrides.get("move_directions") is not None:
+        overrides["move_directions"] = _move_directions(overrides["move_directions"])
     for key in ("adaptive_joints", "initial_working"):
         if key in overrides:
             overrides[key] = names(key, overrides[key])  # type: ignore[arg-type]
     return replace(base, **overrides)  # type: ignore[arg-type]
+
+
+def _move_directions(value: object) -> tuple[tuple[int, ...], ...]:
+    """``move_directions`` as a tuple of per-move tuples (values other than −1/0/+1 kept
+    as 2, for the check against the boom)."""
+    try:
+        moves = [finite_array("move_directions", move) for move in value]  # type: ignore[attr-defined]
+    except TypeError:
+        raise InvalidInputError("move_directions must be a sequence of direction tuples") from None
+    if not moves or any(m.ndim != 1 for m in moves):
+        raise InvalidInputError("move_directions must be a non-empty sequence of direction tuples")
+    return tuple(tuple(int(v) if v in (-1, 0, 1) else 2 for v in m) for m in moves)
 
 
 @dataclass
@@ -361,6 +388,12 @@ def _check_switching_settings(boom: BoomModel, settings: MethodSettings) -> None
             f"directions must be {boom.nq} values of -1, 0 or +1 (one per joint "
             f"{', '.join(boom.joint_names)}), got {given}"
         )
+    for move in settings.move_directions or ():
+        if len(move) != boom.nq or any(d not in (-1, 0, 1) for d in move):
+            raise InvalidInputError(
+                f"each move of move_directions must be {boom.nq} values of -1, 0 or +1 "
+                f"(one per joint {', '.join(boom.joint_names)}), got {move}"
+            )
     if settings.threshold_rule not in ("decelerate", "switch"):
         raise InvalidInputError(
             f"threshold_rule must be 'decelerate' or 'switch', got {settings.threshold_rule!r}"
@@ -431,6 +464,8 @@ class WorkingSetPolicy:
         self._fused_active = (True, True)  # (some joint locked, some joint held)
         #: The state before the alternatives tried at a sub-trajectory (None: none tried).
         self._saved_state: WorkingState | None = None
+        #: Moves started so far (the index into ``move_directions`` of the current one).
+        self._move = 0
 
     # ------------------------------------------------------------- queries
     @property
@@ -514,8 +549,9 @@ class WorkingSetPolicy:
         if self.switching:
             for i in np.flatnonzero(state.working & self.is_boom):
                 events.append(Event(0, EventKind.SWITCH_ON, self._name(i), "initial working set"))
-        if self.settings.lock_directions and self.settings.directions is not None:
-            state.direction[:] = np.asarray(self.settings.directions, dtype=np.int8)
+        given = self.settings.directions or (self.settings.move_directions or (None,))[0]
+        if self.settings.lock_directions and given is not None:
+            state.direction[:] = np.asarray(given, dtype=np.int8)
             events.extend(self._lock_event(0, i) for i in np.flatnonzero(state.direction))
         elif self.settings.lock_directions:
             steps = self._preferred_steps(q0, first_target, state.working)
@@ -544,10 +580,18 @@ class WorkingSetPolicy:
                 f"(> {np.degrees(s.corner_angle):.4g} deg); directions unlocked",
             )
         ]  # fmt: skip
-        steps = self._preferred_steps(q, next_target, state.working)
-        for i in np.flatnonzero(state.working):
-            if abs(steps[i]) > DIRECTION_EPSILON:
-                state.direction[i] = int(np.sign(steps[i]))
+        self._move += 1
+        given = s.move_directions
+        if given is not None:  # the pre-plan's directions of this move, for every joint
+            if self._move < len(given):
+                state.direction[:] = np.asarray(given[self._move], dtype=np.int8)
+            locking = np.flatnonzero(state.direction | before)
+        else:  # from the weighted step of the working joints towards the next target
+            steps = self._preferred_steps(q, next_target, state.working)
+            moving = np.abs(steps) > DIRECTION_EPSILON
+            state.direction[moving & state.working] = np.sign(steps[moving & state.working])
+            locking = np.flatnonzero(state.working)
+        for i in locking:
             if state.direction[i] != before[i]:
                 state.crossing_motion[i] = 0.0  # heading away from the limit it slowed for
             if state.direction[i] == 0:

@@ -20,24 +20,28 @@ are the table's own rows (not re-run). The JSON gains ``"awni_readings"``.
 
 Each row's default (:data:`DEFAULT_READINGS`) is the reading :func:`recommended` picks
 for it: the closest to Table 2 of those that keep every invariant and the row's own
-targets, and cost no more Newton iterations than :data:`COST_REFERENCE` (the reading
-issue 14's speed figures were measured with: pink / AWNI-QP ≥ 3×, at 3.08× when the rule
-was set, no room for a second plan; with the compiled policy runs merged since, a run of
-benchmarks/speed.py measured 12.4× for the default and 9.5× for pre-plan + direction, so
-the bound is the one to revisit). The targets: for AWNI, completing each of
-:data:`LIMIT_STARTS` seeded unseen moves that start with joints on their limits
-(:func:`limit_start_moves`) that the other boundary rule completes with the same
-direction rule; for AWNI-smooth issue 11's jerk target (the peak jerk after the start
-transient not above it, at equal tip speed) on cases 3–6 and :data:`SMOOTH_MOVES`.
-Measured (REPORT.md): the defaults stay first-step + direction (AWNI 6.22° mean
-distance). first-step + nearest is closer (5.76°) but misses limit-start moves that
-direction completes: under it a joint resting on the limit behind it has an infinite eq.
-(18) weight and is held for good. pre-plan + direction (5.02°) keeps every target but
-plans every path twice; a cheaper pre-plan does not fit the bound either
-(``benchmarks/results/preplan.md``: at a 1 cm tolerance it locks the same directions for
-AWNI-QP on every move sampled but costs half a plan; on targets 1 m apart a tenth, but
-other directions in 72 of 585 unseen moves). :func:`closest` names the closest reading
-whatever its cost; the report states both.
+targets, and keep issue 14's aim, pink / AWNI-QP ≥ :data:`SPEED_TARGET` (5×; 3× is its
+requirement). The cost criterion changed on 2026-12-16. It was "no more Newton
+iterations than first-step + direction" (:data:`PREVIOUS_DEFAULT`), set when issue
+14's figure stood at 3.08×, with no room for a second plan of the path. With the
+compiled policy runs merged, one interleaved run of benchmarks/speed.py measured 12.4×
+for first-step + direction and 9.5× for pre-plan + direction
+(:data:`MEASURED_SPEED_RATIO`), so a second plan now fits issue 14's own target, and
+the criterion became that target. Readings not measured there (and the AWNI-smooth row,
+which is not in issue 14's ratio) are scaled from the measured 12.4× by their Newton
+iterations (:func:`speed_ratio`; the pre-plan's included). That estimate is
+conservative for pre-plan + direction: it gives 6.4×, the run measured 9.5×.
+
+The targets: for AWNI, completing each of :data:`LIMIT_STARTS` seeded unseen moves that
+start with joints on their limits (:func:`limit_start_moves`) that the other boundary
+rule completes with the same direction rule; for AWNI-smooth issue 11's jerk target (the
+peak jerk after the start transient not above it, at equal tip speed) on cases 3–6 and
+:data:`SMOOTH_MOVES`. Measured (REPORT.md): the defaults are pre-plan + direction for
+both rows (AWNI 5.02° mean distance, 6.22° under first-step + direction; AWNI-smooth
+6.87° against 7.28°). The nearest-limit readings are closer (AWNI 4.56° with pre-plan)
+but miss limit-start moves that direction completes: under them a joint resting on the
+limit behind it has an infinite eq. (18) weight and is held for good.
+:func:`closest` names the closest reading whatever its cost; the report states both.
 """
 
 from __future__ import annotations
@@ -48,7 +52,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from boomplan.methods.directions import preplan_directions
+from boomplan.methods.directions import preplan_move_directions
+from boomplan.methods.paper import DEFAULT_CORNER_ANGLE
 from boomplan.metrics import evaluate, motion_profile
 from boomplan.paper.cases import CASES
 from boomplan.paper.published import PAPER_VARIATION_DEG
@@ -65,6 +70,8 @@ __all__ = [
     "DEFAULT_READING",
     "DEFAULT_READINGS",
     "LIMIT_STARTS",
+    "MEASURED_SPEED_RATIO",
+    "PREVIOUS_DEFAULT",
     "READINGS",
     "READING_METHODS",
     "SMOOTH_MOVES",
@@ -72,6 +79,7 @@ __all__ = [
     "limit_start_moves",
     "readings_document",
     "recommended",
+    "speed_ratio",
     "table2_distance",
 ]
 
@@ -85,13 +93,24 @@ READINGS: tuple[tuple[str, str], ...] = (
 #: The package default of each row (:class:`boomplan.methods.paper.MethodSettings`,
 #: :class:`boomplan.methods.smooth.SmoothSettings`), chosen by :func:`recommended` (issue 11).
 DEFAULT_READINGS: dict[str, tuple[str, str]] = {
-    "AWNI": ("first-step", "direction"),
-    "AWNI-smooth": ("first-step", "direction"),
+    "AWNI": ("pre-plan", "direction"),
+    "AWNI-smooth": ("pre-plan", "direction"),
 }
 #: AWNI's default reading.
 DEFAULT_READING = DEFAULT_READINGS["AWNI"]
-#: The default before issue 11 chose, whose Newton iterations bound a reading's cost.
-COST_REFERENCE = ("first-step", "direction")
+#: The default before issue 11 chose (first-step + direction, until 2026-12-16).
+PREVIOUS_DEFAULT = ("first-step", "direction")
+#: The reading whose measured speed ratio the estimates of the others scale from.
+COST_REFERENCE = PREVIOUS_DEFAULT
+
+#: Issue 14's aim for pink / AWNI-QP (its requirement is 3×): a default must keep it.
+SPEED_TARGET = 5.0
+#: pink / AWNI-QP (median plan times, benchmarks/speed.py, one interleaved run on
+#: 2026-12-16 after the compiled policy runs were merged) per AWNI reading measured.
+MEASURED_SPEED_RATIO: dict[tuple[str, str], float] = {
+    ("first-step", "direction"): 12.4,
+    ("pre-plan", "direction"): 9.5,
+}
 
 #: The rows compared: table key → (method, formulation). Both are judged against
 #: Table 2's AWNI row (AWNI-smooth is AWNI with ramped switches, beyond the paper).
@@ -137,29 +156,37 @@ def _plan_reading(
 ) -> tuple[PlanResult, float, int]:
     """One plan under ``reading``: the result, its wall time (s) and Newton iterations,
     the pre-plan's included (run here so that its cost is counted, not hidden)."""
-    if reading == DEFAULT_READINGS[key] and key in repro.table.get(case, {}):
+    if (
+        reading == DEFAULT_READINGS[key]
+        and reading[0] != "pre-plan"  # the planner's own pre-plan is not in its iterations
+        and key in repro.table.get(case, {})
+    ):
         result = repro.table[case][key].result
         return result, result.planning_time, int(result.iterations.sum())
     method, formulation = READING_METHODS[key]
     boom, spec = repro.boom, CASES[case]
     q0, path = spec.start(boom), spec.path(boom)
-    options: dict[str, Any] = {"boundary_rule": reading[1], "formulation": formulation}
+    options: dict[str, Any] = {
+        "direction_rule": reading[0], "boundary_rule": reading[1], "formulation": formulation,
+    }  # fmt: skip
     pre_seconds, pre_iterations = 0.0, 0
     if reading[0] == "pre-plan":
         directions, pre_seconds, pre_iterations = _preplan(repro, case, key)
-        options["directions"] = directions
+        options["move_directions"] = directions
     started = time.perf_counter()
     result = plan(boom, q0, path, method=method, **options)
     elapsed = time.perf_counter() - started + pre_seconds
     return result, elapsed, int(result.iterations.sum()) + pre_iterations
 
 
-def _preplan(repro: Reproduction, case: int, key: str) -> tuple[tuple[int, ...], float, int]:
+def _preplan(
+    repro: Reproduction, case: int, key: str
+) -> tuple[tuple[tuple[int, ...], ...], float, int]:
     """The pre-plan's directions, wall time (s) and Newton iterations, once per case and
     row: the unlocked run has no locked direction, so eq. (18)'s boundary is the nearer
     limit under either boundary rule and both pre-plan readings share it (its cost is
     still counted in each)."""
-    cache: dict[tuple[int, str], tuple[tuple[int, ...], float, int]]
+    cache: dict[tuple[int, str], tuple[tuple[tuple[int, ...], ...], float, int]]
     cache = repro.__dict__.setdefault("_preplans", {})
     if (case, key) not in cache:
         method, formulation = READING_METHODS[key]
@@ -170,9 +197,10 @@ def _preplan(repro: Reproduction, case: int, key: str) -> tuple[tuple[int, ...],
             return runs[-1]
 
         started = time.perf_counter()
-        directions = preplan_directions(
-            recording_plan, repro.boom, spec.start(repro.boom), spec.path(repro.boom), method,
-            formulation=formulation,
+        path = spec.path(repro.boom)
+        directions = preplan_move_directions(
+            recording_plan, repro.boom, spec.start(repro.boom), path, method,
+            path.turning_corners(DEFAULT_CORNER_ANGLE), formulation=formulation,
         )  # fmt: skip
         seconds = time.perf_counter() - started
         cache[(case, key)] = (directions, seconds, int(sum(r.iterations.sum() for r in runs)))
@@ -366,17 +394,38 @@ def closest(readings: list[dict[str, Any]], key: str) -> dict[str, str] | None:
     return _nearest(_fair(readings, key), key)
 
 
+def speed_ratio(readings: list[dict[str, Any]], key: str, reading: tuple[str, str]) -> float:
+    """pink / AWNI-QP under ``reading`` for row ``key``: measured
+    (:data:`MEASURED_SPEED_RATIO`, AWNI row), or the measured ratio of
+    :data:`COST_REFERENCE` scaled by the row's Newton iterations (the pre-plan's
+    included) of that reading against the reference's."""
+    if key == "AWNI" and reading in MEASURED_SPEED_RATIO:
+        return MEASURED_SPEED_RATIO[reading]
+    by_key = {
+        _key(r): r["methods"][key]["newton_iterations"] for r in readings if key in r["methods"]
+    }
+    return MEASURED_SPEED_RATIO[COST_REFERENCE] * by_key[COST_REFERENCE] / by_key[reading]
+
+
+def _speed_figures(readings: list[dict[str, Any]], key: str) -> dict[str, dict[str, Any]]:
+    """Each reading's pink / AWNI-QP ratio for row ``key`` and whether it was measured."""
+    return {
+        f"{r['direction_rule']} + {r['boundary_rule']}": {
+            "ratio": speed_ratio(readings, key, _key(r)),
+            "measured": key == "AWNI" and _key(r) in MEASURED_SPEED_RATIO,
+        }
+        for r in readings
+        if key in r["methods"]
+    }
+
+
 def recommended(readings: list[dict[str, Any]], key: str) -> dict[str, str] | None:
     """Issue 11's rule for row ``key``: of the readings keeping every invariant and the
-    row's own targets, and costing no more Newton iterations (the pre-plan's included)
-    than :data:`COST_REFERENCE` in that row, the one with the least mean Table 2
-    distance; None if none qualifies."""
-    reference = [r for r in readings if _key(r) == COST_REFERENCE and key in r["methods"]]
-    budget = reference[0]["methods"][key]["newton_iterations"] if reference else None
+    row's own targets, and keeping pink / AWNI-QP ≥ :data:`SPEED_TARGET` (issue 14's
+    aim, :func:`speed_ratio`), the one with the least mean Table 2 distance; None if
+    none qualifies."""
     affordable = [
-        r
-        for r in _fair(readings, key)
-        if budget is None or r["methods"][key]["newton_iterations"] <= budget
+        r for r in _fair(readings, key) if speed_ratio(readings, key, _key(r)) >= SPEED_TARGET
     ]
     return _nearest(affordable, key)
 
@@ -424,7 +473,10 @@ def readings_document(repro: Reproduction) -> dict[str, Any]:
             "recommended": {k: recommended(readings, k) for k in keys},
             "closest": {k: closest(readings, k) for k in keys},
             "cost_reference": _as_key(COST_REFERENCE),
-            "default_changed": {k: DEFAULT_READINGS[k] != COST_REFERENCE for k in keys},
+            "previous_default": _as_key(PREVIOUS_DEFAULT),
+            "speed_target": SPEED_TARGET,
+            "speed_ratio": {k: _speed_figures(readings, k) for k in keys},
+            "default_changed": {k: DEFAULT_READINGS[k] != PREVIOUS_DEFAULT for k in keys},
             "readings": readings,
             "runtime_s": time.perf_counter() - started,
         }

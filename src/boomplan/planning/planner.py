@@ -348,6 +348,8 @@ def plan(
     options = resolve_direction_rule(  # direction_rule="pre-plan": one unlocked run first
         plan, boom, q0, path, method, options, formulation=formulation, solver=solver,
         tolerance=tolerance, max_iterations=max_iterations, max_step=max_step,
+        solver_settings=solver_settings, fallback=fallback, step_solver=step_solver,
+        obstacles=obstacles, clearance=clearance,
     )  # fmt: skip
     policy = make_policy(boom, method, **options)
     if step_solver is not None:

@@ -2,7 +2,8 @@
 
 Reads ``awni_readings`` of the JSON (:mod:`boomplan.paper.readings`): the table of
 readings, each row's default and why it was chosen
-(:func:`boomplan.paper.readings.recommended`), and the closer but costlier reading.
+(:func:`boomplan.paper.readings.recommended`, with the cost criterion's change of
+2026-12-16), and any closer reading the speed target rules out.
 """
 
 from __future__ import annotations
@@ -129,11 +130,11 @@ def _row_choice(document: dict[str, Any], row: str) -> str:
     default = _find(document, document["default"][row])
     chosen = _find(document, document["recommended"].get(row))
     near = _find(document, document["closest"].get(row))
-    reference = _find(document, document["cost_reference"])
+    reference = _find(document, document.get("previous_default", document["cost_reference"]))
     assert default is not None and reference is not None
     text = f"**{row}: {_name(default)}**"
     if chosen is None:
-        return text + ". No reading keeps every invariant within the cost bound."
+        return text + ". No reading keeps every invariant and pink / AWNI-QP ≥ the aim."
     text += " (the rule's choice)." if chosen is default else f"; the rule picks {_name(chosen)}."
     if chosen is not reference:
         text += (
@@ -149,37 +150,52 @@ def _row_choice(document: dict[str, Any], row: str) -> str:
             near["methods"][row]["newton_iterations"] / chosen["methods"][row]["newton_iterations"]
         )
         text += (
-            f" Without the cost bound **{_name(near)}** would be closer "
-            f"({_figures(near, row)}, {ratio:.2f}× the default's): its pre-plan is a second "
-            "plan of the whole path."
+            f" Without the speed target **{_name(near)}** would be closer "
+            f"({_figures(near, row)}, {ratio:.2f}× the default's iterations)."
         )
     return text
+
+
+def _speeds(document: dict[str, Any], reference: dict[str, Any]) -> str:
+    """Each row's pink / AWNI-QP per reading, measured or estimated (*)."""
+    rows = []
+    for row, by_reading in document.get("speed_ratio", {}).items():
+        parts = [
+            f"{name} {f['ratio']:.1f}×{'' if f['measured'] else '*'}"
+            for name, f in by_reading.items()
+        ]
+        rows.append(f"{row}: " + ", ".join(parts))
+    return "(" + "; ".join(rows) + ")" if rows else f"(no figures for {_name(reference)})"
 
 
 def _choice(document: dict[str, Any]) -> list[str]:
     """The paragraphs on the defaults: the rule, then each row's outcome."""
     reference = _find(document, document["cost_reference"])
     assert reference is not None
+    previous = _find(document, document.get("previous_default", document["cost_reference"]))
+    assert previous is not None
     rule = (
         "**Defaults (issue 11).** The rule, per row: of the readings that keep every "
         "invariant (≤ 4 boom joints, no reversal, no limit crossed, every target within "
-        "the tolerance) and the method's own targets, and that cost no more Newton "
-        f"iterations than {_name(reference)} (the default, with which issue 14's speed "
-        "target, pink / AWNI-QP ≥ 3×, was met at 3.08× when the rule was set: then no room "
-        "for a second plan; the compiled policy runs since merged leave room, so this "
-        "bound is the one to revisit), the closest to Table 2. The targets: AWNI "
+        "the tolerance) and the method's own targets, and that keep issue 14's aim, pink / "
+        f"AWNI-QP ≥ {g(document['speed_target'])}× (its requirement is 3×), the closest to "
+        "Table 2. The targets: AWNI "
         "completes each of the seeded unseen "
         "moves that start with joints on their limits (a boom resting on its stops) that "
         "the other boundary rule completes (awni-smooth shares its eq. (18) weights); "
         "AWNI-smooth keeps its jerk target on cases 3–6 and the unseen moves. With "
         "`nearest`, a joint resting on the limit behind it has an infinite eq. (18) "
         "weight and is held, so it can never leave that limit: the plan fails where "
-        "`direction` completes it. A cheaper pre-plan does not "
-        "bring the pre-plan readings within the cost bound (benchmarks/results/preplan.md): "
-        "stopping its Newton iterations at 1 cm gives the same directions as the full "
-        "pre-plan for AWNI-QP in cases 3–6 and in every unseen move sampled, but still costs "
-        "half a plan; visiting targets 1 m apart costs a tenth but locks other directions in "
-        "about one unseen move in eight. Every reading stays available per plan "
+        "`direction` completes it. "
+        f"The cost criterion changed on 2026-12-16. Until then a reading could cost no more "
+        f"Newton iterations than {_name(previous)}, the default then, because issue 14's "
+        "figure stood at 3.08× and left no room for a second plan of the path. With the "
+        "compiled policy runs merged, one interleaved run of benchmarks/speed.py measured "
+        f"pink / AWNI-QP {_speeds(document, reference)}, so the criterion became issue 14's "
+        "own target. Ratios marked * are estimated: the measured "
+        f"{_name(reference)} figure scaled by the row's Newton iterations, the pre-plan's "
+        "included. That estimate is conservative: it puts AWNI's pre-plan + direction at "
+        "6.4×, and the run measured 9.5×. Every reading stays available per plan "
         "(`direction_rule=`, `boundary_rule=`)."
     )
     return [rule, "", *(f"* {_row_choice(document, row)}" for row in document["default"])]
@@ -196,8 +212,9 @@ def readings(data: ReportData) -> list[str]:
         "The paper locks each joint's direction (Algorithm 1) without saying from what, and "
         "names θ_boundary in eq. (18) without saying which limit. Directions: `first-step` "
         "(the sign of the first weighted step) or `pre-plan` (the sign of each joint's net "
-        "motion in an unlocked run of the whole path, an extra plan); boundary: `direction` "
-        "(the limit the locked direction moves towards) or `nearest` (the nearer limit). "
+        "motion, per move, in one unlocked run of the whole path: an extra plan); boundary: "
+        "`direction` (the limit the locked direction moves towards) or `nearest` (the nearer "
+        "limit). "
         "Distance: |total variation − Table 2's AWNI row| over boom1…boom6, mean over joints "
         "and cases 3–6, and the largest single gap (AWNI-smooth, beyond the paper, is measured "
         "against the same AWNI row); E1/E2 and jerk at equal tip speed; plan time and "
