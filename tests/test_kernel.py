@@ -173,8 +173,7 @@ def test_environment_switch_turns_the_kernel_off(monkeypatch, python_loops):
     path = boomplan.line(boom.tip_position(q0), [2.0, 0, 0])
     monkeypatch.setenv(kernel_module.KERNEL_ENV, "0")
     plan = boomplan.plan(boom, q0, path, "awni")
-    # AWNI's default pre-plan is a second plan of the path, in Python too.
-    assert plan.ok and len(python_loops) == 2 * path.n_steps
+    assert plan.ok and len(python_loops) == path.n_steps
 
 
 def test_threads_sharing_a_boom_plan_as_alone():
@@ -277,11 +276,10 @@ def test_runs_equal_the_per_target_kernel_to_the_bit(method, options, kernel_run
 def test_runs_hand_back_events_deferrals_and_corners(kernel_runs, python_loops):
     boom = boomplan.paper_boom()
     case = CASES[3]  # a threshold at 89, an infeasible target at 98 (a working-set change)
-    first = {"direction_rule": "first-step"}  # the directions with which those happen
-    fast = boomplan.plan(boom, case.start(boom), case.path(boom), **first)
+    fast = boomplan.plan(boom, case.start(boom), case.path(boom))
     assert any(policy_end for *_, policy_end in kernel_runs)
     assert any(deferred for _, _, deferred, _ in kernel_runs)
-    _same_bits(fast, _per_target(boom, case.start(boom), case.path(boom), **first))
+    _same_bits(fast, _per_target(boom, case.start(boom), case.path(boom)))
     # A polyline: every run ends at a corner at the latest (corner_new_move is Python's).
     q0 = case.start(boom)
     p0 = boom.tip_position(q0)
@@ -320,9 +318,7 @@ def test_no_runs_where_python_decides_every_target(kernel_runs):
     boom = boomplan.paper_boom()
     q0 = CASES[4].start(boom)
     path = boomplan.line(boom.tip_position(q0), [2.0, 0, 0])
-    # First-step: the default's pre-plan runs without the callback (and may use runs).
-    silent = {"callback": lambda progress, partial: None, "direction_rule": "first-step"}
-    assert boomplan.plan(boom, q0, path, **silent).ok
+    assert boomplan.plan(boom, q0, path, callback=lambda progress, partial: None).ok
     assert boomplan.plan(boom, q0, path, stall_steps=3).ok
     assert boomplan.plan(boom, q0, path, "awni-smooth").ok
     assert boomplan.plan(boom, q0, path, step_solver=DAQPBackend(kernel=False)).ok

@@ -91,17 +91,14 @@ def test_default_distance_is_the_table_rows(reproduction, document):
         assert marked[0]["methods"][key]["mean_distance_deg"] == pytest.approx(np.mean(gaps))
 
 
-def test_package_defaults_are_the_recommended_readings(document):
-    # The settings' defaults (what plan() uses without options) are the rule's choice.
+def test_package_defaults_are_still_first_step_while_the_rule_picks_pre_plan(document):
+    # The settings' defaults (what plan() uses without options) stay first-step + direction;
+    # under the speed-target criterion (2026-12-16) the rule picks pre-plan + direction.
     for key, settings in (("AWNI", METHODS["AWNI"]), ("AWNI-smooth", SmoothSettings())):
         chosen = (settings.direction_rule, settings.boundary_rule)
-        assert chosen == DEFAULT_READINGS[key]
-        assert document["recommended"][key] == {
-            "direction_rule": chosen[0],
-            "boundary_rule": chosen[1],
-        }
-    # Both moved from first-step + direction (2026-12-16, tests/data/PINS.md).
-    assert document["default_changed"] == {"AWNI": True, "AWNI-smooth": True}
+        assert chosen == DEFAULT_READINGS[key] == ("first-step", "direction")
+        assert document["default"][key] == {"direction_rule": chosen[0], "boundary_rule": chosen[1]}
+    assert document["default_changed"] == {"AWNI": False, "AWNI-smooth": False}
 
 
 def test_nearest_reading_is_replanned_with_its_options(reproduction, document):
@@ -276,8 +273,8 @@ def test_section_states_the_default_and_why(document):
         runtime_s=0.0, readings=document,
     )  # fmt: skip
     text = "\n".join(readings(data))
-    assert "**AWNI: pre-plan + direction** (the rule's choice)" in text
-    assert "**AWNI-smooth: pre-plan + direction** (the rule's choice)" in text
+    assert "**AWNI: first-step + direction**; the rule now picks **pre-plan + direction**" in text
+    assert "**AWNI-smooth: first-step + direction**; the rule now picks" in text
     assert "The cost criterion changed on 2026-12-16" in text
     assert "AWNI: first-step + direction 12.4×, first-step + nearest" in text
     assert "pre-plan + direction 9.5×," in text

@@ -17,26 +17,25 @@ and 2).
 
 Choices the paper leaves open, and how they are made here:
 
-* **Direction of a joint** (``direction_rule``; AWNI's default ``"pre-plan"``).
-  ``"pre-plan"`` (:mod:`boomplan.methods.directions`): one unlocked run of the whole
-  path with the same method, then each joint locked, per move, to the sign of its net
-  motion over that move in the run. ``"first-step"`` (the default before issue 11, and
-  of the other methods' optional locks): fixed when the joint starts working (at the
-  start of the move for the initial working set), the sign of its weighted least-norm
-  step, over the working joints, towards the next target; a joint whose step is below
-  1e-9 rad (the slew in an in-plane move) is left free and locked to the sign of its
-  first sub-trajectory with motion. Under either rule directions are kept for the
-  whole move, also when a joint stops working and is later switched on again, so that
-  no joint reverses within a move.
+* **Direction of a joint** (``direction_rule``, by default ``"first-step"``).
+  Fixed when the joint starts working (at the start of the move for the initial
+  working set): the sign of its weighted least-norm step, over the working
+  joints, towards the next target. A joint whose step is below 1e-9 rad (the
+  slew in an in-plane move) is left free and locked to the sign of its first
+  sub-trajectory with motion. Directions are kept for the whole move, also when
+  a joint stops working and is later switched on again, so that no joint
+  reverses within a move. ``"pre-plan"`` (:mod:`boomplan.methods.directions`):
+  one unlocked run of the whole path with the same method, then each joint locked,
+  per move, to the sign of its net motion over that move in the run.
 * **θ_boundary of eq. (18)** (``boundary_rule``, by default ``"direction"``): the
   limit the joint's locked direction moves it towards (the nearer limit while it is
-  free); ``"nearest"``: always the nearer limit. Issue 11 chose the default reading by
-  measuring all four (:mod:`boomplan.paper.readings`, 2026-12-16): pre-plan +
-  direction is 5.02° from Table 2 in cases 3–6 (first-step + direction 6.22°) and
-  keeps every invariant; its second plan of the path keeps pink / AWNI-QP at 9.5×
-  (benchmarks/speed.py; issue 14 aims at 5×). ``"nearest"`` is closer still, but a
-  joint resting on the limit behind it then has an infinite weight and is held for
-  good, so moves that start on a limit fail where ``"direction"`` completes them.
+  free); ``"nearest"``: always the nearer limit. Issue 11 measured all four readings
+  (:mod:`boomplan.paper.readings`): ``"nearest"`` is closer to Table 2 in cases 3–6,
+  but a joint resting on the limit behind it then has an infinite weight and is held
+  for good, so moves that start on a limit fail where ``"direction"`` completes them.
+  Since 2026-12-16 the rule (cost: issue 14's aim, pink / AWNI-QP ≥ 5×) picks
+  pre-plan + direction (5.02° against 6.22°); the default has not been switched yet
+  (the readings module says why).
 * **Moves of a polyline** (``corner_new_move``, on by default). A vertex where the
   path turns by more than ``corner_angle`` (30° by default) starts a new move for
   the direction rule, as the TipController starts one per command: after the
@@ -155,16 +154,15 @@ class MethodSettings:
             (motion ≤ ``STALLED_MOTION``) for this many consecutive sub-trajectories,
             outside its ramp window, is switched off and replaced like a joint at
             its threshold (None, the default: never; awni-smooth turns it on).
-        direction_rule: How directions are chosen: ``"first-step"`` (the field's
-            default, used by a method's optional locks) or ``"pre-plan"`` (AWNI's and
-            awni-smooth's default: per move, the net motion of each joint in an
-            unlocked run of the whole path, :mod:`boomplan.methods.directions`;
+        direction_rule: How directions are chosen: ``"first-step"`` (default, the
+            module docstring) or ``"pre-plan"`` (per move, the net motion of each joint
+            in an unlocked run of the whole path, :mod:`boomplan.methods.directions`;
             resolved by :func:`boomplan.plan` into ``move_directions``).
         boundary_rule: θ_boundary of eq. (18): ``"direction"`` (default: the limit
             the joint's locked direction moves it towards) or ``"nearest"`` (the
-            nearer limit). The default pair is issue 11's choice
+            nearer limit). The default pair is first-step + direction; issue 11's rule
             (:func:`boomplan.paper.readings.recommended`; REPORT.md, "AWNI's direction
-            and boundary readings").
+            and boundary readings") now picks pre-plan + direction.
         directions: Given directions, +1/−1/0 per joint (q order), locked at the start
             and kept for the whole path (no new move at a corner).
         move_directions: Directions per move, one tuple like ``directions`` for each
@@ -208,10 +206,7 @@ class MethodSettings:
 METHODS: dict[str, MethodSettings] = {
     "NI": MethodSettings("NI", unit_weights=True),
     "WNI": MethodSettings("WNI"),
-    # direction_rule: issue 11's choice, pre-plan + direction (module docstring).
-    "AWNI": MethodSettings(
-        "AWNI", adaptive=True, max_working=4, lock_directions=True, direction_rule="pre-plan"
-    ),
+    "AWNI": MethodSettings("AWNI", adaptive=True, max_working=4, lock_directions=True),
 }
 
 

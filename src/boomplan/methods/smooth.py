@@ -82,13 +82,10 @@ class SmoothSettings(MethodSettings):
         smoothness: ρ ≥ 0, dimensionless: the weight of the inertia-weighted
             smoothness term relative to the paper's weights (module docstring; 0: off).
 
-    The reading is AWNI's default, ``direction_rule="pre-plan"`` with
-    ``boundary_rule="direction"``: issue 11's rule, applied to this method with its own
-    jerk target (:mod:`boomplan.paper.readings`), picks it (6.87° mean distance from
-    Table 2 in cases 3–6, 7.28° with first-step directions; the jerk target holds on
-    cases 3–6 and the unseen moves). With the nearer limit as θ_boundary the peak jerk
-    after the start transient rises above the start's on the unseen up-back move (10.8
-    against 7.3 rad/s³ at 1 m/s).
+    ``boundary_rule`` is AWNI's default, ``"direction"``: issue 11's rule, applied to
+    this method with its own jerk target, keeps it (with the nearer limit as θ_boundary
+    the peak jerk after the start transient rises above the start's on the unseen
+    up-back move, 10.8 against 7.3 rad/s³ at 1 m/s; :mod:`boomplan.paper.readings`).
     """
 
     name: str = "AWNI-smooth"
@@ -96,7 +93,6 @@ class SmoothSettings(MethodSettings):
     max_working: int | None = 4
     lock_directions: bool = True
     stall_steps: int | None = 3
-    direction_rule: str = "pre-plan"
     acceleration: float | tuple[float, ...] | None = None
     tip_speed: float = 1.0
     physical_weights: str | None = None

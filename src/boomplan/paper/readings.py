@@ -18,7 +18,7 @@ tip error), E1/E2 (eqs. 16, 17) at equal tip speed and the cost of planning (wal
 time and Newton iterations, the pre-plan's included). The default reading's plans
 are the table's own rows (not re-run). The JSON gains ``"awni_readings"``.
 
-Each row's default (:data:`DEFAULT_READINGS`) is the reading :func:`recommended` picks
+Issue 11 asks for each row's default to be the reading :func:`recommended` picks
 for it: the closest to Table 2 of those that keep every invariant and the row's own
 targets, and keep issue 14's aim, pink / AWNI-QP ≥ :data:`SPEED_TARGET` (5×; 3× is its
 requirement). The cost criterion changed on 2026-12-16. It was "no more Newton
@@ -36,11 +36,17 @@ The targets: for AWNI, completing each of :data:`LIMIT_STARTS` seeded unseen mov
 start with joints on their limits (:func:`limit_start_moves`) that the other boundary
 rule completes with the same direction rule; for AWNI-smooth issue 11's jerk target (the
 peak jerk after the start transient not above it, at equal tip speed) on cases 3–6 and
-:data:`SMOOTH_MOVES`. Measured (REPORT.md): the defaults are pre-plan + direction for
-both rows (AWNI 5.02° mean distance, 6.22° under first-step + direction; AWNI-smooth
+:data:`SMOOTH_MOVES`. Measured (REPORT.md): the rule now picks pre-plan + direction
+for both rows (AWNI 5.02° mean distance, 6.22° under first-step + direction; AWNI-smooth
 6.87° against 7.28°). The nearest-limit readings are closer (AWNI 4.56° with pre-plan)
 but miss limit-start moves that direction completes: under them a joint resting on the
 limit behind it has an infinite eq. (18) weight and is held for good.
+The package defaults (:data:`DEFAULT_READINGS`) are still first-step + direction: the
+switch, tried on branch ``preplan`` on 2026-12-16, re-pinned 491 AWNI values, lost the
+paper's claim 4 (case 3's boom6 → boom2 switch at 9.8 m: no switch under the pre-plan)
+and failed a move first-step completes (the 5-section boom with boom4 4e-12 rad above
+its lower limit, tests/test_backends.py: a singular Jacobian at the first target), so
+it waits for a decision on those.
 :func:`closest` names the closest reading whatever its cost; the report states both.
 """
 
@@ -91,14 +97,15 @@ READINGS: tuple[tuple[str, str], ...] = (
     ("pre-plan", "nearest"),
 )
 #: The package default of each row (:class:`boomplan.methods.paper.MethodSettings`,
-#: :class:`boomplan.methods.smooth.SmoothSettings`), chosen by :func:`recommended` (issue 11).
+#: :class:`boomplan.methods.smooth.SmoothSettings`); :func:`recommended` now differs (module
+#: docstring: the switch waits for a decision).
 DEFAULT_READINGS: dict[str, tuple[str, str]] = {
-    "AWNI": ("pre-plan", "direction"),
-    "AWNI-smooth": ("pre-plan", "direction"),
+    "AWNI": ("first-step", "direction"),
+    "AWNI-smooth": ("first-step", "direction"),
 }
 #: AWNI's default reading.
 DEFAULT_READING = DEFAULT_READINGS["AWNI"]
-#: The default before issue 11 chose (first-step + direction, until 2026-12-16).
+#: The default when the cost criterion was first set (still the package default).
 PREVIOUS_DEFAULT = ("first-step", "direction")
 #: The reading whose measured speed ratio the estimates of the others scale from.
 COST_REFERENCE = PREVIOUS_DEFAULT

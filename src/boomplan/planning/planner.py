@@ -345,13 +345,15 @@ def plan(
     q0 = boom.check_configuration(q0, "start configuration")
     optional_name("formulation", formulation)
     newton = _newton_settings(path, tolerance, max_iterations, max_step)
-    options = resolve_direction_rule(  # direction_rule="pre-plan": one unlocked run first
+    policy = make_policy(boom, method, **options)  # checks the options before any pre-plan
+    resolved = resolve_direction_rule(  # direction_rule="pre-plan": one unlocked run first
         plan, boom, q0, path, method, options, formulation=formulation, solver=solver,
         tolerance=tolerance, max_iterations=max_iterations, max_step=max_step,
         solver_settings=solver_settings, fallback=fallback, step_solver=step_solver,
         obstacles=obstacles, clearance=clearance,
     )  # fmt: skip
-    policy = make_policy(boom, method, **options)
+    if resolved is not options:
+        policy = make_policy(boom, method, **resolved)
     if step_solver is not None:
         primary = as_step_solver(step_solver, "step_solver")
     else:

@@ -135,7 +135,13 @@ def _row_choice(document: dict[str, Any], row: str) -> str:
     text = f"**{row}: {_name(default)}**"
     if chosen is None:
         return text + ". No reading keeps every invariant and pink / AWNI-QP ≥ the aim."
-    text += " (the rule's choice)." if chosen is default else f"; the rule picks {_name(chosen)}."
+    text += (
+        " (the rule's choice)."
+        if chosen is default
+        else f"; the rule now picks **{_name(chosen)}** (the switch waits for a decision: "
+        "under it case 3 no longer switches boom6 to boom2, the paper's claim 4, and a "
+        "move from a pose a hair off a limit that first-step completes stops at once)."
+    )
     if chosen is not reference:
         text += (
             f" {_figures(chosen, row)}, against {_figures(reference, row)} for "
@@ -168,6 +174,13 @@ def _speeds(document: dict[str, Any], reference: dict[str, Any]) -> str:
     return "(" + "; ".join(rows) + ")" if rows else f"(no figures for {_name(reference)})"
 
 
+def _measured(document: dict[str, Any]) -> str:
+    """The measured ratios (AWNI row), e.g. "12.4× for first-step + direction"."""
+    by_reading = document.get("speed_ratio", {}).get("AWNI", {})
+    measured = [f"{f['ratio']:.1f}× for {n}" for n, f in by_reading.items() if f["measured"]]
+    return " and ".join(measured) or "(not measured)"
+
+
 def _choice(document: dict[str, Any]) -> list[str]:
     """The paragraphs on the defaults: the rule, then each row's outcome."""
     reference = _find(document, document["cost_reference"])
@@ -191,8 +204,9 @@ def _choice(document: dict[str, Any]) -> list[str]:
         f"Newton iterations than {_name(previous)}, the default then, because issue 14's "
         "figure stood at 3.08× and left no room for a second plan of the path. With the "
         "compiled policy runs merged, one interleaved run of benchmarks/speed.py measured "
-        f"pink / AWNI-QP {_speeds(document, reference)}, so the criterion became issue 14's "
-        "own target. Ratios marked * are estimated: the measured "
+        f"pink / AWNI-QP at {_measured(document)}, so the criterion became issue 14's own "
+        "target. Per row and reading "
+        f"{_speeds(document, reference)}, ratios marked * are estimated: the measured "
         f"{_name(reference)} figure scaled by the row's Newton iterations, the pre-plan's "
         "included. That estimate is conservative: it puts AWNI's pre-plan + direction at "
         "6.4×, and the run measured 9.5×. Every reading stays available per plan "
