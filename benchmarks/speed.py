@@ -23,6 +23,7 @@ processes against serial plans (≥ 1.6×), and a profile of one AWNI-QP path.
 Usage (from the repository root):
 
     python benchmarks/speed.py [--rounds 7] [--bare-loops PATH] [--no-profile] [--output F]
+    python benchmarks/speed.py --throughput-only [--rounds 7]   # plan_many only
 
 It writes ``benchmarks/results/speed.md`` (``--output``), with the date and the
 machine's load average in its header; benchmarks/readme_figures.py quotes it.
@@ -271,11 +272,20 @@ def main() -> int:
     parser.add_argument("--no-profile", action="store_true")
     parser.add_argument("--no-throughput", action="store_true")
     parser.add_argument(
+        "--throughput-only",
+        action="store_true",
+        help="time only plan_many against serial plans (no per-path table, no profile)",
+    )
+    parser.add_argument(
         "--output",
-        default=str(ROOT / "benchmarks" / "results" / "speed.md"),
-        help="results file to write ('' to write none)",
+        default=None,
+        help="results file to write ('' to write none; default benchmarks/results/speed.md, "
+        "none with --throughput-only)",
     )
     args = parser.parse_args()
+    if args.output is None:
+        default = ROOT / "benchmarks" / "results" / "speed.md"
+        args.output = "" if args.throughput_only else str(default)
     found = find_bare_loops(args.bare_loops)
     if found is None:
         print(
@@ -291,14 +301,15 @@ def main() -> int:
         + ("on" if kernel_available() else "NOT built or off: AWNI-QP is the Python path")
     )
     print(header)
-    medians = per_path_times(bare, args.rounds)
-    table = medians_markdown(medians)
-    print(table)
-    parts = [table]
+    parts = []
+    if not args.throughput_only:
+        medians = per_path_times(bare, args.rounds)
+        parts.append(medians_markdown(medians))
+        print(parts[-1])
     if not args.no_throughput:
         parts.append(throughput(args.rounds))
         print(parts[-1])
-    if not args.no_profile:
+    if not args.no_profile and not args.throughput_only:
         parts.append("## Profile\n\n" + profile_one_path())
         print(parts[-1])
     rounds = f" --rounds {args.rounds}" if args.rounds != 7 else ""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import concurrent.futures as cf
+import logging
 import os
 import pickle
 import signal
@@ -73,12 +74,29 @@ def test_default_pool_and_thread_pool(boom, batch, serial):
 
 def test_dask_local_cluster(boom, batch, serial):
     distributed = pytest.importorskip("distributed")
+    import dask
+
+    # Under load (a full suite beside other jobs) two spawned workers, each importing
+    # boomplan and Pinocchio, took long to start: generous timeouts, loopback only, and
+    # both workers up before the batch (so that it really runs on two processes).
+    slow_machine = {
+        "distributed.comm.timeouts.connect": "120s",
+        "distributed.comm.timeouts.tcp": "120s",
+    }
     with (
+        dask.config.set(slow_machine),
         distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            worker_dashboard_address=None,
+            silence_logs=logging.ERROR,
         ) as cluster,
-        distributed.Client(cluster) as client,
+        distributed.Client(cluster, timeout="120s") as client,
     ):
+        client.wait_for_workers(2, timeout=120)
         results = boomplan.plan_many(
             boom, *batch, executor=client.get_executor(), method="awni", progress=False
         )
@@ -86,11 +104,11 @@ def test_dask_local_cluster(boom, batch, serial):
 
 
 def test_results_travel_without_the_boom(boom, batch, serial):
-    from boomplan.planning.batch import _BoomSpec, _plan_task
+    from boomplan.planning.batch import _BoomSpec, _plan_chunk
 
     starts, paths = batch
     spec = _BoomSpec.of(boom)
-    travelling = _plan_task(spec.digest, spec, starts[0], paths[0], {"method": "awni"})
+    (travelling,) = _plan_chunk([spec.digest], [spec], starts[:1], paths[:1], {"method": "awni"})
     assert travelling.boom is None
     assert len(pickle.dumps(travelling)) < len(pickle.dumps(serial[0])) / 3
     assert len(pickle.dumps(spec)) < 4000  # the boom that travels, once per worker
@@ -135,7 +153,7 @@ def test_keyboard_interrupt_returns_what_finished(boom, batch, serial):
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     try:
-        results = boomplan.plan_many(boom, *batch, executor=executor, method="awni")
+        results = boomplan.plan_many(boom, *batch, executor=executor, method="awni", chunksize=1)
     finally:
         timer.cancel()
     assert results.interrupted
@@ -160,3 +178,100 @@ def test_bad_input_is_named(boom, batch):
         pytest.raises(boomplan.InvalidInputError, match="path starts"),
     ):
         boomplan.plan_many(boom, starts[0], paths[4:6], executor=pool)
+
+
+class _RecordingPool(cf.ThreadPoolExecutor):
+    """A thread pool that records what each task carried: its plans and its booms."""
+
+    def __init__(self, workers: int = 2):
+        super().__init__(workers)
+        self.tasks: list[tuple[list[str], list]] = []
+
+    def submit(self, fn, /, *args, **kwargs):
+        digests, specs = args[0], args[1]
+        self.tasks.append((list(digests), list(specs)))
+        return super().submit(fn, *args, **kwargs)
+
+
+def test_default_chunk_size():
+    from boomplan.planning.batch import CHUNKS_PER_WORKER, chunk_size
+
+    assert CHUNKS_PER_WORKER == 4  # the rule of multiprocessing.Pool.map
+    # (plans, workers) -> ceil(plans / (4 workers)), never 0
+    cases = {(16, 2): 2, (1, 2): 1, (0, 2): 1, (3, 8): 1, (9, 2): 2, (100, 3): 9, (5, 0): 2}
+    for (n, workers), expected in cases.items():
+        assert chunk_size(n, workers) == expected, (n, workers)
+
+
+@pytest.mark.parametrize("chunksize", [None, 1, 4, 6, 50])
+def test_chunks_keep_order_and_identity(boom, batch, serial, chunksize):
+    # 6 plans: default (2 workers: 1 per chunk), single plans, 4 + 2 (not divisible),
+    # one chunk of all, and a chunk size above the batch size.
+    with _RecordingPool(2) as pool:
+        results = boomplan.plan_many(
+            boom, *batch, executor=pool, method="awni", progress=False, chunksize=chunksize
+        )
+    assert_same(results, serial, boom)
+    size = chunksize or 1
+    expected = [min(size, len(serial) - first) for first in range(0, len(serial), size)]
+    assert [len(digests) for digests, _ in pool.tasks] == expected
+    # A pool it did not start may run a chunk anywhere: each chunk carries its boom, once.
+    assert all(len(specs) == 1 for _, specs in pool.tasks)
+
+
+def test_one_plan_and_fewer_plans_than_workers(boom, batch, serial):
+    starts, paths = batch
+    one = boomplan.plan_many(boom, starts[:1], paths[:1], method="awni")  # default pool
+    assert_same(one, serial[:1], boom)
+    with cf.ProcessPoolExecutor(4) as pool:
+        few = boomplan.plan_many(boom, starts[3:6], paths[3:6], executor=pool, method="awni")
+    assert_same(few, serial[3:6], boom)
+    assert few.indices == (0, 1, 2)
+
+
+def test_chunks_not_divisible_on_processes(boom, batch, serial):
+    with cf.ProcessPoolExecutor(2) as pool:
+        results = boomplan.plan_many(
+            boom, *batch, executor=pool, method="awni", progress=False, chunksize=4
+        )
+    assert_same(results, serial, boom)
+
+
+def test_progress_bar_advances_by_chunk(boom, batch, monkeypatch):
+    from boomplan.planning import batch as module
+
+    class Bar:
+        def __init__(self, total):
+            self.total, self.updates, self.closed = total, [], False
+
+        def update(self, n):
+            self.updates.append(n)
+
+        def close(self):
+            self.closed = True
+
+    bars = []
+    monkeypatch.setattr(module, "_progress_bar", lambda n: bars.append(Bar(n)) or bars[-1])
+    with cf.ThreadPoolExecutor(2) as pool:
+        boomplan.plan_many(boom, *batch, executor=pool, method="awni", chunksize=4)
+    (bar,) = bars
+    assert bar.total == 6 and sorted(bar.updates) == [2, 4] and bar.closed
+
+
+def test_cancel_keeps_whole_finished_chunks(boom, batch, serial):
+    executor = _StallingExecutor(finish=1)
+    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        results = boomplan.plan_many(boom, *batch, executor=executor, method="awni", chunksize=2)
+    finally:
+        timer.cancel()
+    assert results.interrupted and results.indices == (0, 1)
+    assert_same(results, serial[:2], boom)
+    assert len(executor.pending) == 2 and all(f.cancelled() for f in executor.pending)
+
+
+def test_chunksize_must_be_a_positive_whole_number(boom, batch):
+    for bad in (0, -1, 2.0, True, "2"):
+        with pytest.raises(boomplan.InvalidInputError, match="chunksize"):
+            boomplan.plan_many(boom, *batch, chunksize=bad, progress=False)

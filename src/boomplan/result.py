@@ -250,20 +250,36 @@ def _step_columns(steps: list[SubTrajectory]) -> tuple[Any, ...]:
 
 
 def _steps_from_columns(columns: tuple[Any, ...]) -> list[SubTrajectory]:
+    """The records back from their columns (each record's arrays: rows of the columns).
+
+    Built as unpickling builds any object (``object.__new__`` and the instance dict),
+    not through the frozen dataclass's ``__init__``, whose per-field
+    ``object.__setattr__`` made a 100-step plan take ~1.5 ms to unpickle: the
+    parent of a batch unpickles every plan while its workers plan the next ones.
+    """
     if not columns:
         return []
     index, target, iterations, working, weights, residual, status, time, events = columns
-    return [
-        SubTrajectory(
-            int(index[k]),
-            target[k].copy(),
-            int(iterations[k]),
-            working[k],
-            weights[k].copy(),
-            float(residual[k]),
-            status[k],
-            float(time[k]),
-            events[k],
-        )
-        for k in range(len(index))
-    ]
+    rows = zip(
+        index.tolist(),
+        target,
+        iterations.tolist(),
+        working,
+        weights,
+        residual.tolist(),
+        status,
+        time.tolist(),
+        events,
+        strict=True,
+    )
+    new = object.__new__
+    steps = []
+    for row in rows:
+        step = new(SubTrajectory)
+        step.__dict__.update(zip(_STEP_FIELDS, row, strict=True))
+        steps.append(step)
+    return steps
+
+
+#: SubTrajectory's fields, in the order of _step_columns.
+_STEP_FIELDS = tuple(SubTrajectory.__dataclass_fields__)

@@ -7,14 +7,18 @@ and events; only ``planning_time`` differs.
 
 What travels:
 
-* the boom, once per worker: its Pinocchio model pickled and compressed (about 1 kB
-  for the bundled boom), rebuilt into a :class:`BoomModel` on the worker and cached
-  there under a digest of those bytes. The default process pool installs it with an
-  initializer; with any other executor (Dask ``client.get_executor()``, Ray's, a
-  user's pool) the task carries the compressed bytes and a worker that has already
-  built that boom reuses it;
-* a start, a path and the plan options per task;
-* the result, without its boom (a pickled BoomModel carries its Pinocchio data,
+* the plans in chunks: a task plans several consecutive plans (``chunksize``; by
+  default about four chunks per worker, as :meth:`multiprocessing.pool.Pool.map`
+  chooses), so that a plan of ~20 ms does not pay a submission round trip of its own;
+* the boom: its Pinocchio model pickled and compressed (about 1 kB for the bundled
+  boom), rebuilt into a :class:`BoomModel` on the worker and cached there under a
+  digest of those bytes, so each worker (thread) builds it once. The default process
+  pool installs it once per worker with an initializer and its tasks carry only the
+  digest; with any other executor (Dask ``client.get_executor()``, Ray's, a user's
+  pool), which says nothing of which worker runs a task, each chunk carries the
+  compressed bytes of its booms;
+* per chunk, its starts and paths and the plan options;
+* the results, without their boom (a pickled BoomModel carries its Pinocchio data,
   ~250 kB): the caller's boom is put back on arrival.
 """
 
@@ -22,6 +26,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import hashlib
+import math
 import os
 import pickle
 import signal
@@ -44,6 +49,11 @@ __all__ = ["BatchResults", "plan_many"]
 
 #: Batches of at least this many plans show a progress bar (when tqdm is installed).
 PROGRESS_MIN_PLANS = 8
+
+#: Chunks per worker when ``chunksize`` is not given (multiprocessing's Pool.map uses 4):
+#: few enough that the round trips stay small against the plans, enough that a slow
+#: chunk at the end leaves the other workers little idle time.
+CHUNKS_PER_WORKER = 4
 
 #: Booms a worker keeps built (least recently used dropped first).
 _CACHE_SIZE = 8
@@ -111,13 +121,25 @@ def _install(specs: Sequence[_BoomSpec]) -> None:
         _worker_boom(spec.digest, spec)
 
 
-def _plan_task(
-    digest: str, spec: _BoomSpec | None, q0: np.ndarray, path: TipPath, options: dict[str, Any]
-) -> PlanResult:
-    """One plan on a worker; the result travels back without its boom."""
-    result = plan(_worker_boom(digest, spec), q0, path, **options)
-    result.boom = None  # type: ignore[assignment]  # put back by the caller
-    return result
+def _plan_chunk(
+    digests: Sequence[str],
+    specs: Sequence[_BoomSpec],
+    starts: Sequence[np.ndarray],
+    paths: Sequence[TipPath],
+    options: dict[str, Any],
+) -> list[PlanResult]:
+    """Consecutive plans on a worker; the results travel back without their boom.
+
+    ``specs`` are the chunk's booms for a worker that may not have built them yet
+    (empty when the default pool installed them at start-up).
+    """
+    carried = {spec.digest: spec for spec in specs}
+    results = []
+    for digest, q0, path in zip(digests, starts, paths, strict=True):
+        result = plan(_worker_boom(digest, carried.get(digest)), q0, path, **options)
+        result.boom = None  # type: ignore[assignment]  # put back by the caller
+        results.append(result)
+    return results
 
 
 def plan_many(
@@ -127,6 +149,7 @@ def plan_many(
     *,
     executor: cf.Executor | None = None,
     progress: bool = True,
+    chunksize: int | None = None,
     **plan_options: Any,
 ) -> BatchResults:
     """Plan many paths, in parallel: ``[plan(boom, q0, path, **plan_options) ...]``.
@@ -139,15 +162,19 @@ def plan_many(
             (a ``ProcessPoolExecutor``, Dask's ``client.get_executor()``, Ray's).
             None: a process pool over the machine's cores, shut down on return.
         progress: Show a progress bar (tqdm, if installed) for batches of
-            ``PROGRESS_MIN_PLANS`` plans or more.
+            ``PROGRESS_MIN_PLANS`` plans or more; it advances as chunks finish.
+        chunksize: Plans per task (consecutive plans, planned one after the other
+            on one worker). None: ``ceil(n / (CHUNKS_PER_WORKER * workers))``, the
+            workers being the pool's, the Dask cluster's threads, or the machine's
+            cores for an executor that does not say. 1 submits every plan alone.
         **plan_options: Passed to every :func:`boomplan.plan` call (method,
             formulation, solver, tolerance, method options…); they must pickle.
 
     Returns:
         The plans in input order (a list). If the batch is cancelled (Ctrl-C,
-        KeyboardInterrupt), the plans not yet started are cancelled and the list holds
-        those that finished, with ``interrupted`` True and their input positions in
-        ``indices``.
+        KeyboardInterrupt), the chunks not yet started are cancelled and the list holds
+        the plans of the chunks that had finished, with ``interrupted`` True and their
+        input positions in ``indices`` (a chunk still running is not waited for).
 
     Raises:
         InvalidInputError: mismatched lengths or wrong types; the first plan to raise
@@ -173,46 +200,106 @@ def plan_many(
             raise InvalidInputError(
                 f"paths[{k}] must be a TipPath (see boomplan.line), got {type(path).__name__}"
             )
+    if chunksize is not None and (
+        isinstance(chunksize, bool) or not isinstance(chunksize, int) or chunksize < 1
+    ):
+        raise InvalidInputError(f"chunksize must be a whole number ≥ 1 or None, got {chunksize!r}")
     specs: dict[int, _BoomSpec] = {}
     for b in booms:
         specs.setdefault(id(b), _BoomSpec.of(b))
     own = executor is None
     if executor is None:
-        workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
         executor = cf.ProcessPoolExecutor(
-            max_workers=min(workers or os.cpu_count() or 1, max(len(paths), 1)),
+            max_workers=min(_machine_cores(), max(len(paths), 1)),
             initializer=_install,
             initargs=(list({s.digest: s for s in specs.values()}.values()),),
         )
+    size = chunksize or chunk_size(len(paths), _executor_workers(executor))
+    jobs = _Jobs(booms, [specs[id(b)] for b in booms], starts_list, paths, plan_options, own)
     try:
-        return _run(executor, own, booms, specs, starts_list, paths, progress, plan_options)
+        return _run(executor, jobs, size, progress)
     finally:
         if own:
             executor.shutdown(wait=True, cancel_futures=True)
 
 
-def _run(executor, own, booms, specs, starts, paths, progress, options) -> BatchResults:
-    """Submit the plans, gather them in order, stop cleanly on KeyboardInterrupt."""
-    futures: dict[cf.Future, int] = {}
-    done: dict[int, PlanResult] = {}
-    bar = _progress_bar(len(paths)) if progress else None
-    try:
-        for k, (b, q0, path) in enumerate(zip(booms, starts, paths, strict=True)):
-            spec = specs[id(b)]
-            # The default pool installed the booms at start-up: tasks carry only the digest.
-            carried = None if own else spec
-            futures[executor.submit(_plan_task, spec.digest, carried, q0, path, options)] = k
-        for future in cf.as_completed(futures):
-            k = futures[future]
-            result = future.result()  # a plan's exception (bad input) propagates
-            result.boom = booms[k]
+def chunk_size(n_plans: int, workers: int) -> int:
+    """Plans per task by default: about ``CHUNKS_PER_WORKER`` tasks per worker, ≥ 1."""
+    return max(1, math.ceil(n_plans / (CHUNKS_PER_WORKER * max(workers, 1))))
+
+
+def _machine_cores() -> int:
+    """Cores this process may run on (its affinity, where the system tells)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1  # pragma: no cover - macOS, Windows
+
+
+def _executor_workers(executor: cf.Executor) -> int:
+    """How many plans ``executor`` runs at once: a pool's workers, a Dask cluster's threads."""
+    workers = getattr(executor, "_max_workers", None)  # Process- and ThreadPoolExecutor
+    if isinstance(workers, int) and workers > 0:
+        return workers
+    client = getattr(executor, "_client", None)  # distributed.client.ClientExecutor
+    if client is not None:
+        try:
+            return max(1, sum(client.nthreads().values()))
+        except Exception:  # a cluster that cannot say: the machine's cores
+            pass
+    return _machine_cores()
+
+
+@dataclass(frozen=True)
+class _Jobs:
+    """A batch's plans, per plan (the caller's booms and their travelling specs)."""
+
+    booms: Sequence[BoomModel]
+    specs: Sequence[_BoomSpec]
+    starts: Sequence[np.ndarray]
+    paths: Sequence[TipPath]
+    options: dict[str, Any]
+    installed: bool  # the default pool built the booms at start-up: carry digests only
+
+    def submit(self, executor: cf.Executor, chunk: range) -> cf.Future:
+        specs = (
+            []
+            if self.installed
+            else list({self.specs[k].digest: self.specs[k] for k in chunk}.values())
+        )
+        return executor.submit(
+            _plan_chunk,
+            [self.specs[k].digest for k in chunk],
+            specs,
+            [self.starts[k] for k in chunk],
+            [self.paths[k] for k in chunk],
+            self.options,
+        )
+
+    def collect(self, future: cf.Future, chunk: range, done: dict[int, PlanResult]) -> None:
+        """The chunk's plans, with the caller's boom put back (a plan's error propagates)."""
+        for k, result in zip(chunk, future.result(), strict=True):
+            result.boom = self.booms[k]
             done[k] = result
+
+
+def _run(executor: cf.Executor, jobs: _Jobs, size: int, progress: bool) -> BatchResults:
+    """Submit the chunks, gather the plans in order, stop cleanly on KeyboardInterrupt."""
+    n = len(jobs.paths)
+    futures: dict[cf.Future, range] = {}
+    done: dict[int, PlanResult] = {}
+    bar = _progress_bar(n) if progress else None
+    try:
+        for first in range(0, n, size):
+            chunk = range(first, min(first + size, n))
+            futures[jobs.submit(executor, chunk)] = chunk
+        for future in cf.as_completed(futures):
+            jobs.collect(future, futures[future], done)
             if bar is not None:
-                bar.update(1)
+                bar.update(len(futures[future]))
     except KeyboardInterrupt:
-        for future, k in futures.items():
-            if k not in done and not future.cancel() and future.done():
-                _collect(future, k, booms, done)
+        for future, chunk in futures.items():
+            if chunk[0] not in done and not future.cancel() and _succeeded(future):
+                jobs.collect(future, chunk, done)  # finished while being cancelled
         order = sorted(done)
         return BatchResults([done[k] for k in order], order, interrupted=True)
     except BaseException:
@@ -222,16 +309,11 @@ def _run(executor, own, booms, specs, starts, paths, progress, options) -> Batch
     finally:
         if bar is not None:
             bar.close()
-    return BatchResults([done[k] for k in range(len(paths))], range(len(paths)), False)
+    return BatchResults([done[k] for k in range(n)], range(n), False)
 
 
-def _collect(future: cf.Future, k: int, booms, done: dict[int, PlanResult]) -> None:
-    """Keep a plan that finished while the batch was being cancelled."""
-    if future.cancelled() or future.exception() is not None:
-        return
-    result = future.result()
-    result.boom = booms[k]
-    done[k] = result
+def _succeeded(future: cf.Future) -> bool:
+    return future.done() and not future.cancelled() and future.exception() is None
 
 
 def _per_plan(name: str, value: Any, n: int, kind: type) -> list[Any]:
