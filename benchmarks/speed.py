@@ -7,8 +7,8 @@ hits all of them alike:
 * boomplan AWNI-QP (the default: DAQP called natively, warm-started; its Newton
   loops in the compiled kernel, :mod:`boomplan.planning.kernel`, when it is built);
 * the same on the pure-Python path (``DAQPBackend(kernel=False)``), the reference;
-* boomplan WNI in the closed form (the weighted least-norm step), on the Python
-  path (the default) and with the kernel's closed-form step (``BOOMPLAN_KERNEL=all``);
+* boomplan WNI in the closed form (the weighted least-norm step): the default (the
+  kernel's closed-form step) and the Python path (``BOOMPLAN_KERNEL=qp``);
 * pink (``pin-pink``): ``solve_ik`` with a position-only ``FrameTask`` on the tip
   and DAQP, iterated per target like a Newton loop (at most 10 iterations);
 * the floors of ``../shared/bench/bare_loops.py``: the bare Pinocchio + DAQP loop
@@ -17,7 +17,7 @@ hits all of them alike:
 It prints the median per path of each, over ``--rounds`` rounds, and the ratios the
 issue sets targets for: pink / AWNI-QP (≥ 3×), AWNI-QP / bare QP loop (≤ 2×),
 WNI closed form / bare WLN loop (≤ 1.5×), and what the kernel gains (Python path /
-AWNI-QP); then plan_many's throughput on 2
+kernel, for AWNI-QP and WNI closed form); then plan_many's throughput on 2
 processes against serial plans (≥ 1.6×), and a profile of one AWNI-QP path.
 
 Usage (from the repository root):
@@ -125,10 +125,10 @@ def python_path_plan(boom, q0, path) -> boomplan.PlanResult:
     return boomplan.plan(boom, q0, path, "awni", step_solver=DAQPBackend(kernel=False))
 
 
-def closed_form_kernel_plan(boom, q0, path) -> boomplan.PlanResult:
-    """WNI in the closed form with the kernel's closed-form step (BOOMPLAN_KERNEL=all)."""
+def closed_form_python_plan(boom, q0, path) -> boomplan.PlanResult:
+    """WNI in the closed form on the Python path (BOOMPLAN_KERNEL=qp: the QP kernel only)."""
     before = os.environ.get(KERNEL_ENV)
-    os.environ[KERNEL_ENV] = "all"
+    os.environ[KERNEL_ENV] = "qp"
     try:
         return boomplan.plan(boom, q0, path, "wni", "closed-form", "wln")
     finally:
@@ -153,7 +153,7 @@ def per_path_times(bare: ModuleType, rounds: int) -> dict[str, dict[int, float]]
             "AWNI-QP": (boomplan.plan, boom, q0, path, "awni", "qp", "daqp-native"),
             "AWNI-QP Python path": (python_path_plan, boom, q0, path),
             "WNI closed form": (boomplan.plan, boom, q0, path, "wni", "closed-form", "wln"),
-            "WNI closed form, kernel (opt-in)": (closed_form_kernel_plan, boom, q0, path),
+            "WNI closed form Python path": (closed_form_python_plan, boom, q0, path),
             "pink": (pink_run, q0, move),
             "bare QP loop": (bare.bare_qp_loop, model, data, fid, q0, move),
             "bare WLN loop": (bare.bare_wln_loop, model, data, fid, q0, move),
@@ -177,9 +177,9 @@ TARGETS = (
     ("pink", "AWNI-QP", 3.0, "high"),
     ("AWNI-QP", "bare QP loop", 2.0, "low"),
     ("WNI closed form", "bare WLN loop", 1.5, "low"),
-    ("WNI closed form, kernel (opt-in)", "bare WLN loop", 1.5, "low"),
-    # Not an issue target: what the compiled kernel gains over the Python path.
+    # Not issue targets: what the compiled kernel gains over the Python path.
     ("AWNI-QP Python path", "AWNI-QP", 1.0, "high"),
+    ("WNI closed form Python path", "WNI closed form", 1.0, "high"),
 )
 
 
@@ -202,8 +202,9 @@ def medians_markdown(medians: dict[str, dict[int, float]]) -> str:
         cells = " | ".join(f"{v:.2f}" for v in values)
         lines.append(f"| {name} | {cells} | {np.mean(values):.2f} |")
     lines += ["", "| ratio | value | target | |", "| --- | ---: | --- | --- |"]
+    better = {(a, b): side for a, b, _, side in TARGETS}
     for a, b, value, target, met in ratios(medians):
-        sign = "≥" if b == "AWNI-QP" else "≤"
+        sign = "≥" if better[a, b] == "high" else "≤"
         verdict = "met" if met else "missed"
         lines.append(f"| {a} / {b} | {value:.2f}× | {sign} {target}× | {verdict} |")
     return "\n".join(lines)

@@ -59,9 +59,9 @@ def _same_plan(fast: boomplan.PlanResult, reference: boomplan.PlanResult) -> Non
 
 
 def _fast(boom, q0, path, method="awni", formulation="qp"):
-    """The plan with the kernel on (the closed form's is opt-in: BOOMPLAN_KERNEL=all)."""
+    """The plan with the kernel on (the default, for the QP step and the closed form)."""
     with pytest.MonkeyPatch.context() as patch:
-        patch.setenv(kernel_module.KERNEL_ENV, "all")
+        patch.delenv(kernel_module.KERNEL_ENV, raising=False)
         return boomplan.plan(boom, q0, path, method, formulation)
 
 
@@ -155,15 +155,29 @@ def test_other_robots_kinematics_equal_pinocchio_python():
         np.testing.assert_allclose(J, J_py, rtol=0, atol=1e-12)
 
 
-def test_the_closed_form_kernel_is_opt_in(python_loops):
+@pytest.mark.parametrize(
+    ("setting", "closed_form_kernel", "qp_kernel"),
+    [(None, True, True), ("1", True, True), ("all", True, True), ("qp", False, True)]
+    + [("0", False, False), ("off", False, False)],
+)
+def test_the_switch_sets_which_steps_run_in_the_kernel(
+    monkeypatch, python_loops, setting, closed_form_kernel, qp_kernel
+):
+    # The closed form's kernel is on by default; "qp" keeps the QP step's only.
+    if setting is None:
+        monkeypatch.delenv(kernel_module.KERNEL_ENV, raising=False)
+    else:
+        monkeypatch.setenv(kernel_module.KERNEL_ENV, setting)
     boom = boomplan.paper_boom()
     q0 = CASES[3].start(boom)
     path = boomplan.line(boom.tip_position(q0), [2.0, 0, 0])
-    assert boomplan.plan(boom, q0, path, "wni", "closed-form").ok
-    assert len(python_loops) == path.n_steps  # default: the Python path
-    python_loops.clear()
-    assert _fast(boom, q0, path, "wni", "closed-form").ok
-    assert len(python_loops) < path.n_steps
+    for formulation, in_kernel in (("closed-form", closed_form_kernel), ("qp", qp_kernel)):
+        python_loops.clear()
+        assert boomplan.plan(boom, q0, path, "wni", formulation).ok
+        if in_kernel:
+            assert len(python_loops) < path.n_steps, formulation
+        else:
+            assert len(python_loops) == path.n_steps, formulation
 
 
 def test_environment_switch_turns_the_kernel_off(monkeypatch, python_loops):

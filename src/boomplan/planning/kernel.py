@@ -20,9 +20,9 @@ target from its start, with its full checks and messages. So plans are those of
 the Python path (the tests compare them), only faster.
 
 Switches: ``BOOMPLAN_KERNEL=0`` in the environment turns it off (or
-``DAQPBackend(kernel=False)`` as ``step_solver=``), ``BOOMPLAN_KERNEL=all`` turns it
-on for the closed form too (see :func:`kernel_available`); without the compiled
-extension (a source tree on ``PYTHONPATH`` that was never built) the Python path runs.
+``DAQPBackend(kernel=False)`` as ``step_solver=``), ``BOOMPLAN_KERNEL=qp`` keeps it
+for the QP step only (see :func:`kernel_available`); without the compiled extension
+(a source tree on ``PYTHONPATH`` that was never built) the Python path runs.
 """
 
 from __future__ import annotations
@@ -64,17 +64,18 @@ _per_thread = threading.local()
 def kernel_available(closed_form: bool = False) -> bool:
     """True when the compiled kernel is importable and :data:`KERNEL_ENV` lets it run.
 
-    ``BOOMPLAN_KERNEL`` unset (or "1"): the QP step (daqp-native) only; "all": the
-    closed form "wln" too; "0" / "off": neither. The closed form is opt-in because its
-    3 × 3 solve rounds differently from NumPy's BLAS and LAPACK (plans agree to 1e-15
-    rad, but the reproduction's pinned residual figures move in their last digits).
+    ``BOOMPLAN_KERNEL`` unset (or "1", "all"): the QP step (daqp-native) and the
+    closed form "wln"; "qp": the QP step only; "0" / "off": neither. The closed
+    form's 3 × 3 solve rounds differently from NumPy's BLAS and LAPACK: plans agree
+    with the Python path to ~1e-15 rad, and residual figures in their last digits
+    (tests/data/PINS.md, 2026-12-16); "qp" gives the Python path's rounding back.
     """
     if _native is None:
         return False
     setting = os.environ.get(KERNEL_ENV, "1").strip().lower()
     if setting in ("0", "off", "false", "no"):
         return False
-    return setting == "all" or not closed_form
+    return not (closed_form and setting == "qp")
 
 
 def _build(boom: BoomModel) -> Any:
