@@ -196,3 +196,41 @@ def test_int_lists():
     for bad in ("3,,4", "3 4", "\u0663", "", "3,", "1_0", "3.0"):
         with pytest.raises(InvalidInputError):
             int_list(bad)
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["plan", "--move"], "argument --move: expected one argument"),
+        (["plan", "--no-such-flag"], "unrecognized arguments: --no-such-flag"),
+        (["sweep", "--workers", "x"], "argument --workers: invalid int value: 'x'"),
+        (["reproduce", "--cases"], "argument --cases: expected one argument"),
+        (["info", "--urdf"], "argument --urdf: expected one argument"),
+        (["no-such-command"], "invalid choice: 'no-such-command'"),
+        ([], "the following arguments are required: command"),
+    ],
+    ids=repr,
+)
+def test_argparse_errors_are_the_projects_one_line(args, expected, capsys):
+    """argparse's own errors, of the main parser and of every sub-command's, read
+    ``boomplan: error: ...`` (not ``boomplan plan: error:``), one line, no usage, exit 2."""
+    code, err = _run(args, capsys)
+    assert code == 2
+    assert len(err) == 1 and err[0].startswith("boomplan: error: "), err
+    assert expected in err[0] and "usage" not in err[0]
+
+
+def test_an_argparse_error_in_a_real_process():
+    """The same through ``python -m boomplan``: stderr one line, stdout empty, exit 2."""
+    import subprocess
+    import sys
+
+    run = subprocess.run(
+        [sys.executable, "-m", "boomplan", "plan", "--move"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+    )
+    assert (run.returncode, run.stdout) == (2, "")
+    assert run.stderr == "boomplan: error: argument --move: expected one argument\n"

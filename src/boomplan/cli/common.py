@@ -50,14 +50,21 @@ _NEGATIVE_VALUE = re.compile(r"^-\.?\d[\d.,eE+\-]*$", re.ASCII)
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse with a one-line error message and exit code 2; ``--move -1,0,0`` works."""
+    """argparse with the project's error line and exit code 2; ``--move -1,0,0`` works.
+
+    argparse's own errors (an unknown flag, a missing value, a bad choice) read like
+    every other error of the command: one line ``boomplan: error: ...`` on stderr, no
+    usage, exit 2; a sub-command's parser (prog ``boomplan plan``) says ``boomplan``
+    too, its message naming the argument at fault.
+    """
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_VALUE
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+        program = self.prog.split(" ", 1)[0]  # "boomplan plan" -> "boomplan"
+        self.exit(EXIT_BAD_INPUT, f"{program}: error: {' '.join(message.split())}\n")
 
 
 def _fields(text: str, what: str, pattern: re.Pattern[str], kind: tuple[str, str]) -> list[str]:
