@@ -157,8 +157,14 @@ def test_other_robots_kinematics_equal_pinocchio_python():
 
 @pytest.mark.parametrize(
     ("setting", "closed_form_kernel", "qp_kernel"),
-    [(None, True, True), ("1", True, True), ("all", True, True), ("qp", False, True)]
-    + [("0", False, False), ("off", False, False)],
+    [
+        (None, True, True),
+        ("1", True, True),
+        ("all", True, True),
+        ("qp", False, True),
+        ("0", False, False),
+        ("off", False, False),
+    ],
 )
 def test_the_switch_sets_which_steps_run_in_the_kernel(
     monkeypatch, python_loops, setting, closed_form_kernel, qp_kernel

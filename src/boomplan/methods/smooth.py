@@ -49,7 +49,6 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
-from scipy.optimize import linprog
 
 from boomplan.errors import InvalidInputError
 from boomplan.limits import RateLimit, compose_bounds
@@ -328,6 +327,8 @@ def least_widening(
     rhs = np.concatenate([centre[rated], -centre[rated]])
     cost = np.zeros(n + 1)
     cost[n] = 1.0
+    from scipy.optimize import linprog  # on use: it sets a warnings filter
+
     result = linprog(
         cost,
         A_ub=rows,
@@ -347,6 +348,8 @@ def largest_task_scale(J: np.ndarray, e: np.ndarray, lower: np.ndarray, upper: n
     n = J.shape[1]
     cost = np.zeros(n + 1)
     cost[n] = -1.0
+    from scipy.optimize import linprog  # on use: it sets a warnings filter
+
     result = linprog(
         cost,
         A_eq=np.hstack([J, -e[:, None]]),

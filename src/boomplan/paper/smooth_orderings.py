@@ -25,7 +25,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.optimize import linprog
 
 from boomplan.metrics import DEFAULT_TIP_SPEED
 from boomplan.model.boom import BoomModel
@@ -79,6 +78,8 @@ def start_jerk_bound(
     equalities = np.zeros((6, size))
     equalities[:3, :n], equalities[3:, n : 2 * n] = J, J
     still = [(0.0, 0.0) if i not in moving else (None, None) for i in range(n)]
+    from scipy.optimize import linprog  # on use: it sets a warnings filter
+
     result = linprog(
         np.eye(size)[-1],
         A_ub=np.vstack(blocks),

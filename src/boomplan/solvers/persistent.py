@@ -39,7 +39,6 @@ from dataclasses import replace
 from typing import Any, ClassVar
 
 import numpy as np
-import scipy.sparse as sparse
 
 from boomplan.errors import InvalidInputError, SolverInUseError, SolverUnavailableError
 from boomplan.solvers.known_settings import check_solver_settings
@@ -532,6 +531,8 @@ class OSQPBackend(PersistentBackend):
         return lower, upper
 
     def _setup(self, problem: StepProblem) -> None:
+        import scipy.sparse as sparse  # with OSQP, not with boomplan (a warnings filter)
+
         n, m = problem.n, problem.n_inequalities
         self._pattern(n, m)
         P_values, A_values = self._values(problem)

@@ -14,11 +14,10 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
-from typing import Any, ClassVar
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
-import qpsolvers
-import scipy.sparse as sparse
 
 from boomplan.errors import SolverUnavailableError
 from boomplan.step.problem import (
@@ -29,6 +28,9 @@ from boomplan.step.problem import (
     check_solution,
 )
 from boomplan.tolerances import BOUNDED_FIT_SOLVER_TOLERANCE, INFEASIBLE_FIT_RESIDUAL
+
+if TYPE_CHECKING:
+    import qpsolvers
 
 __all__ = [
     "DEFAULT_QPSOLVERS_BACKEND",
@@ -77,7 +79,20 @@ def install_hint(solver: str) -> str:
     return f"pip install {package}" if package else "see the qpsolvers documentation"
 
 
+def _qpsolvers() -> ModuleType:
+    """qpsolvers, imported on first use of a backend through it, not with boomplan.
+
+    Importing qpsolvers imports every backend it finds; ProxSuite's then sets
+    ``KMP_DUPLICATE_LIB_OK`` in ``os.environ`` and SciPy's sparse module adds a
+    warnings filter: process-wide state that ``import boomplan`` must leave alone.
+    """
+    import qpsolvers
+
+    return qpsolvers
+
+
 def _check_available(solver: str) -> None:
+    qpsolvers = _qpsolvers()
     if solver in qpsolvers.available_solvers:
         return
     known = sorted(set(qpsolvers.available_solvers) | set(_PIP_NAMES))
@@ -162,17 +177,20 @@ class QPStepSolver:
         G = step.inequality_matrix if step.n_inequalities else None
         h = step.inequality_bound if G is not None else None
         if self.name in _SPARSE_BACKENDS:
+            import scipy.sparse as sparse  # with the backend (a warnings filter at import)
+
             P, A = sparse.csc_matrix(P), sparse.csc_matrix(A)
             G = None if G is None else sparse.csc_matrix(G)
         q = np.zeros(step.n) if step.linear is None else step.linear
-        return qpsolvers.Problem(P, q, G, h, A, step.error, step.lower, step.upper)
+        return _qpsolvers().Problem(P, q, G, h, A, step.error, step.lower, step.upper)
 
     def solve(self, problem: StepProblem) -> StepSolution:
         """Solve ``problem`` with the backend and check the answer."""
         return checked_qp_solve(problem, self.name, self._solve, self.max_condition)
 
     def _solve(self, problem: StepProblem) -> tuple[bool, np.ndarray | None]:
-        solution = qpsolvers.solve_problem(self.problem(problem), solver=self.name, **self.settings)
+        problem_ = self.problem(problem)
+        solution = _qpsolvers().solve_problem(problem_, solver=self.name, **self.settings)
         return bool(solution.found), solution.x
 
 
