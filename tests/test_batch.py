@@ -43,7 +43,7 @@ def serial(boom, batch):
 def assert_same(results, expected, boom):
     assert len(results) == len(expected)
     for got, want in zip(results, expected, strict=True):
-        assert got.boom is boom
+        assert got.boom is boom and got.path is want.path  # the caller's objects, as serially
         assert got.status == want.status and got.message == want.message
         assert got.q.tobytes() == want.q.tobytes()  # bit for bit
         assert got.tip.tobytes() == want.tip.tobytes()
@@ -109,7 +109,7 @@ def test_results_travel_without_the_boom(boom, batch, serial):
     starts, paths = batch
     spec = _BoomSpec.of(boom)
     (travelling,) = _plan_chunk([spec.digest], [spec], starts[:1], paths[:1], {"method": "awni"})
-    assert travelling.boom is None
+    assert travelling.boom is None and travelling.path is None
     assert len(pickle.dumps(travelling)) < len(pickle.dumps(serial[0])) / 3
     assert len(pickle.dumps(spec)) < 4000  # the boom that travels, once per worker
     assert travelling.q.tobytes() == serial[0].q.tobytes()

@@ -19,7 +19,8 @@ What travels:
   compressed bytes of its booms;
 * per chunk, its starts and paths and the plan options;
 * the results, without their boom (a pickled BoomModel carries its Pinocchio data,
-  ~250 kB): the caller's boom is put back on arrival.
+  ~250 kB) and path: the caller's boom and path objects are put back on arrival, so
+  that ``result.path is paths[k]`` as after a serial ``plan``.
 """
 
 from __future__ import annotations
@@ -128,7 +129,7 @@ def _plan_chunk(
     paths: Sequence[TipPath],
     options: dict[str, Any],
 ) -> list[PlanResult]:
-    """Consecutive plans on a worker; the results travel back without their boom.
+    """Consecutive plans on a worker; the results travel back without boom and path.
 
     ``specs`` are the chunk's booms for a worker that may not have built them yet
     (empty when the default pool installed them at start-up).
@@ -137,7 +138,7 @@ def _plan_chunk(
     results = []
     for digest, q0, path in zip(digests, starts, paths, strict=True):
         result = plan(_worker_boom(digest, carried.get(digest)), q0, path, **options)
-        result.boom = None  # type: ignore[assignment]  # put back by the caller
+        result.boom = result.path = None  # type: ignore[assignment]  # the caller's, put back
         results.append(result)
     return results
 
@@ -276,9 +277,10 @@ class _Jobs:
         )
 
     def collect(self, future: cf.Future, chunk: range, done: dict[int, PlanResult]) -> None:
-        """The chunk's plans, with the caller's boom put back (a plan's error propagates)."""
+        """The chunk's plans, with the caller's boom and path put back (a plan's error
+        propagates)."""
         for k, result in zip(chunk, future.result(), strict=True):
-            result.boom = self.booms[k]
+            result.boom, result.path = self.booms[k], self.paths[k]
             done[k] = result
 
 
