@@ -33,14 +33,20 @@ print(json.dumps({{
 """
 
 
+#: Set by ProxSuite at import: this process (the test session) may have it already,
+#: which would hide it being set again in the child.
+_SET_BY_PROXSUITE = "KMP_DUPLICATE_LIB_OK"
+
+
 def _changes(body: str) -> dict:
     code = _SNAPSHOT.format(core=_CORE, body=body)
+    env = {k: v for k, v in os.environ.items() if k != _SET_BY_PROXSUITE}
     run = subprocess.run(
         [sys.executable, "-c", code],
         capture_output=True,
         text=True,
         timeout=120,
-        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+        env={**env, "PYTHONPATH": os.pathsep.join(sys.path)},
         check=True,
     )
     return json.loads(run.stdout.splitlines()[-1])
@@ -66,4 +72,4 @@ assert boomplan.plan(boom, q0, path, "awni", solver="proxqp").ok
 """
     changes = _changes(body)
     assert "qpsolvers" in changes["modules"] and "proxsuite" in changes["modules"]
-    assert changes["environ"] == ["KMP_DUPLICATE_LIB_OK"]
+    assert changes["environ"] == [_SET_BY_PROXSUITE]
