@@ -275,3 +275,20 @@ def test_chunksize_must_be_a_positive_whole_number(boom, batch):
     for bad in (0, -1, 2.0, True, "2"):
         with pytest.raises(boomplan.InvalidInputError, match="chunksize"):
             boomplan.plan_many(boom, *batch, chunksize=bad, progress=False)
+
+
+def test_each_boom_is_packed_once_per_batch(boom, batch, monkeypatch):
+    # Packing a boom (pickling and compressing its model) took ~1.5 ms: it was done
+    # once per plan, in the caller's process, before the batch even started.
+    from boomplan.planning import batch as module
+
+    packed = []
+    original = module._BoomSpec.of
+    monkeypatch.setattr(
+        module._BoomSpec, "of", classmethod(lambda cls, b: packed.append(b) or original(b))
+    )
+    other = boomplan.paper_boom()
+    starts, paths = batch
+    with cf.ThreadPoolExecutor(2) as pool:
+        boomplan.plan_many([boom, other] * 3, starts, paths, executor=pool, method="awni")
+    assert len(packed) == 2 and packed[0] is boom and packed[1] is other

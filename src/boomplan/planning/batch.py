@@ -206,8 +206,9 @@ def plan_many(
     ):
         raise InvalidInputError(f"chunksize must be a whole number ≥ 1 or None, got {chunksize!r}")
     specs: dict[int, _BoomSpec] = {}
-    for b in booms:
-        specs.setdefault(id(b), _BoomSpec.of(b))
+    for b in booms:  # once per boom: pickling and compressing a model takes ~1.5 ms
+        if id(b) not in specs:
+            specs[id(b)] = _BoomSpec.of(b)
     own = executor is None
     if executor is None:
         executor = cf.ProcessPoolExecutor(
