@@ -9,7 +9,9 @@ warm-started as :class:`~boomplan.solvers.persistent.DAQPBackend` does, and the
 cheap checks of :func:`~boomplan.step.problem.check_solution` (equality residual,
 bounds, stationarity with DAQP's multipliers); for the closed form, the weighted
 least-norm step W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e of the free joints. Python keeps the policy (weights,
-bounds, switching), events, diagnostics and callbacks.
+bounds, switching), events, diagnostics and callbacks; :mod:`boomplan.planning.kernel_run`
+also runs the policy's routine part in the kernel, planning runs of sub-trajectories
+with these same Newton loops.
 
 The kernel only handles the plain case: whenever anything is doubtful (a
 Jacobian that may be singular, DAQP finding nothing, a failed check, a closed-form
@@ -40,7 +42,15 @@ from boomplan.planning.newton import ProblemBuilder, TargetOutcome
 from boomplan.solvers.closed_form import ClosedFormSolver
 from boomplan.step.problem import StepSolver, StepStatus
 
-__all__ = ["KERNEL_ENV", "kernel_available", "kernel_model", "kernel_reach", "new_kernel"]
+__all__ = [
+    "KERNEL_ENV",
+    "kernel_available",
+    "kernel_model",
+    "kernel_reach",
+    "kernel_workspace",
+    "model_parts",
+    "new_kernel",
+]
 
 #: Environment variable that turns the kernel off ("0", "off", "false", "no").
 KERNEL_ENV = "BOOMPLAN_KERNEL"
@@ -78,9 +88,10 @@ def kernel_available(closed_form: bool = False) -> bool:
     return not (closed_form and setting == "qp")
 
 
-def _build(boom: BoomModel) -> Any:
-    """The kernel's copy of ``boom``'s Pinocchio model, or None if it has other joint types."""
-    assert _native is not None
+def model_parts(boom: BoomModel) -> tuple | None:
+    """The arguments of the kernels' ``build_model`` for ``boom`` (its chain of revolute
+    joints: parents, kinds, axes, placements, limits, the tip frame), or None if it has
+    other joint types. The compiled control step builds its model from the same parts."""
     model = boom.pinocchio_model
     n = model.njoints - 1
     if model.nq != n or model.nv != n:
@@ -100,7 +111,7 @@ def _build(boom: BoomModel) -> Any:
             return None
         placements[4 * (i - 1) : 4 * i] = model.jointPlacements[i].homogeneous
     frame = model.frames[model.getFrameId(boom.tip_frame)]
-    return _native.build_model(
+    return (
         [int(model.parents[i]) for i in range(1, model.njoints)],
         kinds,
         axes,
@@ -110,6 +121,13 @@ def _build(boom: BoomModel) -> Any:
         int(frame.parentJoint),
         np.ascontiguousarray(frame.placement.homogeneous),
     )
+
+
+def _build(boom: BoomModel) -> Any:
+    """The kernel's copy of ``boom``'s Pinocchio model, or None if it has other joint types."""
+    assert _native is not None
+    parts = model_parts(boom)
+    return None if parts is None else _native.build_model(*parts)
 
 
 def kernel_model(boom: BoomModel) -> Any:
@@ -133,7 +151,7 @@ def new_kernel(boom: BoomModel) -> Any:
     return None if model is None else _native.NewtonKernel(model)
 
 
-def _kernel_for(solver: object, boom: BoomModel) -> tuple[Any, int]:
+def kernel_workspace(solver: object, boom: BoomModel) -> tuple[Any, int]:
     """(kernel workspace, step mode) for ``solver`` on ``boom``; (None, 0) where none applies.
 
     The QP step: :class:`~boomplan.solvers.persistent.DAQPBackend` gives its own
@@ -176,7 +194,7 @@ def kernel_reach(
     kernel_box = getattr(policy, "kernel_box", None)
     if kernel_box is None or build != getattr(policy, "build_problem", None):
         return None
-    kernel, mode = _kernel_for(solver, boom)
+    kernel, mode = kernel_workspace(solver, boom)
     if kernel is None:
         return None
     box = kernel_box()
