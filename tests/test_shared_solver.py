@@ -24,6 +24,8 @@ from boomplan.solvers.persistent import BACKENDS, PersistentBackend
 from boomplan.step.problem import StepProblem
 
 THREADS = 8
+#: Races of THREADS plans run until one has overlapped (see the shared-solver test).
+ROUNDS = 5
 
 
 def _problem() -> StepProblem:
@@ -92,18 +94,25 @@ def test_one_solver_shared_by_threads_never_corrupts(boom, name):
         except BoomplanError as error:
             return error
 
+    # The kernel's plans are short enough that 8 threads sometimes finish without ever
+    # overlapping: race again (up to ROUNDS times) until a round has seen a refusal;
+    # every outcome of every round is checked.
+    outcomes: list[object] = []
     saved = sys.getswitchinterval()
     sys.setswitchinterval(1e-5)
     try:
-        with ThreadPoolExecutor(THREADS) as pool:
-            outcomes = list(pool.map(run, range(THREADS)))
+        for _ in range(ROUNDS):
+            with ThreadPoolExecutor(THREADS) as pool:
+                outcomes += list(pool.map(run, range(THREADS)))
+            if any(isinstance(o, BoomplanError) for o in outcomes):
+                break
     finally:
         sys.setswitchinterval(saved)
     refused = [o for o in outcomes if isinstance(o, BoomplanError)]
     for error in refused:
         assert isinstance(error, SolverInUseError)
         assert "give each thread its own step solver" in str(error)
-    assert refused, "8 threads on one solver never overlapped"
+    assert refused, f"8 threads on one solver never overlapped in {ROUNDS} rounds"
     # A plan that ran on the shared solver while another was refused mid-way may have
     # seen the other's warm start: only its status and end point are compared.
     for result in outcomes:
