@@ -24,6 +24,7 @@ import boomplan.planning.planner as planner_module
 from boomplan.paper.cases import CASES
 from boomplan.planning import kernel as kernel_module
 from boomplan.solvers.persistent import DAQPBackend
+from boomplan.step.problem import StepProblem
 
 if not kernel_module.kernel_available():
     # CI builds the package (`pip install .`): there a missing kernel is a failure.
@@ -489,3 +490,33 @@ def test_an_extension_without_runs_plans_per_target(monkeypatch, kernel_runs):
     path = boomplan.line(boom.tip_position(q0), [2.0, 0, 0])
     _same_bits(boomplan.plan(boom, q0, path), _per_target(boom, q0, path))
     assert kernel_runs == []
+
+
+def test_a_build_problem_wrapped_on_the_policy_turns_the_kernel_off(monkeypatch, python_loops):
+    # A build_problem set on the policy instance (not its class) poses other problems
+    # (here: boom1 held still): the kernel must step aside, per target as in runs.
+    make_policy = planner_module.make_policy
+
+    def held_policy(*args, **kwargs):
+        policy = make_policy(*args, **kwargs)
+        build = policy.build_problem
+
+        def held(q, jacobian, error):
+            problem = build(q, jacobian, error)
+            lower, upper = problem.lower.copy(), problem.upper.copy()
+            lower[1] = upper[1] = 0.0
+            return StepProblem(jacobian, error, problem.weights, lower, upper)
+
+        policy.build_problem = held
+        return policy
+
+    monkeypatch.setattr(planner_module, "make_policy", held_policy)
+    boom = boomplan.paper_boom()
+    q0 = CASES[3].start(boom)
+    path = boomplan.line(boom.tip_position(q0), boom.tip_position(q0) + [1.0, 0, 0])
+    for runs in ("1", "0"):
+        monkeypatch.setenv("BOOMPLAN_KERNEL_RUNS", runs)
+        python_loops.clear()
+        result = boomplan.plan(boom, q0, path)
+        assert np.ptp(result.q[:, 1]) == 0.0  # boom1 never moved
+        assert len(python_loops) >= len(result.steps)  # every target in Python

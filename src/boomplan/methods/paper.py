@@ -672,8 +672,8 @@ class WorkingSetPolicy:
         these with the same operations. None when a subclass poses its problems otherwise.
         """
         setup, fused = self._setup, self._fused
-        if type(self).build_problem is not _BUILD_PROBLEM:  # overridden, or patched
-            return None
+        if type(self).build_problem is not _BUILD_PROBLEM or "build_problem" in vars(self):
+            return None  # overridden by a subclass, patched on the class or on this policy
         if setup is None or fused is None or setup.weights.ndim != 1:
             return None
         (lower_free, upper_free), (mask_lower, mask_upper) = fused
