@@ -513,7 +513,7 @@ def test_a_build_problem_wrapped_on_the_policy_turns_the_kernel_off(monkeypatch,
     monkeypatch.setattr(planner_module, "make_policy", held_policy)
     boom = boomplan.paper_boom()
     q0 = CASES[3].start(boom)
-    path = boomplan.line(boom.tip_position(q0), boom.tip_position(q0) + [1.0, 0, 0])
+    path = boomplan.line(boom.tip_position(q0), boom.tip_position(q0) + np.array([1.0, 0, 0]))
     for runs in ("1", "0"):
         monkeypatch.setenv("BOOMPLAN_KERNEL_RUNS", runs)
         python_loops.clear()
