@@ -496,3 +496,34 @@ def test_huge_commands_are_refused(own_boom, command):
     controller = _paper_pose_controller(own_boom)
     with pytest.raises(boomplan.InvalidInputError, match="tip_velocity"):
         controller.step(command)
+
+
+def test_a_problem_daqp_refuses_to_set_up_leaves_the_workspace_usable():
+    # Three independent equalities on two variables: DAQP's setup refuses them (flag < 0).
+    # The solve fails, and the next one sets DAQP up again (it raised before: an update
+    # of a model that was never set up).
+    from boomplan.control.qp import _Workspace
+
+    w = _Workspace(2, 3, 3)
+    w.H[:] = np.eye(2)
+    w.A[:] = [[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]
+    w.upper[2:] = w.lower[2:] = [1.0, 1.0, 0.0]
+    assert not w.solve()[0]
+    assert not w.solve()[0]
+    w.upper[4] = w.lower[4] = 2.0  # now consistent: x = (1, 1)
+    found, x = w.solve()
+    assert found and np.allclose(x, [1.0, 1.0])
+
+
+def test_a_wake_solve_daqp_refuses_does_not_stop_the_controller():
+    # A move's first cycles on the 6-section boom where the wake solve's setup was
+    # refused by DAQP: the second cycle raised RuntimeError from daqp.
+    boom = boomplan.load_boom(Path(__file__).resolve().parents[1] / "urdf" / "pump_boom_6.urdf")
+    q0 = np.array([-0.2193025592, 0.5407096890, 2.3403238116, 1.4969172948,
+                   2.9042557444, 3.4881599608, 0.3024938680])  # fmt: skip
+    controller = boomplan.TipController(
+        boom, q0, max_working=2, threshold=0.17002286857884472, ramp_time=2.83, rate_hz=500.0
+    )
+    for v in ([-0.7947, 0.8244, -0.0435], [-0.7951, 0.8269, -0.0435], [-0.795, 0.827, -0.0435]):
+        step = controller.step(v)
+        assert np.all(step.q >= boom.lower) and np.all(step.q <= boom.upper)

@@ -121,9 +121,13 @@ class _Workspace:
 
     def _solve_once(self) -> tuple[bool, np.ndarray]:
         if self.model is None:
-            self.model = daqp.Model()
-            flag = self.model.setup(self.H, self.f, self.A, self.upper, self.lower, self.sense)[0]
-            self.model.settings = SETTINGS
+            model = daqp.Model()
+            flag = model.setup(self.H, self.f, self.A, self.upper, self.lower, self.sense)[0]
+            if flag < 0:  # not set up (e.g. bounds crossing): the next solve sets up again
+                self.f_changed = False
+                return False, self.f
+            model.settings = SETTINGS
+            self.model = model
         else:
             f = self.f if self.f_changed else None  # only what changed is passed
             flag = self.model.update(H=self.H, f=f, A=self.A, bupper=self.upper, blower=self.lower)
