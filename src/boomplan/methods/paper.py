@@ -17,13 +17,23 @@ and 2).
 
 Choices the paper leaves open, and how they are made here:
 
-* **Direction of a joint.** Fixed when the joint starts working (at the start
-  of the move for the initial working set): the sign of its weighted
-  least-norm step, over the working joints, towards the next target. A joint
-  whose step is below 1e-9 rad (the slew in an in-plane move) is left free and
-  locked to the sign of its first sub-trajectory with motion. Directions are
-  kept for the whole move, also when a joint stops working and is later
-  switched on again, so that no joint reverses within a move.
+* **Direction of a joint** (``direction_rule``, by default ``"first-step"``).
+  Fixed when the joint starts working (at the start of the move for the initial
+  working set): the sign of its weighted least-norm step, over the working
+  joints, towards the next target. A joint whose step is below 1e-9 rad (the
+  slew in an in-plane move) is left free and locked to the sign of its first
+  sub-trajectory with motion. Directions are kept for the whole move, also when
+  a joint stops working and is later switched on again, so that no joint
+  reverses within a move. ``"pre-plan"`` reads them from an unlocked run of the
+  whole path instead (:mod:`boomplan.methods.directions`).
+* **θ_boundary of eq. (18)** (``boundary_rule``, by default ``"direction"``): the
+  limit the joint's locked direction moves it towards (the nearer limit while it is
+  free); ``"nearest"``: always the nearer limit. Issue 11 kept the defaults after
+  measuring all four readings (:mod:`boomplan.paper.readings`): ``"nearest"`` is
+  closer to Table 2 in cases 3–6, but a joint resting on the limit behind it then
+  has an infinite weight and is held for good, so moves that start on a limit fail
+  where ``"direction"`` completes them; ``"pre-plan"`` directions are closer too, but
+  plan every path twice.
 * **Moves of a polyline** (``corner_new_move``, on by default). A vertex where the
   path turns by more than ``corner_angle`` (30° by default) starts a new move for
   the direction rule, as the TipController starts one per command: after the
@@ -147,7 +157,9 @@ class MethodSettings:
             resolved by :func:`boomplan.plan` into ``directions``).
         boundary_rule: θ_boundary of eq. (18): ``"direction"`` (default: the limit
             the joint's locked direction moves it towards) or ``"nearest"`` (the
-            nearer limit).
+            nearer limit). The default pair is issue 11's choice
+            (:func:`boomplan.paper.readings.recommended`; REPORT.md, "AWNI's direction
+            and boundary readings").
         directions: Given directions, +1/−1/0 per joint (q order), locked at the start.
         corner_new_move: A polyline vertex turning by more than ``corner_angle``
             starts a new move for the direction rule (module docstring).

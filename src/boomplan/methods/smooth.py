@@ -81,6 +81,11 @@ class SmoothSettings(MethodSettings):
             ``"gravity"`` (|g_i|).
         smoothness: ρ ≥ 0, dimensionless: the weight of the inertia-weighted
             smoothness term relative to the paper's weights (module docstring; 0: off).
+
+    ``boundary_rule`` is AWNI's default, ``"direction"``: issue 11's rule, applied to
+    this method with its own jerk target, keeps it (with the nearer limit as θ_boundary
+    the peak jerk after the start transient rises above the start's on the unseen
+    up-back move, 10.8 against 7.3 rad/s³ at 1 m/s; :mod:`boomplan.paper.readings`).
     """
 
     name: str = "AWNI-smooth"

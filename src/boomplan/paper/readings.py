@@ -18,8 +18,26 @@ tip error), E1/E2 (eqs. 16, 17) at equal tip speed and the cost of planning (wal
 time and Newton iterations, the pre-plan's included). The default reading's plans
 are the table's own rows (not re-run). The JSON gains ``"awni_readings"``.
 
-The default is not changed here: :data:`DEFAULT_READING` stays, and the report states
-which reading the figures favour (:func:`recommended`) as pending, not as decided.
+Each row's default (:data:`DEFAULT_READINGS`) is the reading :func:`recommended` picks
+for it: the closest to Table 2 of those that keep every invariant and the row's own
+targets, and cost no more Newton iterations than :data:`COST_REFERENCE` (the reading
+issue 14's speed figures were measured with: pink / AWNI-QP ≥ 3×, at 3.08× when the rule
+was set, no room for a second plan; with the compiled policy runs merged since, a run of
+benchmarks/speed.py measured 12.4× for the default and 9.5× for pre-plan + direction, so
+the bound is the one to revisit). The targets: for AWNI, completing each of
+:data:`LIMIT_STARTS` seeded unseen moves that start with joints on their limits
+(:func:`limit_start_moves`) that the other boundary rule completes with the same
+direction rule; for AWNI-smooth issue 11's jerk target (the peak jerk after the start
+transient not above it, at equal tip speed) on cases 3–6 and :data:`SMOOTH_MOVES`.
+Measured (REPORT.md): the defaults stay first-step + direction (AWNI 6.22° mean
+distance). first-step + nearest is closer (5.76°) but misses limit-start moves that
+direction completes: under it a joint resting on the limit behind it has an infinite eq.
+(18) weight and is held for good. pre-plan + direction (5.02°) keeps every target but
+plans every path twice; a cheaper pre-plan does not fit the bound either
+(``benchmarks/results/preplan.md``: at a 1 cm tolerance it locks the same directions for
+AWNI-QP on every move sampled but costs half a plan; on targets 1 m apart a tenth, but
+other directions in 72 of 585 unseen moves). :func:`closest` names the closest reading
+whatever its cost; the report states both.
 """
 
 from __future__ import annotations
@@ -31,9 +49,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from boomplan.methods.directions import preplan_directions
-from boomplan.metrics import evaluate
+from boomplan.metrics import evaluate, motion_profile
 from boomplan.paper.cases import CASES
 from boomplan.paper.published import PAPER_VARIATION_DEG
+from boomplan.paths import line
 from boomplan.planning.newton import DEFAULT_TOLERANCE
 from boomplan.planning.planner import plan
 from boomplan.result import PlanResult
@@ -42,22 +61,37 @@ if TYPE_CHECKING:
     from boomplan.paper.experiments import Reproduction
 
 __all__ = [
+    "COST_REFERENCE",
     "DEFAULT_READING",
+    "DEFAULT_READINGS",
+    "LIMIT_STARTS",
     "READINGS",
     "READING_METHODS",
+    "SMOOTH_MOVES",
+    "closest",
+    "limit_start_moves",
     "readings_document",
     "recommended",
     "table2_distance",
 ]
 
-#: (direction_rule, boundary_rule) of every reading; the first is the package default.
+#: (direction_rule, boundary_rule) of every reading.
 READINGS: tuple[tuple[str, str], ...] = (
     ("first-step", "direction"),
     ("first-step", "nearest"),
     ("pre-plan", "direction"),
     ("pre-plan", "nearest"),
 )
-DEFAULT_READING = READINGS[0]
+#: The package default of each row (:class:`boomplan.methods.paper.MethodSettings`,
+#: :class:`boomplan.methods.smooth.SmoothSettings`), chosen by :func:`recommended` (issue 11).
+DEFAULT_READINGS: dict[str, tuple[str, str]] = {
+    "AWNI": ("first-step", "direction"),
+    "AWNI-smooth": ("first-step", "direction"),
+}
+#: AWNI's default reading.
+DEFAULT_READING = DEFAULT_READINGS["AWNI"]
+#: The default before issue 11 chose, whose Newton iterations bound a reading's cost.
+COST_REFERENCE = ("first-step", "direction")
 
 #: The rows compared: table key → (method, formulation). Both are judged against
 #: Table 2's AWNI row (AWNI-smooth is AWNI with ramped switches, beyond the paper).
@@ -65,6 +99,26 @@ READING_METHODS: dict[str, tuple[str, str]] = {
     "AWNI": ("awni", "closed-form"),
     "AWNI-smooth": ("awni-smooth", "qp"),
 }
+
+#: Issue 11's unseen moves (benchmarks/awni_smooth.py): name → (case whose start pose
+#: is used, tip displacement m). AWNI-smooth's jerk target is checked on them too.
+SMOOTH_MOVES: dict[str, tuple[int, tuple[float, float, float]]] = {
+    "up-back": (3, (-6.0, 0.0, 3.0)),
+    "forward-down": (5, (4.0, 0.0, -4.0)),
+}
+
+#: Unseen moves that start with joints on their limits (a boom at rest on its stops):
+#: count, the share of joints put on a limit, the move's length (m) and the seed.
+LIMIT_STARTS = 40
+_ON_LIMIT_SHARE = 0.3
+_LIMIT_MOVE_M = 2.0
+_LIMIT_SEED = 0
+#: The rows checked on them: AWNI's (awni-smooth shares its eq. (18) weights and their
+#: hold on a boundary, and its QP plans of these moves would take most of the time).
+_LIMIT_ROWS = ("AWNI",)
+
+#: Sub-trajectories of the start transient (ω, α and j leave rest), for the jerk target.
+_TRANSIENT = 3
 
 #: A tip error within the Newton tolerance counts as on target, mm.
 _TOLERANCE_MM = 1000.0 * DEFAULT_TOLERANCE
@@ -83,7 +137,7 @@ def _plan_reading(
 ) -> tuple[PlanResult, float, int]:
     """One plan under ``reading``: the result, its wall time (s) and Newton iterations,
     the pre-plan's included (run here so that its cost is counted, not hidden)."""
-    if reading == DEFAULT_READING and key in repro.table.get(case, {}):
+    if reading == DEFAULT_READINGS[key] and key in repro.table.get(case, {}):
         result = repro.table[case][key].result
         return result, result.planning_time, int(result.iterations.sum())
     method, formulation = READING_METHODS[key]
@@ -150,7 +204,97 @@ def _figures(
         "E2": ev.E2,
         "plan_time_ms": 1000.0 * seconds,
         "newton_iterations": iterations,
+        **_jerks(result, tip_speed),
     }
+
+
+def _jerks(result: PlanResult, tip_speed: float) -> dict[str, float]:
+    """Peak |jerk| over the joints in the start transient and after it, rad/s³, at equal
+    tip speed from rest (:func:`boomplan.metrics.motion_profile`)."""
+    n = len(result.q) - 1
+    if n < 1:
+        return {"jerk_start": 0.0, "jerk_after": 0.0}
+    _, _, _, jerk = motion_profile(result.q, result.path.step_lengths[:n], tip_speed)
+    peak = np.abs(jerk).max(axis=1)
+    return {
+        "jerk_start": float(peak[:_TRANSIENT].max()),
+        "jerk_after": float(peak[_TRANSIENT:].max(initial=0.0)),
+    }
+
+
+def _smooth_moves(repro: Reproduction, reading: tuple[str, str]) -> dict[str, dict[str, Any]]:
+    """AWNI-smooth's jerk figures on :data:`SMOOTH_MOVES` under ``reading`` (the planner's
+    own pre-plan for ``"pre-plan"``)."""
+    method, formulation = READING_METHODS["AWNI-smooth"]
+    out = {}
+    for name, (case, move) in SMOOTH_MOVES.items():
+        q0 = CASES[case].start(repro.boom)
+        path = line(repro.boom.tip_position(q0), move)
+        result = plan(
+            repro.boom, q0, path, method=method, formulation=formulation,
+            direction_rule=reading[0], boundary_rule=reading[1],
+        )  # fmt: skip
+        out[name] = {"status": str(result.status), **_jerks(result, repro.tip_speed)}
+    return out
+
+
+def limit_start_moves(boom: Any) -> list[tuple[np.ndarray, Any]]:
+    """(q0, path) of :data:`LIMIT_STARTS` seeded moves: a start pose uniform within the
+    limits with about ``_ON_LIMIT_SHARE`` of the joints set on one of their limits, and
+    a straight 2 m line in a random direction (some are out of reach for every reading)."""
+    rng = np.random.default_rng(_LIMIT_SEED)
+    moves = []
+    for _ in range(LIMIT_STARTS):
+        q0 = rng.uniform(boom.lower, boom.upper)
+        on = rng.random(boom.nq) < _ON_LIMIT_SHARE
+        q0[on] = np.where(rng.random(int(on.sum())) < 0.5, boom.lower[on], boom.upper[on])
+        direction = rng.normal(size=3)
+        delta = _LIMIT_MOVE_M * direction / np.linalg.norm(direction)
+        moves.append((q0, line(boom.tip_position(q0), delta)))
+    return moves
+
+
+def _limit_starts(repro: Reproduction, key: str, reading: tuple[str, str]) -> list[int]:
+    """Indices of the :func:`limit_start_moves` that ``key`` completes under ``reading``."""
+    cache: dict[int, Any] = repro.__dict__.setdefault("_limit_moves", {})
+    moves = cache.setdefault(0, limit_start_moves(repro.boom))
+    method, formulation = READING_METHODS[key]
+    done = []
+    for i, (q0, path) in enumerate(moves):
+        result = plan(
+            repro.boom, q0, path, method=method, formulation=formulation,
+            direction_rule=reading[0], boundary_rule=reading[1],
+        )  # fmt: skip
+        if result.ok:
+            done.append(i)
+    return done
+
+
+def _mark_limit_starts(readings: list[dict[str, Any]], key: str) -> None:
+    """A reading that fails a limit-start move which the other boundary reading with
+    the same direction rule completes misses the target: the failure is its boundary
+    rule's, not the move's (moves out of reach fail under both)."""
+    for reading in readings:
+        m = reading["methods"].get(key)
+        if m is None:
+            continue
+        other = next(
+            r["methods"][key]
+            for r in readings
+            if r["direction_rule"] == reading["direction_rule"]
+            and r["boundary_rule"] != reading["boundary_rule"]
+            and key in r["methods"]
+        )
+        missed = sorted(
+            set(other["limit_starts"]["completed"]) - set(m["limit_starts"]["completed"])
+        )
+        m["limit_starts"]["missed_where_the_other_boundary_completes"] = missed
+        m["targets_hold"] = m["targets_hold"] and not missed
+
+
+def _jerk_holds(figures: Mapping[str, Any]) -> bool:
+    """Issue 11's jerk target: the peak after the start transient not above it."""
+    return figures["jerk_after"] <= figures["jerk_start"]
 
 
 def _holds(case_figures: Mapping[str, Any]) -> bool:
@@ -164,9 +308,13 @@ def _holds(case_figures: Mapping[str, Any]) -> bool:
     )
 
 
-def _summary(per_case: dict[str, dict[str, Any]]) -> dict[str, Any]:
+def _summary(
+    per_case: dict[str, dict[str, Any]], moves: dict[str, dict[str, Any]] | None = None
+) -> dict[str, Any]:
+    """A row's figures over cases 3–6; ``moves``: AWNI-smooth's jerk figures on the
+    unseen moves, whose target then counts with the invariants (``targets_hold``)."""
     rows = list(per_case.values())
-    return {
+    out = {
         "mean_distance_deg": float(np.mean([r["mean_distance_deg"] for r in rows])),
         "max_distance_deg": float(max(r["max_distance_deg"] for r in rows)),
         "max_moving_boom_joints": max(r["max_moving_boom_joints"] for r in rows),
@@ -174,20 +322,63 @@ def _summary(per_case: dict[str, dict[str, Any]]) -> dict[str, Any]:
         "limits_crossed": sum(r["limits_crossed"] for r in rows),
         "max_residual_mm": max(r["max_residual_mm"] for r in rows),
         "invariants_hold": all(_holds(r) for r in rows),
+        "targets_hold": True,
         "plan_time_ms": float(sum(r["plan_time_ms"] for r in rows)),
         "newton_iterations": sum(r["newton_iterations"] for r in rows),
         "cases": per_case,
     }
+    if moves is not None:
+        out["unseen_moves"] = moves
+        out["targets_hold"] = all(_jerk_holds(r) for r in [*rows, *moves.values()])
+    return out
 
 
-def recommended(readings: list[dict[str, Any]]) -> dict[str, str] | None:
-    """The reading whose rows keep every invariant with the least mean Table 2 distance
-    (averaged over the rows), or None if none keeps them."""
-    fair = [r for r in readings if all(m["invariants_hold"] for m in r["methods"].values())]
-    if not fair:
+def _key(reading: Mapping[str, Any]) -> tuple[str, str]:
+    return (reading["direction_rule"], reading["boundary_rule"])
+
+
+def _as_key(reading: tuple[str, str]) -> dict[str, str]:
+    return {"direction_rule": reading[0], "boundary_rule": reading[1]}
+
+
+def _fair(readings: list[dict[str, Any]], key: str) -> list[dict[str, Any]]:
+    """The readings whose ``key`` row keeps every invariant and its own targets."""
+    return [
+        r
+        for r in readings
+        if key in r["methods"]
+        and r["methods"][key]["invariants_hold"]
+        and r["methods"][key]["targets_hold"]
+    ]
+
+
+def _nearest(readings: list[dict[str, Any]], key: str) -> dict[str, str] | None:
+    """The reading of ``readings`` with the least mean Table 2 distance in row ``key``."""
+    if not readings:
         return None
-    best = min(fair, key=lambda r: np.mean([m["mean_distance_deg"] for m in r["methods"].values()]))
+    best = min(readings, key=lambda r: r["methods"][key]["mean_distance_deg"])
     return {"direction_rule": best["direction_rule"], "boundary_rule": best["boundary_rule"]}
+
+
+def closest(readings: list[dict[str, Any]], key: str) -> dict[str, str] | None:
+    """The reading whose ``key`` row keeps every invariant (and its targets) with the least
+    mean Table 2 distance, whatever it costs; None if none keeps them."""
+    return _nearest(_fair(readings, key), key)
+
+
+def recommended(readings: list[dict[str, Any]], key: str) -> dict[str, str] | None:
+    """Issue 11's rule for row ``key``: of the readings keeping every invariant and the
+    row's own targets, and costing no more Newton iterations (the pre-plan's included)
+    than :data:`COST_REFERENCE` in that row, the one with the least mean Table 2
+    distance; None if none qualifies."""
+    reference = [r for r in readings if _key(r) == COST_REFERENCE and key in r["methods"]]
+    budget = reference[0]["methods"][key]["newton_iterations"] if reference else None
+    affordable = [
+        r
+        for r in _fair(readings, key)
+        if budget is None or r["methods"][key]["newton_iterations"] <= budget
+    ]
+    return _nearest(affordable, key)
 
 
 def readings_document(repro: Reproduction) -> dict[str, Any]:
@@ -204,22 +395,36 @@ def readings_document(repro: Reproduction) -> dict[str, Any]:
         readings = []
         for reading in READINGS:
             methods = {
-                key: _summary({str(c): _case_figures(repro, c, key, reading) for c in cases})
+                key: _summary(
+                    {str(c): _case_figures(repro, c, key, reading) for c in cases},
+                    _smooth_moves(repro, reading) if key == "AWNI-smooth" else None,
+                )
                 for key in keys
             }
+            for key in keys:
+                if key in _LIMIT_ROWS:
+                    methods[key]["limit_starts"] = {
+                        "moves": LIMIT_STARTS,
+                        "completed": _limit_starts(repro, key, reading),
+                    }
             readings.append(
                 {
                     "direction_rule": reading[0],
                     "boundary_rule": reading[1],
-                    "default": reading == DEFAULT_READING,
+                    "default_for": [k for k in keys if DEFAULT_READINGS[k] == reading],
                     "methods": methods,
                 }
             )
+        for key in keys:
+            if key in _LIMIT_ROWS:
+                _mark_limit_starts(readings, key)
         document = {
             "reference": "Table 2, AWNI row (PAPER_VARIATION_DEG)",
-            "default": {"direction_rule": DEFAULT_READING[0], "boundary_rule": DEFAULT_READING[1]},
-            "recommended": recommended(readings),
-            "default_changed": False,
+            "default": {k: _as_key(DEFAULT_READINGS[k]) for k in keys},
+            "recommended": {k: recommended(readings, k) for k in keys},
+            "closest": {k: closest(readings, k) for k in keys},
+            "cost_reference": _as_key(COST_REFERENCE),
+            "default_changed": {k: DEFAULT_READINGS[k] != COST_REFERENCE for k in keys},
             "readings": readings,
             "runtime_s": time.perf_counter() - started,
         }
