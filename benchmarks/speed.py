@@ -10,8 +10,8 @@ hits all of them alike:
   the policy between targets in Python, as before the kernel's runs,
   :mod:`boomplan.planning.kernel_run`);
 * the same on the pure-Python path (``DAQPBackend(kernel=False)``), the reference;
-* boomplan WNI in the closed form (the weighted least-norm step), on the Python
-  path (the default) and with the kernel's closed-form step (``BOOMPLAN_KERNEL=all``);
+* boomplan WNI in the closed form (the weighted least-norm step): the default (the
+  kernel's closed-form step) and the Python path (``BOOMPLAN_KERNEL=qp``);
 * pink (``pin-pink``): ``solve_ik`` with a position-only ``FrameTask`` on the tip
   and DAQP, iterated per target like a Newton loop (at most 10 iterations);
 * the floors of ``../shared/bench/bare_loops.py``: the bare Pinocchio + DAQP loop
@@ -20,12 +20,13 @@ hits all of them alike:
 It prints the median per path of each, over ``--rounds`` rounds, and the ratios the
 issue sets targets for: pink / AWNI-QP (≥ 3×), AWNI-QP / bare QP loop (≤ 2×),
 WNI closed form / bare WLN loop (≤ 1.5×), and what the kernel gains (Python path /
-AWNI-QP); then plan_many's throughput on 2
+kernel, for AWNI-QP and WNI closed form); then plan_many's throughput on 2
 processes against serial plans (≥ 1.6×), and a profile of one AWNI-QP path.
 
 Usage (from the repository root):
 
     python benchmarks/speed.py [--rounds 7] [--bare-loops PATH] [--no-profile] [--output F]
+    python benchmarks/speed.py --throughput-only [--rounds 7]   # plan_many only
 
 It writes ``benchmarks/results/speed.md`` (``--output``), with the date and the
 machine's load average in its header; benchmarks/readme_figures.py quotes it.
@@ -141,10 +142,10 @@ def with_environment(name: str, value: str, fn, *args):
             os.environ[name] = before
 
 
-def closed_form_kernel_plan(boom, q0, path) -> boomplan.PlanResult:
-    """WNI in the closed form with the kernel's closed-form step (BOOMPLAN_KERNEL=all)."""
+def closed_form_python_plan(boom, q0, path) -> boomplan.PlanResult:
+    """WNI in the closed form on the Python path (BOOMPLAN_KERNEL=qp: the QP kernel only)."""
     return with_environment(
-        KERNEL_ENV, "all", boomplan.plan, boom, q0, path, "wni", "closed-form", "wln"
+        KERNEL_ENV, "qp", boomplan.plan, boom, q0, path, "wni", "closed-form", "wln"
     )
 
 
@@ -169,7 +170,7 @@ def per_path_times(bare: ModuleType, rounds: int) -> dict[str, dict[int, float]]
             "AWNI-QP, kernel per target": (per_target_plan, boom, q0, path),
             "AWNI-QP Python path": (python_path_plan, boom, q0, path),
             "WNI closed form": (boomplan.plan, boom, q0, path, "wni", "closed-form", "wln"),
-            "WNI closed form, kernel (opt-in)": (closed_form_kernel_plan, boom, q0, path),
+            "WNI closed form Python path": (closed_form_python_plan, boom, q0, path),
             "pink": (pink_run, q0, move),
             "bare QP loop": (bare.bare_qp_loop, model, data, fid, q0, move),
             "bare WLN loop": (bare.bare_wln_loop, model, data, fid, q0, move),
@@ -193,10 +194,10 @@ TARGETS = (
     ("pink", "AWNI-QP", 3.0, "high"),
     ("AWNI-QP", "bare QP loop", 2.0, "low"),
     ("WNI closed form", "bare WLN loop", 1.5, "low"),
-    ("WNI closed form, kernel (opt-in)", "bare WLN loop", 1.5, "low"),
     # Not issue targets: what the compiled kernel gains over the Python path, and what
     # its runs of sub-trajectories gain over calling it per target.
     ("AWNI-QP Python path", "AWNI-QP", 1.0, "high"),
+    ("WNI closed form Python path", "WNI closed form", 1.0, "high"),
     ("AWNI-QP, kernel per target", "AWNI-QP", 1.0, "high"),
 )
 
@@ -220,8 +221,9 @@ def medians_markdown(medians: dict[str, dict[int, float]]) -> str:
         cells = " | ".join(f"{v:.2f}" for v in values)
         lines.append(f"| {name} | {cells} | {np.mean(values):.2f} |")
     lines += ["", "| ratio | value | target | |", "| --- | ---: | --- | --- |"]
+    better = {(a, b): side for a, b, _, side in TARGETS}
     for a, b, value, target, met in ratios(medians):
-        sign = "≥" if b == "AWNI-QP" else "≤"
+        sign = "≥" if better[a, b] == "high" else "≤"
         verdict = "met" if met else "missed"
         lines.append(f"| {a} / {b} | {value:.2f}× | {sign} {target}× | {verdict} |")
     return "\n".join(lines)
@@ -290,11 +292,20 @@ def main() -> int:
     parser.add_argument("--no-profile", action="store_true")
     parser.add_argument("--no-throughput", action="store_true")
     parser.add_argument(
+        "--throughput-only",
+        action="store_true",
+        help="time only plan_many against serial plans (no per-path table, no profile)",
+    )
+    parser.add_argument(
         "--output",
-        default=str(ROOT / "benchmarks" / "results" / "speed.md"),
-        help="results file to write ('' to write none)",
+        default=None,
+        help="results file to write ('' to write none; default benchmarks/results/speed.md, "
+        "none with --throughput-only)",
     )
     args = parser.parse_args()
+    if args.output is None:
+        default = ROOT / "benchmarks" / "results" / "speed.md"
+        args.output = "" if args.throughput_only else str(default)
     found = find_bare_loops(args.bare_loops)
     if found is None:
         print(
@@ -310,14 +321,15 @@ def main() -> int:
         + ("on" if kernel_available() else "NOT built or off: AWNI-QP is the Python path")
     )
     print(header)
-    medians = per_path_times(bare, args.rounds)
-    table = medians_markdown(medians)
-    print(table)
-    parts = [table]
+    parts = []
+    if not args.throughput_only:
+        medians = per_path_times(bare, args.rounds)
+        parts.append(medians_markdown(medians))
+        print(parts[-1])
     if not args.no_throughput:
         parts.append(throughput(args.rounds))
         print(parts[-1])
-    if not args.no_profile:
+    if not args.no_profile and not args.throughput_only:
         parts.append("## Profile\n\n" + profile_one_path())
         print(parts[-1])
     rounds = f" --rounds {args.rounds}" if args.rounds != 7 else ""

@@ -24,6 +24,7 @@ import boomplan.planning.planner as planner_module
 from boomplan.paper.cases import CASES
 from boomplan.planning import kernel as kernel_module
 from boomplan.solvers.persistent import DAQPBackend
+from boomplan.step.problem import StepProblem
 
 if not kernel_module.kernel_available():
     # CI builds the package (`pip install .`): there a missing kernel is a failure.
@@ -59,9 +60,9 @@ def _same_plan(fast: boomplan.PlanResult, reference: boomplan.PlanResult) -> Non
 
 
 def _fast(boom, q0, path, method="awni", formulation="qp"):
-    """The plan with the kernel on (the closed form's is opt-in: BOOMPLAN_KERNEL=all)."""
+    """The plan with the kernel on (the default, for the QP step and the closed form)."""
     with pytest.MonkeyPatch.context() as patch:
-        patch.setenv(kernel_module.KERNEL_ENV, "all")
+        patch.delenv(kernel_module.KERNEL_ENV, raising=False)
         return boomplan.plan(boom, q0, path, method, formulation)
 
 
@@ -155,15 +156,35 @@ def test_other_robots_kinematics_equal_pinocchio_python():
         np.testing.assert_allclose(J, J_py, rtol=0, atol=1e-12)
 
 
-def test_the_closed_form_kernel_is_opt_in(python_loops):
+@pytest.mark.parametrize(
+    ("setting", "closed_form_kernel", "qp_kernel"),
+    [
+        (None, True, True),
+        ("1", True, True),
+        ("all", True, True),
+        ("qp", False, True),
+        ("0", False, False),
+        ("off", False, False),
+    ],
+)
+def test_the_switch_sets_which_steps_run_in_the_kernel(
+    monkeypatch, python_loops, setting, closed_form_kernel, qp_kernel
+):
+    # The closed form's kernel is on by default; "qp" keeps the QP step's only.
+    if setting is None:
+        monkeypatch.delenv(kernel_module.KERNEL_ENV, raising=False)
+    else:
+        monkeypatch.setenv(kernel_module.KERNEL_ENV, setting)
     boom = boomplan.paper_boom()
     q0 = CASES[3].start(boom)
     path = boomplan.line(boom.tip_position(q0), [2.0, 0, 0])
-    assert boomplan.plan(boom, q0, path, "wni", "closed-form").ok
-    assert len(python_loops) == path.n_steps  # default: the Python path
-    python_loops.clear()
-    assert _fast(boom, q0, path, "wni", "closed-form").ok
-    assert len(python_loops) < path.n_steps
+    for formulation, in_kernel in (("closed-form", closed_form_kernel), ("qp", qp_kernel)):
+        python_loops.clear()
+        assert boomplan.plan(boom, q0, path, "wni", formulation).ok
+        if in_kernel:
+            assert len(python_loops) < path.n_steps, formulation
+        else:
+            assert len(python_loops) == path.n_steps, formulation
 
 
 def test_environment_switch_turns_the_kernel_off(monkeypatch, python_loops):
@@ -489,3 +510,33 @@ def test_an_extension_without_runs_plans_per_target(monkeypatch, kernel_runs):
     path = boomplan.line(boom.tip_position(q0), [2.0, 0, 0])
     _same_bits(boomplan.plan(boom, q0, path), _per_target(boom, q0, path))
     assert kernel_runs == []
+
+
+def test_a_build_problem_wrapped_on_the_policy_turns_the_kernel_off(monkeypatch, python_loops):
+    # A build_problem set on the policy instance (not its class) poses other problems
+    # (here: boom1 held still): the kernel must step aside, per target as in runs.
+    make_policy = planner_module.make_policy
+
+    def held_policy(*args, **kwargs):
+        policy = make_policy(*args, **kwargs)
+        build = policy.build_problem
+
+        def held(q, jacobian, error):
+            problem = build(q, jacobian, error)
+            lower, upper = problem.lower.copy(), problem.upper.copy()
+            lower[1] = upper[1] = 0.0
+            return StepProblem(jacobian, error, problem.weights, lower, upper)
+
+        policy.build_problem = held
+        return policy
+
+    monkeypatch.setattr(planner_module, "make_policy", held_policy)
+    boom = boomplan.paper_boom()
+    q0 = CASES[3].start(boom)
+    path = boomplan.line(boom.tip_position(q0), boom.tip_position(q0) + np.array([1.0, 0, 0]))
+    for runs in ("1", "0"):
+        monkeypatch.setenv("BOOMPLAN_KERNEL_RUNS", runs)
+        python_loops.clear()
+        result = boomplan.plan(boom, q0, path)
+        assert np.ptp(result.q[:, 1]) == 0.0  # boom1 never moved
+        assert len(python_loops) >= len(result.steps)  # every target in Python
