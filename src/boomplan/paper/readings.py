@@ -45,8 +45,9 @@ The package defaults (:data:`DEFAULT_READINGS`) are still first-step + direction
 switch, tried on branch ``preplan`` on 2026-12-16, re-pinned 491 AWNI values, lost the
 paper's claim 4 (case 3's boom6 → boom2 switch at 9.8 m: no switch under the pre-plan)
 and failed a move first-step completes (the 5-section boom with boom4 4e-12 rad above
-its lower limit, tests/test_backends.py: a singular Jacobian at the first target), so
-it waits for a decision on those.
+its lower limit, tests/test_backends.py: a singular Jacobian at the first target, as
+the pre-plan's unlocked run, whose free joints read θ_boundary as the nearer limit,
+holds boom4 there and yields no directions), so it waits for a decision on those.
 :func:`closest` names the closest reading whatever its cost; the report states both.
 """
 
