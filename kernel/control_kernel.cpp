@@ -78,6 +78,27 @@ Vector vec(const nb::dict& d, const char* key) {
   const auto a = nb::cast<Array1>(d[key]);
   return Eigen::Map<const Vector>(a.data(), static_cast<long>(a.shape(0)));
 }
+// vec() of a length the kernel relies on: a wrong size raises ValueError in Python
+// (std::invalid_argument) instead of reading past the array.
+Vector vec_n(const nb::dict& d, const char* key, long n) {
+  const auto a = nb::cast<Array1>(d[key]);
+  if (static_cast<long>(a.shape(0)) != n)
+    throw std::invalid_argument(std::string("control kernel: ") + key + " must have length " +
+                                std::to_string(n) + ", got " + std::to_string(a.shape(0)));
+  return Eigen::Map<const Vector>(a.data(), n);
+}
+void check_length(size_t got, long n, const char* what) {
+  if (got != static_cast<size_t>(n))
+    throw std::invalid_argument(std::string("control kernel: ") + what + " must have length " +
+                                std::to_string(n) + ", got " + std::to_string(got));
+}
+// Indices the kernel uses to address points or sections: each in [0, end).
+void check_indices(const std::vector<int>& v, int end, const char* what) {
+  for (int k : v)
+    if (k < 0 || k >= end)
+      throw std::invalid_argument(std::string("control kernel: ") + what + " index " +
+                                  std::to_string(k) + " out of range");
+}
 double num(const nb::dict& d, const char* key) { return nb::cast<double>(d[key]); }
 std::vector<int> ints(const nb::dict& d, const char* key) {
   return nb::cast<std::vector<int>>(d[key]);
@@ -239,9 +260,18 @@ class ControlKernel {
   // cycle's values), the target, J (3 x n), lo, hi, the rules' weights.
   void bind(Out1 q, Out1 qd, Out1 acc, Out1 tip, Out1 target, Out2 J, Out1 lo, Out1 hi,
             Out1 weights, Out1 reason) {
+    // Every size first: a refused bind keeps the buffers bound before.
+    check_length(reason.shape(0), n_ + 2 + m_rows_, "reason buffer");
+    for (const auto& [a, what] : {std::pair<const Out1*, const char*>{&q, "q buffer"},
+                                  {&qd, "qd buffer"}, {&acc, "acceleration buffer"},
+                                  {&lo, "lo buffer"}, {&hi, "hi buffer"},
+                                  {&weights, "weights buffer"}})
+      check_length(a->shape(0), n_, what);
+    check_length(tip.shape(0), 3, "tip buffer");
+    check_length(target.shape(0), 3, "target buffer");
+    check_length(J.shape(0), 3, "J buffer rows");
+    check_length(J.shape(1), n_, "J buffer columns");
     out_reason_ = reason;
-    if (reason.shape(0) != static_cast<size_t>(n_ + 2 + m_rows_))
-      throw std::invalid_argument("control kernel: reason buffer shape");
     out_q_ = q;
     out_qd_ = qd;
     out_acc_ = acc;
@@ -251,64 +281,78 @@ class ControlKernel {
     out_lo_ = lo;
     out_hi_ = hi;
     out_w_ = weights;
-    if (q.shape(0) != static_cast<size_t>(n_) || J.shape(1) != static_cast<size_t>(n_) ||
-        tip.shape(0) != 3 || target.shape(0) != 3 || weights.shape(0) != static_cast<size_t>(n_))
-      throw std::invalid_argument("control kernel: bind shapes");
     bound_ = true;
   }
 
   // The current move's rules (after any change of MoveRules.version).
   void load_rules(const nb::dict& d) {
-    Rules& r = rules_;
-    load_masks(nb::cast<nb::dict>(d["base"]), r.base);
-    load_masks(nb::cast<nb::dict>(d["wake"]), r.wake);
-    r.working = vec(d, "working");
-    r.watch_lock = vec(d, "watch_lock");
-    r.switched_on = vec(d, "switched_on");
-    r.boundary = vec(d, "boundary");
-    r.span = vec(d, "span");
-    r.decelerating = vec(d, "decelerating");
-    r.watch_at = vec(d, "watch_at");
-    r.watch_sign = vec(d, "watch_sign");
+    Rules r;  // built aside: a refused load keeps the rules loaded before
+    const long n = n_;
+    load_masks(nb::cast<nb::dict>(d["base"]), r.base, n);
+    load_masks(nb::cast<nb::dict>(d["wake"]), r.wake, n);
+    r.working = vec_n(d, "working", n);
+    r.watch_lock = vec_n(d, "watch_lock", n);
+    r.switched_on = vec_n(d, "switched_on", n);
+    r.boundary = vec_n(d, "boundary", n);
+    r.span = vec_n(d, "span", n);
+    r.decelerating = vec_n(d, "decelerating", n);
+    r.watch_at = vec_n(d, "watch_at", n);
+    r.watch_sign = vec_n(d, "watch_sign", n);
     r.any_dormant = num(d, "any_dormant") != 0.0;
     r.any_decelerating = r.decelerating.any();
     r.ramp_end = num(d, "ramp_end");
     r.loaded = true;
+    rules_ = std::move(r);
   }
 
-  static void load_masks(const nb::dict& d, Masks& m) {
-    m.dir_lo = vec(d, "dir_lo");
-    m.dir_hi = vec(d, "dir_hi");
-    m.held = vec(d, "held");
-    m.pending = vec(d, "pending");
-    m.c_held = vec(d, "c_held");
-    m.c_pending = vec(d, "c_pending");
-    m.budget_row = vec(d, "budget_row");
-    m.v_hi = vec(d, "v_hi");
-    m.v_lo = vec(d, "v_lo");
+  static void load_masks(const nb::dict& d, Masks& m, long n) {
+    m.dir_lo = vec_n(d, "dir_lo", n);
+    m.dir_hi = vec_n(d, "dir_hi", n);
+    m.held = vec_n(d, "held", n);
+    m.pending = vec_n(d, "pending", n);
+    m.c_held = vec_n(d, "c_held", n);
+    m.c_pending = vec_n(d, "c_pending", n);
+    m.budget_row = vec_n(d, "budget_row", n);
+    m.v_hi = vec_n(d, "v_hi", n);
+    m.v_lo = vec_n(d, "v_lo", n);
     m.any_held = num(d, "any_held") != 0.0;
     m.any_pending = num(d, "any_pending") != 0.0;
   }
 
   // The last obstacle measurement of DamperRows (after each of its _measure calls).
   void load_rows(const nb::dict& d) {
-    Rows& r = rows_;
-    r.q_ref = vec(d, "q_ref");
+    const long sections = static_cast<long>(section_joints_.size());
+    const int obstacles = static_cast<int>(num(d, "obstacles"));
+    if (obstacles < 0 || (can_measure_ && obstacles != static_cast<int>(shapes_.size())))
+      throw std::invalid_argument("control kernel: obstacles must be " +
+                                  std::to_string(shapes_.size()) + ", got " +
+                                  std::to_string(obstacles));
+    const Vector q_ref = vec_n(d, "q_ref", n_);
     const Vector h = vec(d, "h");
     const auto G = nb::cast<Array2>(d["G"]);
     const auto k = static_cast<long>(G.shape(0));
     if (G.shape(1) != static_cast<size_t>(n_) || k != h.size() || k > m_rows_)
       throw std::invalid_argument("control kernel: row shapes");
+    const Vector points_ref = vec_n(d, "points_ref", 3 * (sections + 1));
+    const Vector distance_ref = vec_n(d, "distance_ref", sections * obstacles);
+    const Vector covered = vec_n(d, "covered", sections * obstacles);
+    const std::vector<int> watch = ints(d, "watch"), with_rows = ints(d, "sections");
+    check_indices(watch, static_cast<int>(sections) + 1, "watch");
+    check_indices(with_rows, static_cast<int>(sections), "sections");
+    const double room_others = num(d, "room_others");
+    // Every size checked: only now is the measurement replaced.
+    Rows& r = rows_;
+    r.q_ref = q_ref;
     r.G.topRows(k) = Eigen::Map<const RowMatrix>(G.data(), k, n_);
     r.h.head(k) = h;
     r.k = static_cast<int>(k);
-    r.points_ref = vec(d, "points_ref");
-    r.distance_ref = vec(d, "distance_ref");
-    r.covered = vec(d, "covered");
-    r.watch = ints(d, "watch");
-    r.sections = ints(d, "sections");
-    r.room_others = num(d, "room_others");
-    r.obstacles = static_cast<int>(num(d, "obstacles"));
+    r.points_ref = points_ref;
+    r.distance_ref = distance_ref;
+    r.covered = covered;
+    r.watch = watch;
+    r.sections = with_rows;
+    r.room_others = room_others;
+    r.obstacles = obstacles;
     r.pairs.clear();
     r.loaded = true;
   }
@@ -326,6 +370,11 @@ class ControlKernel {
       return std::make_tuple(static_cast<int>(kFallback), 0.0, 0.0, 0.0,
                              measured_now_ ? static_cast<int>(kMeasured) : 0, 0.0);
     };
+    check_length(v_in.shape(0), 3, "command v");
+    check_length(move_dir.shape(0), 3, "move direction");
+    check_length(brake.shape(0), 3, "brake line");
+    check_length(q_in.shape(0), n_, "q");
+    check_length(qd_in.shape(0), n_, "qd");
     if (!bound_ || !rules_.loaded) return fallback();
     const Eigen::Map<const Vector> q(q_in.data(), n_), qd(qd_in.data(), n_);
     const Eigen::Map<const Eigen::Vector3d> v(v_in.data()), dir(move_dir.data());
@@ -478,6 +527,7 @@ class ControlKernel {
     T_ = vec(c, "T");
     ramp_time_ = num(c, "ramp_time");
     on_boundary_ = num(c, "on_boundary");
+    lock_speed_ = num(c, "lock_speed");
     max_weight_ = num(c, "max_weight");
     active_ = num(c, "active");
     scale_price_ = num(c, "scale_price");
@@ -494,8 +544,11 @@ class ControlKernel {
     section_joints_ = ints(c, "section_joints");
     can_measure_ = has_field_ && num(c, "can_measure") != 0.0;
     if (can_measure_) setup_geometry(c);
-    if (v_max_.size() != n_ || a_dt_.size() != n_ || T_.size() != n_ || lever_.size() != n_)
+    if (v_max_.size() != n_ || a_dt_.size() != n_ || T_.size() != n_ || lever_.size() != n_ ||
+        free_lo_.size() != n_ || free_hi_.size() != n_ || c_.size() != n_)
       throw std::invalid_argument("control kernel: constant shapes");
+    for (int j : section_joints_)  // joint ids of Pinocchio's oMi (0: the universe)
+      if (j < 0 || j > n_) throw std::invalid_argument("control kernel: section joint out of range");
   }
 
   void kinematics(const Eigen::Map<const Vector>& q) {
@@ -647,12 +700,16 @@ class ControlKernel {
 
   // The capsules of the sections and the obstacles' coal shapes (DamperRows.__init__).
   void setup_geometry(const nb::dict& c) {
-    const Vector radius = vec(c, "capsule_radius"), length = vec(c, "capsule_length");
+    const long sections = static_cast<long>(section_joints_.size());
+    const Vector radius = vec_n(c, "capsule_radius", sections);
+    const Vector length = vec_n(c, "capsule_length", sections);
     for (long k = 0; k < radius.size(); ++k) capsules_.emplace_back(radius[k], length[k]);
     placements_.assign(static_cast<size_t>(radius.size()), coal::Transform3s());
     const std::vector<int> kinds = ints(c, "obstacle_kinds");
-    const Vector params = vec(c, "obstacle_params"), R = vec(c, "obstacle_rotation"),
-                 t = vec(c, "obstacle_translation");
+    const auto O = static_cast<long>(kinds.size());
+    const Vector params = vec_n(c, "obstacle_params", 4 * O);
+    const Vector R = vec_n(c, "obstacle_rotation", 9 * O);
+    const Vector t = vec_n(c, "obstacle_translation", 3 * O);
     for (size_t j = 0; j < kinds.size(); ++j) {
       const double* p = params.data() + 4 * j;
       if (kinds[j] == 0)
@@ -666,7 +723,7 @@ class ControlKernel {
     }
     safe_distance_ = num(c, "safe_distance");
     max_rows_ = static_cast<int>(num(c, "max_rows"));
-    carried_ = vec(c, "carried");
+    carried_ = vec_n(c, "carried", sections * n_);
   }
 
   Eigen::Vector3d section_point(int k) const {
@@ -1006,7 +1063,7 @@ class ControlKernel {
     if (!moving) return 0;
     const Rules& r = rules_;
     for (int i = 0; i < n_; ++i)
-      if (r.watch_lock[i] != 0.0 && step[i] != 0.0) return kLock | kSwitch;
+      if (r.watch_lock[i] != 0.0 && std::abs(step[i]) > lock_speed_) return kLock | kSwitch;
     double margin = -INFINITY;
     for (int i = 0; i < n_; ++i) margin = std::max(margin, (q_out[i] - r.watch_at[i]) * r.watch_sign[i]);
     return margin < 0.0 && !r.any_decelerating ? 0 : kSwitch;
@@ -1023,7 +1080,7 @@ class ControlKernel {
   double dt_ = 0.01, pump_flow_ = 0.0, deadband_ = 0.0, cos_tolerance_ = 1.0;
   double tracking_tolerance_ = 0.01, cap_single_ = 0.0, cap_combined_ = 0.0, cap_slew_ = 0.0;
   double sing_lower_ = 0.0, sing_upper_ = 0.0, cap_deceleration_ = 0.0, ramp_time_ = 0.0;
-  double on_boundary_ = 0.0, max_weight_ = 0.0, scale_price_ = 0.0, scale_curvature_ = 0.0;
+  double on_boundary_ = 0.0, lock_speed_ = 0.0, max_weight_ = 0.0, scale_price_ = 0.0, scale_curvature_ = 0.0;
   double bound_slack_ = 0.0, primal_tol_ = 0.0, row_scale_ = 0.0, reuse_motion_ = 0.0;
   double within_ = 0.0, radius_ = 0.0, kappa_new_ = 0.0;
   bool has_cap_ = false, has_singularity_ = false, adaptive_ = true, has_field_ = false;

@@ -288,7 +288,9 @@ bool quiet_end(const Vector& q_before, const Vector& q_after, const RunPolicy& p
     const double motion = q_after[i] - q_before[i];
     if (s.crossing_motion[i] > 0.0) {
       const bool stopped = std::abs(motion) <= p.stop_fraction * s.crossing_motion[i];
-      if (stopped || q_after[i] == q_lower[i] || q_after[i] == q_upper[i]) return false;
+      // On its limit within ON_BOUNDARY (WorkingSetPolicy.end_target's test).
+      const bool on_limit = std::min(q_after[i] - q_lower[i], q_upper[i] - q_after[i]) <= kOnBoundary;
+      if (stopped || on_limit) return false;
       continue;
     }
     // Unlocked directions: the threshold the joint is moving towards (_past_threshold).

@@ -119,3 +119,82 @@ def test_without_the_extension_the_python_path_runs(bench, monkeypatch):
     for v in commands:
         controller.step(v)
     assert controller.cycle_counts == (0, len(commands))
+
+
+def test_wrong_sizes_are_refused_by_the_kernel(bench):
+    """Regression (review 3, F6): the kernel's bind, load_rules, load_rows and cycle read
+    their arrays as n long (n joints, 3 for a velocity) unchecked; a wrong size must raise
+    ValueError and leave the kernel as it was, not read or write out of bounds."""
+    boom = boomplan.paper_boom()
+    controller = bench.controller(boom)  # the wall: obstacle rows
+    controller.step([0.0, 0.0, 0.2])
+    kernel = controller._compiled
+    native, n = kernel._native, boom.nq
+    short, zero3 = np.zeros(n - 1), np.zeros(3)
+    cycle_args = [zero3, controller._q, controller._qd, zero3, zero3]
+    for at, bad in ((0, np.zeros(2)), (1, short), (2, np.zeros(n + 1)), (3, short), (4, short)):
+        args = list(cycle_args)
+        args[at] = bad
+        with pytest.raises(ValueError, match="control kernel"):
+            native.cycle(*args, 0.0, 0.0, 1.0, 0)
+    buffers = [kernel.q, kernel.qd, kernel.acc, kernel.tip, controller._target, controller._J,
+               controller._lo, controller._hi, controller.rules.weights, kernel.reason]  # fmt: skip
+    for at in range(len(buffers)):
+        args = list(buffers)
+        args[at] = np.zeros((3, n + 1)) if at == 5 else np.zeros(args[at].shape[0] + 1)
+        with pytest.raises(ValueError, match="control kernel"):
+            native.bind(*args)
+    rules = controller.rules
+    with pytest.raises(ValueError, match="working must have length"):
+        native.load_rules(
+            {**_rules_dict(kernel, controller), "working": rules.working[:-1].astype(float)}
+        )
+    damper = controller._damper
+    assert damper is not None and damper._q_ref is not None
+    good_rows = _rows_dict(controller)
+    for key, bad in (
+        ("q_ref", short),
+        ("points_ref", good_rows["points_ref"][:-1]),
+        ("distance_ref", np.zeros(good_rows["distance_ref"].size + 1)),
+        ("covered", good_rows["covered"][:-1]),
+        ("watch", [len(boom.section_frames.joint_ids) + 5]),
+    ):
+        with pytest.raises(ValueError, match="control kernel"):
+            native.load_rows({**good_rows, key: bad})
+    # Nothing was changed: the session goes on as the Python path runs it.
+    for _ in range(50):
+        assert controller.step([0.0, 0.0, 0.2]).status is not None
+    assert kernel.cycles > 0
+
+
+def _rules_dict(kernel, controller) -> dict:
+    """The dict CompiledStep._load_rules passes (captured from it)."""
+    captured: dict = {}
+
+    class Native:
+        def load_rules(self, d):
+            captured.update(d)
+
+    real, kernel._native = kernel._native, Native()
+    try:
+        kernel._load_rules(controller)
+    finally:
+        kernel._native = real
+    return captured
+
+
+def _rows_dict(controller) -> dict:
+    """The dict CompiledStep._load_rows passes (captured from it)."""
+    kernel, captured = controller._compiled, {}
+
+    class Native:
+        def load_rows(self, d):
+            captured.update(d)
+
+    real, kernel._native = kernel._native, Native()
+    measured = kernel._measured
+    try:
+        kernel._load_rows(controller)
+    finally:
+        kernel._native, kernel._measured = real, measured
+    return captured

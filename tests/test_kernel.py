@@ -540,3 +540,40 @@ def test_a_build_problem_wrapped_on_the_policy_turns_the_kernel_off(monkeypatch,
         result = boomplan.plan(boom, q0, path)
         assert np.ptp(result.q[:, 1]) == 0.0  # boom1 never moved
         assert len(python_loops) >= len(result.steps)  # every target in Python
+
+
+@pytest.mark.parametrize(
+    ("offset", "on_limit"), [(0.0, True), (1e-15, True), (0.5e-6, True), (1e-5, False)]
+)
+def test_a_decelerating_joint_within_on_boundary_of_its_limit_stands_on_it(offset, on_limit):
+    """Regression (review 3, F3): WorkingSetPolicy.end_target and the kernel's quiet_end
+    tested q == limit exactly, so an 8.8e-20 rad rounding decided a switch-off (here a
+    few ulps, 1e-15 rad). A
+    decelerating joint still moving (not stopped) that ends within ON_BOUNDARY (1e-6 rad)
+    of its limit is on it, on both paths; 1e-5 rad off it is not."""
+    from boomplan.methods.registry import make_policy
+
+    boom = boomplan.paper_boom()
+    i = boom.index("boom3")
+    policy = make_policy(boom, "awni")
+    native = _native_policy(policy)
+    state = policy.state
+    state.working[:] = False
+    state.working[i] = True
+    state.direction[:] = 0
+    state.direction[i] = 1
+    state.activated_at[:] = np.where(state.working, 0, -1)
+    state.crossing_motion[:] = 0.0
+    state.crossing_motion[i] = 0.01  # decelerating; this sub-trajectory moves as much
+    q_after = 0.5 * (boom.lower + boom.upper)
+    q_after[i] = boom.upper[i] - offset
+    assert bool(q_after[i] == boom.upper[i]) is (offset == 0.0)
+    q_before = q_after.copy()
+    q_before[i] -= 0.01
+    quiet = native.quiet_end(
+        q_before, q_after, state.working, state.direction, state.activated_at,
+        state.crossing_motion, boom.lower, boom.upper,
+    )  # fmt: skip
+    policy.end_target(1, q_before, q_after, None)
+    assert quiet is not on_limit
+    assert bool(policy.state.working[i]) is not on_limit  # switched off on its limit

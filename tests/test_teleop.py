@@ -527,3 +527,51 @@ def test_a_wake_solve_daqp_refuses_does_not_stop_the_controller():
     for v in ([-0.7947, 0.8244, -0.0435], [-0.7951, 0.8269, -0.0435], [-0.795, 0.827, -0.0435]):
         step = controller.step(v)
         assert np.all(step.q >= boom.lower) and np.all(step.q <= boom.upper)
+
+
+def test_a_rounding_level_speed_does_not_lock_a_pending_joint(boom, q_paper):
+    """Regression (review 3, F4): a pending joint was locked wherever q̇ != 0, so a q̇ of
+    3.3e-24 rad/s (the QP's rounding of a joint at rest) locked boom4 against its share,
+    and controllers 1e-12 rad apart ended a move with opposite locks. A speed at or below
+    LOCK_SPEED leaves the joint pending and its provisional direction as it was; a real
+    speed still locks it to the sign it moved with."""
+    from boomplan.control.working import MoveRules
+    from boomplan.tolerances import LOCK_SPEED
+
+    rules = MoveRules(boom, True, 4, math.radians(5.0), 0.3)
+    rules.start_move(0.0, q_paper, boom.position_jacobian(q_paper), np.array([0.3, 0.0, 0.2]))
+    pending = np.flatnonzero(rules.pending)
+    assert pending.size > 0
+    i = int(pending[0])
+    share_sign = rules.direction[i]
+    assert share_sign != 0.0
+    qd = np.zeros(boom.nq)
+    for noise in (3.3e-24, 1e-12, LOCK_SPEED):
+        qd[i] = -share_sign * noise  # against the share, at rounding level
+        rules.lock_moved(qd)
+        assert rules.pending[i], noise
+        assert rules.direction[i] == share_sign, noise
+    qd[i] = -share_sign * 1e-4  # a real start of motion against the share
+    rules.lock_moved(qd)
+    assert not rules.pending[i]
+    assert rules.direction[i] == -share_sign
+
+
+def test_the_default_max_working_fits_a_three_section_boom():
+    """Regression (review 3, F7): the default cap of four was refused on a boom with three
+    sections; it means at most four, or all the boom has. Asked for, four is refused."""
+    from boomplan.model.urdf_builder import boom_urdf, uniform_boom_sections
+
+    boom = boomplan.load_boom_xml(boom_urdf("short", uniform_boom_sections(3, total_length=30.0)))
+    assert len(boom.boom_indices) == 3
+    q0 = boom.q_from_degrees(slew=0, boom=[40, 100, 100])
+    controller = boomplan.TipController(boom, q0)
+    assert controller.rules.max_working == 3
+    tip0 = boom.tip_position(q0)
+    steps = [controller.step([0.0, 0.0, 0.2]) for _ in range(100)]
+    assert steps[-1].status is boomplan.ControlStatus.TRACKING, steps[-1].reason
+    # The tip rose (FK of the final q, not the controller's own tip velocity).
+    assert boom.tip_position(controller.q)[2] - tip0[2] > 0.05
+    assert boomplan.TipController(boom, q0, max_working=2).rules.max_working == 2
+    with pytest.raises(boomplan.InvalidInputError, match=r"max_working must be an integer 1…3"):
+        boomplan.TipController(boom, q0, max_working=4)

@@ -20,6 +20,7 @@ __all__ = [
     "INFEASIBLE_FIT_RESIDUAL",
     "LIMIT_TOLERANCE",
     "LOCK_EPSILON",
+    "LOCK_SPEED",
     "MAX_CONDITION",
     "MAX_WEIGHT_FACTOR",
     "MIN_AXIS_NORM",
@@ -133,6 +134,15 @@ DIRECTION_EPSILON = 1e-9
 
 #: Motion (rad) of a free joint over a sub-trajectory that locks its direction.
 LOCK_EPSILON = 1e-9
+
+#: Speed (rad/s) a pending or dormant joint of the TipController must exceed in a
+#: cycle to be locked to the sign it moved with. A joint the QP leaves at rest comes
+#: out at rounding level (3.3e-24 rad/s seen, review 3's F4), whose sign the last bits
+#: of q decide: two controllers 1e-12 rad apart locked boom4 opposite ways. Ten times
+#: the agreement of the Python and compiled control paths (1e-10,
+#: tests/test_control_kernel.py) and DAQP's primal tolerance (1e-10), far below any real
+#: start of motion (a_max·dt ≈ 1e-3 rad/s per cycle).
+LOCK_SPEED = 1e-9
 
 #: A working joint that moved less than this (rad) in the last sub-trajectory
 #: counts as stalled when the planner picks a joint to swap out.

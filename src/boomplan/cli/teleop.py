@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
+from typing import Any
 
 from boomplan.cli.common import EXIT_OK, add_boom_arguments, float_list, load_boom_from_args
 from boomplan.errors import InvalidInputError
@@ -30,7 +31,9 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.add_argument("--rate-hz", type=float, default=100.0, help="control rate, Hz (default 100)")
     p.add_argument("--method", default="awni", help="awni (default), wni or ni")
     p.add_argument(
-        "--max-working", type=int, default=4, help="most boom sections working (default 4)"
+        "--max-working",
+        type=int,
+        help="most boom sections working (default 4, or all the boom has if fewer)",
     )
     p.add_argument(
         "--pump-flow-lpm", type=float, help="pump flow, L/min (default 200; 'inf' for none)"
@@ -67,13 +70,14 @@ def run(args: argparse.Namespace) -> int:
     if args.clearance is not None and args.obstacles is None:
         raise InvalidInputError("--clearance needs --obstacles")  # would be ignored
     obstacles = load_obstacles(args.obstacles) if args.obstacles is not None else ()
-    extra = {} if args.clearance is None else {"clearance": args.clearance}
+    extra: dict[str, Any] = {} if args.clearance is None else {"clearance": args.clearance}
+    if args.max_working is not None:  # else TipController's default (at most all sections)
+        extra["max_working"] = args.max_working
     controller = TipController(
         boom,
         q0,
         method=args.method,
         rate_hz=args.rate_hz,
-        max_working=args.max_working,
         pump_flow=flow,
         tip_speed_cap=None if args.tip_speed_cap == "none" else "asme",
         obstacles=obstacles,

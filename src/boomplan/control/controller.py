@@ -64,6 +64,20 @@ DEFAULT_DIRECTION_TOLERANCE = math.radians(5.0)
 #: Commands slower than this count as "stop", m/s.
 DEFAULT_DEADBAND = 1e-3
 
+#: AWNI's default cap on the boom sections working at once (the paper's four); a boom
+#: with fewer sections lets all of them work (the planner's default, methods/registry.py).
+DEFAULT_MAX_WORKING = 4
+
+
+class _DefaultCap:
+    """``max_working`` left at its default: :data:`DEFAULT_MAX_WORKING`, or all the sections."""
+
+    def __repr__(self) -> str:
+        return f"min({DEFAULT_MAX_WORKING}, sections)"
+
+
+_DEFAULT_CAP = _DefaultCap()
+
 #: ξ of the velocity damper is dt / this (s): the approach to d_safe slows with this time constant.
 DEFAULT_DAMPER_TIME = 1.0
 
@@ -188,7 +202,9 @@ class TipController:
         pump_flow: Q_pump, m³/s (None: :data:`~boomplan.control.budget.DEFAULT_PUMP_FLOW`,
             200 L/min; ``math.inf``: no budget).
         cylinder_flows: c_i, m³/rad per joint (None: the stated default sizing).
-        max_working: Most boom sections working at once (AWNI; None: all).
+        max_working: Most boom sections working at once (AWNI; None: all; default
+            :data:`DEFAULT_MAX_WORKING`, or all the boom's sections if it has fewer; an
+            explicit value above the number of sections is refused).
         tip_speed_cap: None (no cap), ``"asme"`` or a :class:`TipSpeedCap`.
         threshold: Δθ_threshold of eq. (18), rad.
         direction_tolerance: Largest turn of the command within one move, rad.
@@ -213,7 +229,7 @@ class TipController:
         clearance: float = DEFAULT_CLEARANCE,
         pump_flow: float | None = None,
         cylinder_flows: Any = None,
-        max_working: int | None = 4,
+        max_working: int | _DefaultCap | None = _DEFAULT_CAP,
         tip_speed_cap: TipSpeedCap | str | None = None,
         threshold: float = DEFAULT_THRESHOLD,
         direction_tolerance: float = DEFAULT_DIRECTION_TOLERANCE,
@@ -249,12 +265,14 @@ class TipController:
 
     # ------------------------------------------------------------------ set-up
     def _setup_rules(
-        self, method: str, max_working: int | None, threshold: float, ramp: float
+        self, method: str, max_working: int | _DefaultCap | None, threshold: float, ramp: float
     ) -> None:
         key = str(method).lower()
         if key not in ("awni", "wni", "ni"):
             raise InvalidInputError(f"unknown method {method!r}; choose awni, wni or ni")
         n_boom = len(self.boom.boom_indices)
+        if isinstance(max_working, _DefaultCap):
+            max_working = min(DEFAULT_MAX_WORKING, n_boom)
         if key != "awni":
             max_working = None
         if max_working is not None and (

@@ -37,7 +37,7 @@ from boomplan.control import qp as cycle_qp
 from boomplan.control.working import MAX_WEIGHT
 from boomplan.obstacles.clearance import REUSE_MOTION, Proximity
 from boomplan.planning.kernel import KERNEL_ENV, model_parts
-from boomplan.tolerances import ON_BOUNDARY
+from boomplan.tolerances import LOCK_SPEED, ON_BOUNDARY
 
 if TYPE_CHECKING:  # pragma: no cover
     from boomplan.control.controller import TipController
@@ -116,6 +116,7 @@ def _constants(ctrl: TipController, tracking_tolerance: float, active: float) ->
         "T": rules.T,
         "ramp_time": rules.ramp_time,
         "on_boundary": ON_BOUNDARY,
+        "lock_speed": LOCK_SPEED,
         "max_weight": MAX_WEIGHT,
         "active": active,
         "scale_price": cycle_qp.SCALE_PRICE,

@@ -14,7 +14,8 @@ cycles:
 * **Directions.** A joint never reverses within a move. The shares' signs are
   provisional, since they ignore the obstacle rows, the bounds and the
   curvature of a straight line: a working joint is *pending* until it first
-  moves and is then locked to that sign. A joint whose share of the tip
+  moves (faster than :data:`~boomplan.tolerances.LOCK_SPEED`: a rounding-level
+  q̇ is no move) and is then locked to that sign. A joint whose share of the tip
   velocity is below :data:`DORMANT_SHARE` of the largest (or none at all) serves
   only the command's noise: it is *dormant* (held) until the move's line needs it (the
   controller wakes it when the others cannot reach the target's full scale)
@@ -39,7 +40,7 @@ import contextlib
 import numpy as np
 
 from boomplan.model.boom import BoomModel
-from boomplan.tolerances import ON_BOUNDARY
+from boomplan.tolerances import LOCK_SPEED, ON_BOUNDARY
 from boomplan.weights import (
     PAPER_CONSTANT_WEIGHTS,
     boundary_towards,
@@ -255,8 +256,10 @@ class MoveRules:
                 self.direction[i] = 0.0
 
     def lock_moved(self, qd: np.ndarray) -> None:
-        """Lock each pending joint that moved this cycle to the sign it moved with."""
-        moved = (self.pending | self.dormant) & (qd != 0.0)
+        """Lock each pending joint that moved this cycle (|q̇| above
+        :data:`~boomplan.tolerances.LOCK_SPEED`, rad/s) to the sign it moved with; a
+        rounding-level q̇ leaves it pending."""
+        moved = (self.pending | self.dormant) & (np.abs(qd) > LOCK_SPEED)
         if not moved.any():
             return
         self.direction[moved] = np.sign(qd[moved])

@@ -93,7 +93,7 @@ from boomplan.model.boom import BoomModel
 from boomplan.result import Event, EventKind
 from boomplan.solvers.closed_form import weighted_least_norm_step
 from boomplan.step.problem import StepProblem
-from boomplan.tolerances import DIRECTION_EPSILON, LOCK_EPSILON, STALLED_MOTION
+from boomplan.tolerances import DIRECTION_EPSILON, LOCK_EPSILON, ON_BOUNDARY, STALLED_MOTION
 from boomplan.validation import boolean, finite_array, integer, names, positive_number, threshold
 from boomplan.weights.adaptive import adaptive_weight, threshold_towards
 from boomplan.weights.constant import constant_weights, default_weights
@@ -742,7 +742,12 @@ class WorkingSetPolicy:
             direction = int(state.direction[i]) or int(np.sign(motion[i]))
             if state.crossing_motion[i] > 0.0:
                 stopped = self._stopped(i, motion[i], state.crossing_motion[i])
-                on_limit = q_after[i] in (self.boom.lower[i], self.boom.upper[i])
+                # Within ON_BOUNDARY, not exactly on it: a 1e-19 rad rounding of q must
+                # not decide a switch-off (the kernel's quiet_end tests the same).
+                on_limit = (
+                    min(q_after[i] - self.boom.lower[i], self.boom.upper[i] - q_after[i])
+                    <= ON_BOUNDARY
+                )
                 if not (stopped or on_limit):
                     continue
                 reason = (
