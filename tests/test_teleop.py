@@ -575,3 +575,17 @@ def test_the_default_max_working_fits_a_three_section_boom():
     assert boomplan.TipController(boom, q0, max_working=2).rules.max_working == 2
     with pytest.raises(boomplan.InvalidInputError, match=r"max_working must be an integer 1…3"):
         boomplan.TipController(boom, q0, max_working=4)
+
+
+def test_cli_teleop_runs_a_three_section_boom_with_its_defaults(tmp_path, capsys):
+    """The CLI's --max-working has the controller's default (it passed 4 and was refused)."""
+    from boomplan.model.urdf_builder import boom_urdf, uniform_boom_sections
+
+    urdf = tmp_path / "short.urdf"
+    urdf.write_text(boom_urdf("short", uniform_boom_sections(3, total_length=30.0)))
+    trace = tmp_path / "up.csv"
+    trace.write_text("t,vx,vy,vz\n0,0,0,0.2\n0.5,0,0,0.2\n")
+    args = ["teleop", "--urdf", str(urdf), "--start-deg", "0,40,100,100", "--trace", str(trace)]
+    assert cli_main(args) == 0, capsys.readouterr().err
+    assert cli_main([*args, "--max-working", "4"]) == 2
+    assert "max_working must be an integer 1…3" in capsys.readouterr().err
