@@ -47,7 +47,9 @@ paper's claim 4 (case 3's boom6 → boom2 switch at 9.8 m: no switch under the p
 and failed a move first-step completes (the 5-section boom with boom4 4e-12 rad above
 its lower limit, tests/test_backends.py: a singular Jacobian at the first target, as
 the pre-plan's unlocked run, whose free joints read θ_boundary as the nearer limit,
-holds boom4 there and yields no directions), so it waits for a decision on those.
+holds boom4 there and yields no directions). Decided on 2026-12-16: the
+defaults stay first-step + direction, since 1.2° less mean distance from Table 2 does
+not outweigh a published switch lost and a move failed that the default completes.
 :func:`closest` names the closest reading whatever its cost; the report states both.
 """
 
@@ -99,7 +101,7 @@ READINGS: tuple[tuple[str, str], ...] = (
 )
 #: The package default of each row (:class:`boomplan.methods.paper.MethodSettings`,
 #: :class:`boomplan.methods.smooth.SmoothSettings`); :func:`recommended` now differs (module
-#: docstring: the switch waits for a decision).
+#: docstring: kept as the default on 2026-12-16).
 DEFAULT_READINGS: dict[str, tuple[str, str]] = {
     "AWNI": ("first-step", "direction"),
     "AWNI-smooth": ("first-step", "direction"),

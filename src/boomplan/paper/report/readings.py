@@ -138,7 +138,7 @@ def _row_choice(document: dict[str, Any], row: str) -> str:
     text += (
         " (the rule's choice)."
         if chosen is default
-        else f"; the rule now picks **{_name(chosen)}** (the switch waits for a decision: "
+        else f"; the rule now picks **{_name(chosen)}** (the default stays, decided on 2026-12-16: "
         "under it case 3 no longer switches boom6 to boom2, the paper's claim 4, and a "
         "move from a pose a hair off a limit that first-step completes stops at once)."
     )
