@@ -46,6 +46,8 @@
 #include <tuple>
 #include <vector>
 
+#include "chain_model.hpp"
+
 extern "C" {
 #include "api.h"
 #include "constants.h"
@@ -102,53 +104,6 @@ void check_indices(const std::vector<int>& v, int end, const char* what) {
 double num(const nb::dict& d, const char* key) { return nb::cast<double>(d[key]); }
 std::vector<int> ints(const nb::dict& d, const char* key) {
   return nb::cast<std::vector<int>>(d[key]);
-}
-
-// The controller's model: a serial chain of revolute joints built from its parts, as
-// boomplan._newton_kernel.build_model does (boomplan.planning.kernel.model_parts).
-pinocchio::FrameIndex build_model(pinocchio::Model& model, const std::vector<int>& parents,
-                                  const std::vector<int>& kinds, const Array2& axes,
-                                  const Array2& placements, const Array1& lower,
-                                  const Array1& upper, int tip_parent,
-                                  const Array2& tip_placement) {
-  const size_t n = kinds.size();
-  if (parents.size() != n || axes.shape(0) != n || placements.shape(0) != 4 * n ||
-      lower.shape(0) != n || upper.shape(0) != n || tip_placement.shape(0) != 4)
-    throw std::invalid_argument("control kernel: inconsistent model shapes");
-  auto se3 = [](const double* m) {
-    Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(m);
-    return pinocchio::SE3(M.topLeftCorner<3, 3>(), M.topRightCorner<3, 1>());
-  };
-  for (size_t i = 0; i < n; ++i) {
-    const pinocchio::SE3 placement = se3(placements.data() + 16 * i);
-    const std::string name = "j" + std::to_string(i + 1);
-    const Vector effort = Vector::Constant(1, 1e30);
-    const Vector lo = Vector::Constant(1, lower(i)), up = Vector::Constant(1, upper(i));
-    const auto parent = static_cast<pinocchio::JointIndex>(parents[i]);
-    switch (kinds[i]) {
-      case 0:
-        model.addJoint(parent, pinocchio::JointModelRX(), placement, name, effort, effort, lo, up);
-        break;
-      case 1:
-        model.addJoint(parent, pinocchio::JointModelRY(), placement, name, effort, effort, lo, up);
-        break;
-      case 2:
-        model.addJoint(parent, pinocchio::JointModelRZ(), placement, name, effort, effort, lo, up);
-        break;
-      case 3: {
-        const Eigen::Vector3d axis(axes(i, 0), axes(i, 1), axes(i, 2));
-        model.addJoint(parent, pinocchio::JointModelRevoluteUnaligned(axis), placement, name,
-                       effort, effort, lo, up);
-        break;
-      }
-      default:
-        throw std::invalid_argument("control kernel: unknown joint kind");
-    }
-  }
-  if (tip_parent < 0 || tip_parent > static_cast<int>(n))
-    throw std::invalid_argument("control kernel: tip parent out of range");
-  return model.addFrame(pinocchio::Frame("tip", static_cast<pinocchio::JointIndex>(tip_parent),
-                                         se3(tip_placement.data()), pinocchio::OP_FRAME));
 }
 
 // κ = sqrt(λ_max / λ_min) of a symmetric 3 x 3 M (boomplan.control.caps.condition_number).
@@ -214,8 +169,8 @@ class ControlKernel {
   ControlKernel(const std::vector<int>& parents, const std::vector<int>& kinds, const Array2& axes,
                 const Array2& placements, const Array1& lower, const Array1& upper,
                 int tip_parent, const Array2& tip_placement, const nb::dict& c)
-      : tip_(build_model(model_, parents, kinds, axes, placements, lower, upper, tip_parent,
-                         tip_placement)),
+      : tip_(boomplan_kernel::build_chain(model_, parents, kinds, axes, placements, lower, upper,
+                                          tip_parent, tip_placement, "control kernel")),
         data_(model_),
         n_(model_.nv) {
     lower_ = Eigen::Map<const Vector>(lower.data(), n_);

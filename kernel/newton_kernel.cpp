@@ -47,6 +47,8 @@
 #include <string>
 #include <vector>
 
+#include "chain_model.hpp"
+
 extern "C" {
 #include "api.h"
 #include "constants.h"
@@ -108,55 +110,15 @@ struct KernelModel {
   pinocchio::FrameIndex tip = 0;
 };
 
-// joint kinds: 0, 1, 2 = revolute about the joint frame's x, y, z (JointModelRX/RY/RZ);
-// 3 = revolute about `axes[i]` (JointModelRevoluteUnaligned).
+// The boom's chain (chain_model.hpp), with its tip frame.
 std::shared_ptr<KernelModel> build_model(const std::vector<int>& parents,
                                          const std::vector<int>& kinds, const Array2& axes,
                                          const Array2& placements, const Array1& lower,
                                          const Array1& upper, int tip_parent,
                                          const Array2& tip_placement) {
-  const size_t n = kinds.size();
-  if (parents.size() != n || axes.shape(0) != n || axes.shape(1) != 3 ||
-      placements.shape(0) != 4 * n || placements.shape(1) != 4 || lower.shape(0) != n ||
-      upper.shape(0) != n || tip_placement.shape(0) != 4 || tip_placement.shape(1) != 4)
-    throw std::invalid_argument("build_model: inconsistent shapes");
   auto out = std::make_shared<KernelModel>();
-  pinocchio::Model& model = out->model;
-  auto se3 = [](const double* m) {
-    Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(m);
-    return pinocchio::SE3(M.topLeftCorner<3, 3>(), M.topRightCorner<3, 1>());
-  };
-  for (size_t i = 0; i < n; ++i) {
-    const pinocchio::SE3 placement = se3(placements.data() + 16 * i);
-    const std::string name = "j" + std::to_string(i + 1);
-    const Eigen::VectorXd effort = Eigen::VectorXd::Constant(1, 1e30);
-    const Eigen::VectorXd lo = Eigen::VectorXd::Constant(1, lower(i));
-    const Eigen::VectorXd up = Eigen::VectorXd::Constant(1, upper(i));
-    const auto parent = static_cast<pinocchio::JointIndex>(parents[i]);
-    switch (kinds[i]) {
-      case 0:
-        model.addJoint(parent, pinocchio::JointModelRX(), placement, name, effort, effort, lo, up);
-        break;
-      case 1:
-        model.addJoint(parent, pinocchio::JointModelRY(), placement, name, effort, effort, lo, up);
-        break;
-      case 2:
-        model.addJoint(parent, pinocchio::JointModelRZ(), placement, name, effort, effort, lo, up);
-        break;
-      case 3: {
-        const Eigen::Vector3d axis(axes(i, 0), axes(i, 1), axes(i, 2));
-        model.addJoint(parent, pinocchio::JointModelRevoluteUnaligned(axis), placement, name,
-                       effort, effort, lo, up);
-        break;
-      }
-      default:
-        throw std::invalid_argument("build_model: unknown joint kind");
-    }
-  }
-  if (tip_parent < 0 || tip_parent > static_cast<int>(n))
-    throw std::invalid_argument("build_model: tip parent out of range");
-  out->tip = model.addFrame(pinocchio::Frame("tip", static_cast<pinocchio::JointIndex>(tip_parent),
-                                             se3(tip_placement.data()), pinocchio::OP_FRAME));
+  out->tip = boomplan_kernel::build_chain(out->model, parents, kinds, axes, placements, lower,
+                                          upper, tip_parent, tip_placement, "build_model");
   return out;
 }
 
