@@ -28,19 +28,34 @@ __all__ = ["controllable_profile"]
 _TINY = 1e-12
 
 
-def _rows(
+def _normalised(
     d1: np.ndarray, d2: np.ndarray, ds: np.ndarray, a: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Acceleration rows α x + β y ≤ γ of every interval, shapes (G, 4n)."""
+) -> tuple[np.ndarray, ...]:
+    """Each joint's two acceleration rows of every interval, normalised, shapes (G, 2n).
+
+    Interval i's rows are ±(α x + β y) ≤ a_j at its start and at its end
+    (α = q'' − q' k, β = q' k at s_i; α = −q' k, β = q' k + q'' at s_{i+1};
+    k = 1 / (2 Δ_i)). With |β| > 0 one of each pair bounds y from above,
+    y ≤ c_p − a_p x, the other from below, −y + a_n x ≤ c_n, where
+    a_p = α / β, a_n = −α / β and c_p = c_n = a_j / |β|. Entries that bound
+    nothing (|β| ≈ 0) are 0 and ∞; their rows α x ≤ a_j give ``flat``, the
+    bound a_j / |α| on x (∞ where none).
+    """
     p, pp = d1[:-1], d2[:-1]  # q', q'' at s_i
     n1, nn = d1[1:], d2[1:]  # at s_{i+1}
     k = 1.0 / (2.0 * ds)[:, None]
-    alpha_start, beta_start = pp - p * k, p * k
-    alpha_end, beta_end = -n1 * k, n1 * k + nn
-    alpha = np.hstack([alpha_start, -alpha_start, alpha_end, -alpha_end])
-    beta = np.hstack([beta_start, -beta_start, beta_end, -beta_end])
-    gamma = np.broadcast_to(np.tile(a, 4), alpha.shape)
-    return alpha, beta, gamma
+    alpha = np.hstack([pp - p * k, -n1 * k])
+    beta = np.hstack([p * k, n1 * k + nn])
+    gamma = np.broadcast_to(np.tile(a, 2), alpha.shape)
+    bounded = np.abs(beta) > _TINY
+    safe = np.where(bounded, beta, 1.0)
+    ratio = alpha / safe
+    c = np.where(bounded, gamma / np.abs(safe), np.inf)
+    a_p = np.where(bounded, ratio, 0.0)
+    a_n = np.where(bounded, -ratio, 0.0)
+    steep = ~bounded & (np.abs(alpha) > _TINY)
+    flat = np.where(steep, gamma / np.where(steep, np.abs(alpha), 1.0), np.inf).min(axis=1)
+    return a_p, c, a_n, c, flat
 
 
 def controllable_profile(
@@ -67,59 +82,67 @@ def controllable_profile(
     if tip_cap is not None:
         speed_cap = np.minimum(speed_cap, tip_cap**2)
     speed_cap[-1] = 0.0
-    alpha, beta, gamma = _rows(d1, d2, ds, a)
-    upper = beta > _TINY  # y ≤ (γ − α x) / β
-    lower = beta < -_TINY  # y ≥ (γ − α x) / β
-    flat = ~(upper | lower)
-    safe_beta = np.where(upper | lower, np.abs(beta), 1.0)
-    # Normalised: upper rows  y + a_p x ≤ c_p;  lower rows  −y + a_n x ≤ c_n.
-    a_p, c_p = np.where(upper, alpha / safe_beta, 0.0), np.where(upper, gamma / safe_beta, np.inf)
-    a_n, c_n = np.where(lower, alpha / safe_beta, 0.0), np.where(lower, gamma / safe_beta, np.inf)
-    inf = np.inf
+    a_p, c_p, a_n, c_n, flat_bound = _normalised(d1, d2, ds, a)
     # The pairs (upper row, lower row) bound x: max_n (a_n x − c_n) ≤ min_p (c_p − a_p x),
     # a concave condition in x, solved for every interval at once by bisection.
     fixed = _largest_feasible(a_p, c_p, a_n, c_n, np.minimum(speed_cap[:-1], 1e12))
-    # y ≥ 0 with each upper row: a_p x ≤ c_p; rows without y: α x ≤ γ.
-    ok_p = upper & (a_p > _TINY)
-    with_zero = np.where(ok_p, c_p / np.where(ok_p, a_p, 1.0), inf).min(axis=1)
-    ok_f = flat & (alpha > _TINY)
-    flat_bound = np.where(ok_f, gamma / np.where(ok_f, alpha, 1.0), inf).min(axis=1)
+    # y ≥ 0 with each upper row: a_p x ≤ c_p; rows without y: α x ≤ γ (``flat_bound``).
+    ok_p = a_p > _TINY
+    with_zero = np.where(ok_p, c_p / np.where(ok_p, a_p, 1.0), np.inf).min(axis=1)
     bound = np.minimum.reduce([fixed, with_zero, flat_bound])
-    # y ≤ K_{i+1} with each lower row a_n > 0: x ≤ (K_{i+1} + c_n) / a_n. Plain floats:
-    # the loop is sequential, and numpy's per-call cost would dominate it.
-    ok_k = lower & (a_n > _TINY)
-    k_c = np.where(ok_k, c_n, inf).tolist()
-    k_inv = np.where(ok_k, 1.0 / np.where(ok_k, a_n, 1.0), 1.0).tolist()
-    bounds = bound.tolist()
-    # Where even K_{i+1} = 0 leaves the rows slack, K_i is its fixed bound: no loop work.
-    k_c_arr = np.where(ok_k, c_n, inf)
-    k_inv_arr = np.where(ok_k, 1.0 / np.where(ok_k, a_n, 1.0), 1.0)
-    free = (bound <= np.min(k_c_arr * k_inv_arr, axis=1)).tolist()
-    K = [0.0] * len(grid)
-    for i in range(len(ds) - 1, -1, -1):
-        value = bounds[i]
-        if not free[i]:
-            nxt = K[i + 1]
-            for c, inv in zip(k_c[i], k_inv[i], strict=True):
-                value = min(value, (nxt + c) * inv)
-        K[i] = max(value, 0.0)
-    # Forward: the largest reachable x_{i+1} within K_{i+1} (upper rows: y ≤ c_p − a_p x).
-    # Where the rows allow K_{i+1} from any x_i in [0, K_i], that is x_{i+1}.
-    K_arr = np.array(K)
-    worst = np.minimum(c_p, c_p - a_p * K_arr[:-1, None]).min(axis=1)
-    easy = (worst >= K_arr[1:]).tolist()
-    up_c, up_a = c_p.tolist(), a_p.tolist()  # rows that are not upper: c = ∞, a = 0
-    xs = [0.0] * len(grid)
-    for i in range(len(ds)):
-        reach = K[i + 1]
-        if not easy[i]:
-            here = xs[i]
-            for c, slope in zip(up_c[i], up_a[i], strict=True):
-                reach = min(reach, c - slope * here)
-        xs[i + 1] = max(reach, 0.0)
+    K = _backward(bound, a_n, c_n)
+    xs = _forward(K, a_p, c_p)
     x = np.array(xs)
     x[0] = x[-1] = 0.0
     return np.sqrt(x)
+
+
+def _backward(bound: np.ndarray, a_n: np.ndarray, c_n: np.ndarray) -> list[float]:
+    """The largest controllable x_i, i = G … 0, from x_G = 0 (the backward pass).
+
+    K_i = max(0, min(bound_i, min_n (K_{i+1} + c_n) / a_n)) over the lower rows
+    with a_n > 0 (y ≤ K_{i+1}). Sequential, so a loop of plain floats over only
+    those rows (numpy's per-call cost would dominate it).
+    """
+    ok = a_n > _TINY
+    inv = 1.0 / np.where(ok, a_n, 1.0)
+    # Where even K_{i+1} = 0 leaves the rows slack, K_i is its fixed bound: no loop work.
+    free = (bound <= np.min(np.where(ok, c_n, np.inf) * inv, axis=1)).tolist()
+    rows, _cols = np.nonzero(ok)
+    starts = np.searchsorted(rows, np.arange(len(bound) + 1)).tolist()
+    pairs = list(zip(c_n[ok].tolist(), inv[ok].tolist(), strict=True))
+    bounds = bound.tolist()
+    K = [0.0] * (len(bounds) + 1)
+    for i in range(len(bounds) - 1, -1, -1):
+        value = bounds[i]
+        if not free[i]:
+            nxt, lo, hi = K[i + 1], starts[i], starts[i + 1]
+            value = min(value, min([(nxt + c) * w for c, w in pairs[lo:hi]]))
+        K[i] = max(value, 0.0)
+    return K
+
+
+def _forward(K: list[float], a_p: np.ndarray, c_p: np.ndarray) -> list[float]:
+    """The greedy forward pass: the largest x_{i+1} ≤ K_{i+1} reachable from x_i.
+
+    Upper rows: x_{i+1} ≤ c_p − a_p x_i. Where they allow K_{i+1} from any x_i
+    in [0, K_i], that is x_{i+1} and the loop skips its rows.
+    """
+    K_arr = np.array(K)
+    worst = np.minimum(c_p, c_p - a_p * K_arr[:-1, None]).min(axis=1)
+    easy = (worst >= K_arr[1:]).tolist()
+    upper = np.isfinite(c_p)  # entries that are not upper rows: c = ∞, a = 0
+    rows, _cols = np.nonzero(upper)
+    starts = np.searchsorted(rows, np.arange(len(K))).tolist()
+    rows_p = list(zip(c_p[upper].tolist(), a_p[upper].tolist(), strict=True))
+    xs = [0.0] * len(K)
+    for i in range(len(K) - 1):
+        reach = K[i + 1]
+        if not easy[i]:
+            here, lo, hi = xs[i], starts[i], starts[i + 1]
+            reach = min(reach, min([c - m * here for c, m in rows_p[lo:hi]]))
+        xs[i + 1] = max(reach, 0.0)
+    return xs
 
 
 def _largest_feasible(
@@ -128,22 +151,32 @@ def _largest_feasible(
     """Largest x in [0, top] with max_n (a_n x − c_n) ≤ min_p (c_p − a_p x), per row.
 
     x = 0 is always feasible (the boom may stand still); the gap U − L is concave,
-    so its feasible set is an interval from 0 and bisection finds its end.
+    so its feasible set is an interval from 0 and bisection finds its end. Rows
+    feasible at ``top`` stay there; only the others are bisected (each row's
+    steps depend on itself alone, the stop on all of them).
     """
 
-    def feasible(x: np.ndarray) -> np.ndarray:
-        xs = x[:, None]
-        return np.min(c_p - a_p * xs, axis=1) >= np.max(a_n * xs - c_n, axis=1)
-
-    lo = np.zeros_like(top)
-    hi = top.copy()
-    done = feasible(hi)
-    lo[done] = hi[done]
+    out = top.copy()
+    todo = np.flatnonzero(~_feasible(top, a_p, c_p, a_n, c_n))
+    if len(todo) == 0:
+        return out
+    a_p, c_p, a_n, c_n = a_p[todo], c_p[todo], a_n[todo], c_n[todo]
+    lo = np.zeros(len(todo))
+    hi = top[todo]
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        ok = feasible(mid)
+        ok = _feasible(mid, a_p, c_p, a_n, c_n)
         lo = np.where(ok, mid, lo)
         hi = np.where(ok, hi, mid)
         if np.all(hi - lo <= 1e-12 * np.maximum(hi, 1.0)):
             break
-    return lo
+    out[todo] = lo
+    return out
+
+
+def _feasible(
+    x: np.ndarray, a_p: np.ndarray, c_p: np.ndarray, a_n: np.ndarray, c_n: np.ndarray
+) -> np.ndarray:
+    """Whether x_i meets every pair of row i: min_p (c_p − a_p x) ≥ max_n (a_n x − c_n)."""
+    xs = x[:, None]
+    return np.min(c_p - a_p * xs, axis=1) >= np.max(a_n * xs - c_n, axis=1)
