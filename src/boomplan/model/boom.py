@@ -377,6 +377,29 @@ class BoomModel:
         acceleration = self._joint_vector(acceleration, "acceleration")
         return pin.rnea(self._model, self._data, q, velocity, acceleration).copy()
 
+    def joint_torques_many(
+        self, q: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`joint_torques` at K states at once: (K, nq) arrays in, N·m (K, nq) out.
+
+        The same RNEA, row by row, with the arguments checked once for all rows.
+        """
+        rows = [
+            finite_array(what, value)
+            for what, value in (("q", q), ("velocity", velocity), ("acceleration", acceleration))
+        ]
+        for what, arr in zip(("q", "velocity", "acceleration"), rows, strict=True):
+            if arr.ndim != 2 or arr.shape[1] != self.nq or arr.shape != rows[0].shape:
+                raise InvalidInputError(
+                    f"{what} must have shape (K, {self.nq}) like q (one row per state, "
+                    f"{', '.join(self.joint_names)}), got shape {arr.shape}"
+                )
+        model, data = self._model, self._data
+        out = np.empty(rows[0].shape)
+        for k, (x, v, a) in enumerate(zip(*rows, strict=True)):
+            out[k] = pin.rnea(model, data, x, v, a)
+        return out
+
     def gravity_torques(self, q: np.ndarray) -> np.ndarray:
         """Joint torques that hold the boom still at ``q``, N·m, shape (nq,)."""
         q = self._joint_vector(q)

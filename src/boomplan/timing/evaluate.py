@@ -108,18 +108,15 @@ def evaluate_timed(timed: TimedTrajectory, rate_hz: float = EVALUATION_RATE_HZ) 
 
     samples = timed.sample(rate_hz)
     h = np.diff(samples.t)
-    power = np.array(
-        [
-            float(np.abs(boom.joint_torques(q, v, a) * v).sum())
-            for q, v, a in zip(samples.q, samples.qd, samples.qdd, strict=True)
-        ]
-    )
+    # Σ_i |τ_i q̇_i| per sample (each row summed in joint order, as a 1-D sum would be).
+    torques = boom.joint_torques_many(samples.q, samples.qd, samples.qdd)
+    power = np.abs(torques * samples.qd).sum(axis=1)
     work = float(np.sum(0.5 * (power[1:] + power[:-1]) * h))  # trapezoid rule, J
-    exact = timed.at(_dense_times(timed))
-    peak_speed = np.abs(exact.qd).max(axis=0)
-    peak_acc = np.abs(exact.qdd).max(axis=0)
+    # Exact peaks at the instants the timing was checked (only q̇, q̈ and, jerk-limited, q⃛).
+    orders = (1, 2) if limits.jerk is None else (1, 2, 3)
+    peak_speed, peak_acc, *exact_jerk = timed._peaks(_dense_times(timed), orders)
     if limits.jerk is not None:
-        peak_jerk = np.abs(exact.qddd).max(axis=0)
+        peak_jerk = exact_jerk[0]
     else:
         peak_jerk = np.abs(np.diff(samples.qdd, axis=0) / h[:, None]).max(axis=0)
     return TimedEvaluation(

@@ -136,9 +136,10 @@ def _profile(
         profile = _topp(path, limits, tip_cap)
     elif limits.jerk is None:
         grid = _grid(path)
+        d1, d2 = path.derivatives(grid, (1, 2))
         sd = controllable_profile(
-            path(grid, 1),
-            path(grid, 2),
+            d1,
+            d2,
             grid,
             LIMIT_MARGIN * limits.velocity,
             LIMIT_MARGIN * limits.acceleration,
@@ -327,13 +328,13 @@ def check_times(profile: PathProfile, waypoints: int) -> np.ndarray:
 def _excess(path: BlendedPath, profile: PathProfile, limits: JointLimits) -> float:
     """Smallest time stretch c ≥ 1 that keeps every sampled joint within its limits."""
     s, sd, sdd, sddd = profile.evaluate(check_times(profile, len(path.s)))
-    d1, d2 = path(s, 1), path(s, 2)
+    orders = (1, 2) if limits.jerk is None else (1, 2, 3)
+    d1, d2, *d3 = path.derivatives(s, orders)
     qd = d1 * sd[:, None]
     qdd = d1 * sdd[:, None] + d2 * (sd**2)[:, None]
     factor = max(1.0, float(np.max(np.abs(qd) / limits.velocity)))
     factor = max(factor, float(np.sqrt(np.max(np.abs(qdd) / limits.acceleration))))
     if limits.jerk is not None:
-        d3 = path(s, 3)
-        qddd = d1 * sddd[:, None] + 3.0 * d2 * (sd * sdd)[:, None] + d3 * (sd**3)[:, None]
+        qddd = d1 * sddd[:, None] + 3.0 * d2 * (sd * sdd)[:, None] + d3[0] * (sd**3)[:, None]
         factor = max(factor, float(np.cbrt(np.max(np.abs(qddd) / limits.jerk))))
     return factor

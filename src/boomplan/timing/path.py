@@ -29,6 +29,10 @@ the waypoints where forward kinematics puts the tip more than
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
 import numpy as np
 
 __all__ = ["BLEND_FRACTION", "WAYPOINT_TOLERANCE", "BlendedPath", "fit_blends"]
@@ -54,16 +58,13 @@ def fit_blends(
     path = BlendedPath(s, q, shrink)
     # The plan itself reached each point within its tolerance: only the blend's share counts.
     planned = np.array(
-        [np.linalg.norm(tip_position(x) - p) for x, p in zip(q[1:-1], tips[1:-1], strict=True)]
+        [_distance(tip_position(x), p) for x, p in zip(q[1:-1], tips[1:-1], strict=True)]
     )
     check = np.arange(len(shrink))
     for _ in range(rounds):
         at_knots = path(path.s[1:-1][check], 0)
         error = np.array(
-            [
-                np.linalg.norm(tip_position(x) - tips[1 + k])
-                for x, k in zip(at_knots, check, strict=True)
-            ]
+            [_distance(tip_position(x), tips[1 + k]) for x, k in zip(at_knots, check, strict=True)]
         )
         check = check[error > WAYPOINT_TOLERANCE + planned[check]]
         if len(check) == 0:
@@ -71,6 +72,33 @@ def fit_blends(
         shrink[check] *= 0.5
         path = BlendedPath(s, q, shrink)
     return path
+
+
+def _distance(a: np.ndarray, b: np.ndarray) -> float:
+    """|a − b|, m: what np.linalg.norm computes for a vector (√(d·d)), without its overhead."""
+    d = a - b
+    return math.sqrt(d.dot(d))
+
+
+class _Blend(NamedTuple):
+    """Located positions' nearest blend: its index j (interior waypoint j + 1), blend
+    coordinate τ, half-width b (m), offset ss − s_{j+1} (m), whether τ ∈ (0, 1), Δm_j
+    (joint-major, (n, len(ss)))."""
+
+    j: np.ndarray
+    tau: np.ndarray
+    b: np.ndarray
+    offset: np.ndarray
+    inside: np.ndarray
+    jumps: np.ndarray
+
+
+class _Where(NamedTuple):
+    """Positions located on a path: clipped ss (m), segment k, and their blends or None."""
+
+    ss: np.ndarray
+    k: np.ndarray
+    blend: _Blend | None
 
 
 # toppra takes any object with its geometric-path interface (``__call__(s, order)``,
@@ -97,6 +125,12 @@ class BlendedPath:
         if shrink is not None:
             self.half_width = self.half_width * np.asarray(shrink, dtype=float)
         self.jumps = np.diff(self.slopes, axis=0)  # Δm_k, (K−1, n)
+        # Joint-major copies (n, ·): evaluation runs along the positions, contiguous.
+        self._by_joint = (
+            np.ascontiguousarray(self.q.T),
+            np.ascontiguousarray(self.slopes.T),
+            np.ascontiguousarray(self.jumps.T),
+        )
 
     # ------------------------------------------------------------- toppra API
     @property
@@ -117,36 +151,66 @@ class BlendedPath:
         return out[0] if ss.ndim == 0 else out
 
     # ------------------------------------------------------------- evaluation
+    def derivatives(self, path_positions: np.ndarray, orders: Sequence[int]) -> list[np.ndarray]:
+        """``[path(ss, order) for order in orders]``, locating the positions once.
+
+        The same values as calling the path once per order (each (len(ss), n)),
+        at the cost of one search for the segments and blends.
+        """
+        where = self._locate(np.atleast_1d(np.asarray(path_positions, dtype=float)))
+        return [self._at(where, order) for order in orders]
+
     def _evaluate(self, ss: np.ndarray, order: int) -> np.ndarray:
-        s, q, m = self.s, self.q, self.slopes
-        ss = np.clip(ss, s[0], s[-1])
-        k = np.clip(np.searchsorted(s, ss, side="right") - 1, 0, len(m) - 1)
-        if order == 0:
-            out = q[k] + m[k] * (ss - s[k])[:, None]
-        elif order == 1:
-            out = m[k].copy()
-        else:
-            out = np.zeros((len(ss), q.shape[1]))
+        return self._at(self._locate(ss), order)
+
+    def _locate(self, ss: np.ndarray) -> _Where:
+        """Each position's straight segment k and, where it is inside a blend, the blend."""
+        s = self.s
+        ss = np.minimum(np.maximum(ss, s[0]), s[-1])
+        k = np.clip(np.searchsorted(s, ss, side="right") - 1, 0, len(self.slopes) - 1)
         if len(self.jumps) == 0:
-            return out
-        # The interior waypoint nearest to each position, and where in its blend it is.
-        j = np.clip(np.searchsorted(s[1:-1], ss), 0, len(self.jumps) - 1)
-        left = s[1:-1][np.maximum(j - 1, 0)]
-        take_left = (j > 0) & (np.abs(ss - left) < np.abs(ss - s[1:-1][j]))
+            return _Where(ss, k, None)
+        # The interior waypoint j nearest to each position, and where in its blend it is.
+        inner = s[1:-1]
+        j = np.clip(np.searchsorted(inner, ss), 0, len(self.jumps) - 1)
+        left = inner.take(np.maximum(j - 1, 0))
+        take_left = (j > 0) & (np.abs(ss - left) < np.abs(ss - inner.take(j)))
         j = np.where(take_left, j - 1, j)
-        b = self.half_width[j]
-        tau = (ss - s[j + 1] + b) / (2.0 * b)
+        b = self.half_width.take(j)
+        offset = ss - inner.take(j)
+        tau = (offset + b) / (2.0 * b)
         inside = (tau > 0.0) & (tau < 1.0)
         if not inside.any():
-            return out
-        i, t, bb, dm = np.flatnonzero(inside), tau[inside], b[inside], self.jumps[j[inside]]
-        w = _blend_weight(t, bb, ss[inside] - s[j[inside] + 1], order)
-        if order == 1:
-            # Inside a blend the rate is m_{k−1} + Δm_k H(τ), whichever side of the knot.
-            out[i] = m[j[inside]] + dm * w[:, None]
+            return _Where(ss, k, None)
+        return _Where(ss, k, _Blend(j, tau, b, offset, inside, self._by_joint[2].take(j, axis=1)))
+
+    def _at(self, where: _Where, order: int) -> np.ndarray:
+        """q (order 0) or its order-th derivative in s at located positions, (len(ss), n).
+
+        Computed joint-major (n, len(ss)) and returned transposed (Fortran order).
+        Outside the blends their weight is 0 (so is their d²q/ds², d³q/ds³): whole
+        arrays instead of indexing the entries inside, the same values.
+        """
+        ss, k, blend = where
+        q, m, _ = self._by_joint
+        if order == 0:
+            out = q.take(k, axis=1) + m.take(k, axis=1) * (ss - self.s.take(k))
+        elif order == 1:
+            out = m.take(k, axis=1)
         else:
-            out[i] += dm * w[:, None]
-        return out
+            out = np.zeros((q.shape[0], len(ss)))
+        if blend is None:
+            return out.T
+        j, tau, b, offset, inside, dm = blend
+        w = np.where(inside, _blend_weight(tau, b, offset, order), 0.0)
+        if order == 0:
+            out = out + dm * w
+        elif order == 1:
+            # Inside a blend the rate is m_{k−1} + Δm_k H(τ), whichever side of the knot.
+            out = np.where(inside, m.take(j, axis=1) + dm * w, out)
+        else:
+            out = dm * w
+        return out.T
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Largest |dq/ds|, |d²q/ds²| and |d³q/ds³| of each joint over the path (exact)."""

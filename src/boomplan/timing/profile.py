@@ -51,11 +51,24 @@ class PathProfile:
     def evaluate(self, times: np.ndarray) -> tuple[np.ndarray, ...]:
         """(s, ṡ, s̈, s⃛) at ``times`` (clipped to [0, duration])."""
         tt = np.clip(np.asarray(times, dtype=float), 0.0, self.duration)
-        i = np.clip(np.searchsorted(self.t, tt, side="right") - 1, 0, len(self.sdd) - 1)
-        tau = tt - self.t[i]
-        a0, j = self.sdd[i], self.jerk[i]
-        s = self.s[i] + self.sd[i] * tau + 0.5 * a0 * tau**2 + j * tau**3 / 6.0
-        sd = self.sd[i] + a0 * tau + 0.5 * j * tau**2
+        i, tau = self._piece(tt)
+        a0, j = self.sdd.take(i), self.jerk.take(i)
+        s = self.s.take(i) + self.sd.take(i) * tau + 0.5 * a0 * tau**2 + j * tau**3 / 6.0
+        sd = self.sd.take(i) + a0 * tau + 0.5 * j * tau**2
         sdd = a0 + j * tau
         # Rounding must never move the tip backwards or past the end.
-        return np.clip(s, self.s[0], self.s[-1]), np.maximum(sd, 0.0), sdd, j
+        return np.minimum(np.maximum(s, self.s[0]), self.s[-1]), np.maximum(sd, 0.0), sdd, j
+
+    def position(self, times: np.ndarray) -> np.ndarray:
+        """s at ``times`` in [0, duration], m: the first value of :meth:`evaluate`, alone."""
+        i, tau = self._piece(times)
+        s = self.s.take(i) + self.sd.take(i) * tau + 0.5 * self.sdd.take(i) * tau**2
+        if self.jerk.any():
+            s = s + self.jerk.take(i) * tau**3 / 6.0
+        return np.minimum(np.maximum(s, self.s[0]), self.s[-1])
+
+    def _piece(self, tt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The piece each instant of ``tt`` (in [0, duration]) falls in, and τ = t − t_i."""
+        i = np.searchsorted(self.t, tt, side="right") - 1
+        i = np.minimum(np.maximum(i, 0), len(self.sdd) - 1)
+        return i, tt - self.t.take(i)

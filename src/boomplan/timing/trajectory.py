@@ -11,6 +11,7 @@ it at any rate. Units: s, rad, rad/s, rad/s², rad/s³.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -140,20 +141,34 @@ class TimedTrajectory:
         n = self.boom.nq
         out = [np.empty((len(tt), n)) for _ in range(4)]
         s_out = np.empty(len(tt))
+        for seg, sel in self._split(tt):
+            s, values = _motion(seg, tt[sel] - seg.start_time, (0, 1, 2, 3))
+            s_out[sel] = s
+            for array, value in zip(out, values, strict=True):
+                array[sel] = value
+        return Samples(tt, s_out, *out)
+
+    def _split(self, tt: np.ndarray) -> list[tuple[TimedSegment, np.ndarray]]:
+        """The segments instants ``tt`` (in [0, duration]) fall in, with their masks."""
         ends = np.array([seg.end_time for seg in self.segments])
         which = np.minimum(np.searchsorted(ends, tt, side="left"), len(self.segments) - 1)
-        for k, seg in enumerate(self.segments):
-            sel = which == k
-            if not sel.any():
-                continue
-            s, sd, sdd, sddd = seg.profile.evaluate(tt[sel] - seg.start_time)
-            d1, d2, d3 = seg.path(s, 1), seg.path(s, 2), seg.path(s, 3)
-            s_out[sel] = s
-            out[0][sel] = seg.path(s, 0)
-            out[1][sel] = d1 * sd[:, None]
-            out[2][sel] = d1 * sdd[:, None] + d2 * (sd**2)[:, None]
-            out[3][sel] = d1 * sddd[:, None] + 3 * d2 * (sd * sdd)[:, None] + d3 * (sd**3)[:, None]
-        return Samples(tt, s_out, *out)
+        pairs = [(seg, which == k) for k, seg in enumerate(self.segments)]
+        return [(seg, sel) for seg, sel in pairs if sel.any()]
+
+    def _peaks(self, times: np.ndarray, orders: Sequence[int]) -> list[np.ndarray]:
+        """Largest |d^k q / dt^k| of each joint over ``times`` (s), for each k in ``orders``.
+
+        The maxima of :meth:`at`'s ``qd``, ``qdd``, ``qddd`` (k = 1, 2, 3; rad/s…),
+        the same values, without forming the other samples.
+        """
+        tt = np.clip(finite_array("times", times).reshape(-1), 0.0, self.duration)
+        found = [np.zeros(self.boom.nq) for _ in orders]
+        for seg, sel in self._split(tt):
+            values = _motion(seg, tt[sel] - seg.start_time, orders)[1]
+            found = [
+                np.maximum(f, np.abs(v).max(axis=0)) for f, v in zip(found, values, strict=True)
+            ]
+        return found
 
     def sample(self, rate_hz: float) -> Samples:
         """Uniform samples at ``rate_hz`` from 0 to the end (the end included)."""
@@ -202,14 +217,57 @@ class TimedTrajectory:
         }
 
 
+def _motion(
+    seg: TimedSegment, local: np.ndarray, orders: Sequence[int]
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """s (m) and the joints' k-th time derivatives (k in ``orders``, 0–3) at segment times.
+
+    q̇ = q' ṡ, q̈ = q' s̈ + q'' ṡ², q⃛ = q' s⃛ + 3 q'' ṡ s̈ + q‴ ṡ³ (chain rule).
+    """
+    s, sd, sdd, sddd = seg.profile.evaluate(local)
+    path_orders = sorted(({0} & set(orders)) | set(range(1, max(orders) + 1)))
+    d = dict(zip(path_orders, seg.path.derivatives(s, path_orders), strict=True))
+    values = []
+    for order in orders:
+        if order == 0:
+            values.append(d[0])
+        elif order == 1:
+            values.append(d[1] * sd[:, None])
+        elif order == 2:
+            values.append(d[1] * sdd[:, None] + d[2] * (sd**2)[:, None])
+        else:
+            values.append(
+                d[1] * sddd[:, None] + 3 * d[2] * (sd * sdd)[:, None] + d[3] * (sd**3)[:, None]
+            )
+    return s, values
+
+
 def _invert(profile: PathProfile, targets: np.ndarray) -> np.ndarray:
-    """Times at which s(t) = ``targets`` (bisection on the monotone s(t))."""
+    """Times at which s(t) = ``targets`` (bisection on the monotone s(t)).
+
+    Sixty halvings at most; it stops early once an iteration changes nothing
+    (every bracket is down to adjacent doubles), which is where it would stay.
+    Each step evaluates s(t) as :meth:`PathProfile.evaluate` does (the same
+    operations, on coefficients gathered at once).
+    """
+    t, last = profile.t, len(profile.sdd) - 1
+    coefficients = np.stack([profile.s[:-1], profile.sd[:-1], 0.5 * profile.sdd])
+    cubic = bool(profile.jerk.any())  # TOPP-RA's pieces have none: j τ³ / 6 adds zero
+    s_first, s_end = profile.s[0], profile.s[-1]
     lo = np.zeros(len(targets))
     hi = np.full(len(targets), profile.duration)
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        s = profile.evaluate(mid)[0]
-        below = s < targets
-        lo = np.where(below, mid, lo)
-        hi = np.where(below, hi, mid)
+        i = np.minimum(np.maximum(np.searchsorted(t, mid, side="right") - 1, 0), last)
+        tau = mid - t.take(i)
+        s0, v0, half_a = coefficients.take(i, axis=1)
+        s = s0 + v0 * tau + half_a * tau**2
+        if cubic:
+            s = s + profile.jerk.take(i) * tau**3 / 6.0
+        below = np.minimum(np.maximum(s, s_first), s_end) < targets
+        new_lo = np.where(below, mid, lo)
+        new_hi = np.where(below, hi, mid)
+        if np.array_equal(new_lo, lo) and np.array_equal(new_hi, hi):
+            break
+        lo, hi = new_lo, new_hi
     return 0.5 * (lo + hi)
