@@ -114,7 +114,7 @@ def evaluate_timed(timed: TimedTrajectory, rate_hz: float = EVALUATION_RATE_HZ) 
     work = float(np.sum(0.5 * (power[1:] + power[:-1]) * h))  # trapezoid rule, J
     # Exact peaks at the instants the timing was checked (only q̇, q̈ and, jerk-limited, q⃛).
     orders = (1, 2) if limits.jerk is None else (1, 2, 3)
-    peak_speed, peak_acc, *exact_jerk = timed._peaks(_dense_times(timed), orders)
+    peak_speed, peak_acc, *exact_jerk = _exact_peaks(timed, orders)
     if limits.jerk is not None:
         peak_jerk = exact_jerk[0]
     else:
@@ -147,3 +147,17 @@ def _dense_times(timed: TimedTrajectory) -> np.ndarray:
     return np.concatenate(
         [seg.start_time + check_times(seg.profile, len(seg.path.s)) for seg in timed.segments]
     )
+
+
+def _exact_peaks(timed: TimedTrajectory, orders: tuple[int, ...]) -> list[np.ndarray]:
+    """Peaks of the joints' derivatives of ``orders`` at :func:`_dense_times`.
+
+    A single segment's instants are its own check times (its start is 0), and
+    where its check's peaks are kept (the profile was not stretched since) they
+    are these very values, so they are reused rather than evaluated again.
+    """
+    if len(timed.segments) == 1:
+        checked = timed.segments[0].checked_peaks()
+        if checked is not None and len(checked) == len(orders):
+            return list(checked)
+    return timed._peaks(_dense_times(timed), orders)

@@ -108,8 +108,9 @@ def time_parameterize(
     offset = 0.0
     for a, b in itertools.pairwise(cuts):
         path = piece(a, b)
-        profile = _profile(path, limits, tip_cap, engine)
-        segments.append(TimedSegment(path, profile, offset, a))
+        profile, peaks = _profile(path, limits, tip_cap, engine)
+        checked = None if peaks is None else (path, profile, peaks)
+        segments.append(TimedSegment(path, profile, offset, a, _checked=checked))
         offset += profile.duration
     message = (
         "the whole plan is timed"
@@ -130,8 +131,12 @@ def time_parameterize(
 
 def _profile(
     path: BlendedPath, limits: JointLimits, tip_cap: float | None, engine: str
-) -> PathProfile:
-    """The timing of one rest-to-rest piece, checked and stretched if need be."""
+) -> tuple[PathProfile, tuple[np.ndarray, ...] | None]:
+    """The timing of one rest-to-rest piece, checked and stretched if need be.
+
+    Also returns the check's peaks of the joints' derivatives (see :func:`_excess`)
+    when they are those of the returned profile (None once it is stretched).
+    """
     if limits.jerk is None and engine == "toppra":
         profile = _topp(path, limits, tip_cap)
     elif limits.jerk is None:
@@ -148,10 +153,10 @@ def _profile(
         profile = PathProfile.from_topp(grid, sd)
     else:
         profile = _jerk_limited(path, limits, tip_cap)
-    factor = _excess(path, profile, limits)
+    factor, peaks = _excess(path, profile, limits)
     if factor > 1.0:
-        profile = profile.scaled(factor * (1.0 + 1e-9))
-    return profile
+        return profile.scaled(factor * (1.0 + 1e-9)), None
+    return profile, peaks
 
 
 #: A jerk-limited piece stops at a waypoint whose blend alone would hold it below this
@@ -325,16 +330,25 @@ def check_times(profile: PathProfile, waypoints: int) -> np.ndarray:
     return np.concatenate([times, uniform])
 
 
-def _excess(path: BlendedPath, profile: PathProfile, limits: JointLimits) -> float:
-    """Smallest time stretch c ≥ 1 that keeps every sampled joint within its limits."""
+def _excess(
+    path: BlendedPath, profile: PathProfile, limits: JointLimits
+) -> tuple[float, tuple[np.ndarray, ...]]:
+    """Smallest time stretch c ≥ 1 that keeps every sampled joint within its limits.
+
+    Also returns the sampled peaks of |q̇|, |q̈| (and, jerk-limited, |q⃛|) of each
+    joint, rad/s…: c is max(1, max |q̇|/v, √(max |q̈|/a), ∛(max |q⃛|/j)).
+    """
     s, sd, sdd, sddd = profile.evaluate(check_times(profile, len(path.s)))
     orders = (1, 2) if limits.jerk is None else (1, 2, 3)
     d1, d2, *d3 = path.derivatives(s, orders)
     qd = d1 * sd[:, None]
     qdd = d1 * sdd[:, None] + d2 * (sd**2)[:, None]
-    factor = max(1.0, float(np.max(np.abs(qd) / limits.velocity)))
-    factor = max(factor, float(np.sqrt(np.max(np.abs(qdd) / limits.acceleration))))
+    peaks = [np.abs(qd).max(axis=0), np.abs(qdd).max(axis=0)]
+    # Dividing the peaks by a limit > 0 is monotone: the same maxima as of |q̇|/v.
+    factor = max(1.0, float(np.max(peaks[0] / limits.velocity)))
+    factor = max(factor, float(np.sqrt(np.max(peaks[1] / limits.acceleration))))
     if limits.jerk is not None:
         qddd = d1 * sddd[:, None] + 3.0 * d2 * (sd * sdd)[:, None] + d3[0] * (sd**3)[:, None]
-        factor = max(factor, float(np.cbrt(np.max(np.abs(qddd) / limits.jerk))))
-    return factor
+        peaks.append(np.abs(qddd).max(axis=0))
+        factor = max(factor, float(np.cbrt(np.max(peaks[2] / limits.jerk))))
+    return factor, tuple(peaks)

@@ -21,6 +21,8 @@ durations with toppra on the same path and grid.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 __all__ = ["controllable_profile"]
@@ -31,7 +33,7 @@ _TINY = 1e-12
 def _normalised(
     d1: np.ndarray, d2: np.ndarray, ds: np.ndarray, a: np.ndarray
 ) -> tuple[np.ndarray, ...]:
-    """Each joint's two acceleration rows of every interval, normalised, shapes (G, 2n).
+    """Each joint's two acceleration rows of every interval, normalised, shapes (2n, G).
 
     Interval i's rows are ±(α x + β y) ≤ a_j at its start and at its end
     (α = q'' − q' k, β = q' k at s_i; α = −q' k, β = q' k + q'' at s_{i+1};
@@ -39,14 +41,14 @@ def _normalised(
     y ≤ c_p − a_p x, the other from below, −y + a_n x ≤ c_n, where
     a_p = α / β, a_n = −α / β and c_p = c_n = a_j / |β|. Entries that bound
     nothing (|β| ≈ 0) are 0 and ∞; their rows α x ≤ a_j give ``flat``, the
-    bound a_j / |α| on x (∞ where none).
+    bound a_j / |α| on x (∞ where none). Joint-major: column i is interval i.
     """
-    p, pp = d1[:-1], d2[:-1]  # q', q'' at s_i
-    n1, nn = d1[1:], d2[1:]  # at s_{i+1}
-    k = 1.0 / (2.0 * ds)[:, None]
-    alpha = np.hstack([pp - p * k, -n1 * k])
-    beta = np.hstack([p * k, n1 * k + nn])
-    gamma = np.broadcast_to(np.tile(a, 2), alpha.shape)
+    p, pp = d1[:-1].T, d2[:-1].T  # q', q'' at s_i, (n, G)
+    n1, nn = d1[1:].T, d2[1:].T  # at s_{i+1}
+    k = 1.0 / (2.0 * ds)
+    alpha = np.vstack([pp - p * k, -n1 * k])
+    beta = np.vstack([p * k, n1 * k + nn])
+    gamma = np.concatenate([a, a])[:, None]
     bounded = np.abs(beta) > _TINY
     safe = np.where(bounded, beta, 1.0)
     ratio = alpha / safe
@@ -54,7 +56,7 @@ def _normalised(
     a_p = np.where(bounded, ratio, 0.0)
     a_n = np.where(bounded, -ratio, 0.0)
     steep = ~bounded & (np.abs(alpha) > _TINY)
-    flat = np.where(steep, gamma / np.where(steep, np.abs(alpha), 1.0), np.inf).min(axis=1)
+    flat = np.where(steep, gamma / np.where(steep, np.abs(alpha), 1.0), np.inf).min(axis=0)
     return a_p, c, a_n, c, flat
 
 
@@ -85,10 +87,10 @@ def controllable_profile(
     a_p, c_p, a_n, c_n, flat_bound = _normalised(d1, d2, ds, a)
     # The pairs (upper row, lower row) bound x: max_n (a_n x − c_n) ≤ min_p (c_p − a_p x),
     # a concave condition in x, solved for every interval at once by bisection.
-    fixed = _largest_feasible(a_p, c_p, a_n, c_n, np.minimum(speed_cap[:-1], 1e12))
+    fixed = _largest_feasible(a_p, c_p, np.minimum(speed_cap[:-1], 1e12))
     # y ≥ 0 with each upper row: a_p x ≤ c_p; rows without y: α x ≤ γ (``flat_bound``).
     ok_p = a_p > _TINY
-    with_zero = np.where(ok_p, c_p / np.where(ok_p, a_p, 1.0), np.inf).min(axis=1)
+    with_zero = np.where(ok_p, c_p / np.where(ok_p, a_p, 1.0), np.inf).min(axis=0)
     bound = np.minimum.reduce([fixed, with_zero, flat_bound])
     K = _backward(bound, a_n, c_n)
     xs = _forward(K, a_p, c_p)
@@ -97,75 +99,82 @@ def controllable_profile(
     return np.sqrt(x)
 
 
+def _by_interval(mask: np.ndarray, *values: np.ndarray) -> list[list[tuple]]:
+    """The entries of (2n, G) arrays where ``mask`` holds, for each interval (column),
+    as tuples of plain floats (an empty list where none)."""
+    columns, _rows = np.nonzero(mask.T)
+    starts = np.searchsorted(columns, np.arange(mask.shape[1] + 1)).tolist()
+    entries = list(zip(*(v.T[mask.T].tolist() for v in values), strict=True))
+    return [entries[lo:hi] for lo, hi in itertools.pairwise(starts)]
+
+
 def _backward(bound: np.ndarray, a_n: np.ndarray, c_n: np.ndarray) -> list[float]:
     """The largest controllable x_i, i = G … 0, from x_G = 0 (the backward pass).
 
     K_i = max(0, min(bound_i, min_n (K_{i+1} + c_n) / a_n)) over the lower rows
-    with a_n > 0 (y ≤ K_{i+1}). Sequential, so a loop of plain floats over only
-    those rows (numpy's per-call cost would dominate it).
+    with a_n > 0 (y ≤ K_{i+1}). Sequential, so a loop of plain floats, over only
+    the rows that can bind: one whose value at K_{i+1} = 0 is already ≥ bound_i
+    never does (rounding is monotone, and K_{i+1} ≥ 0).
     """
     ok = a_n > _TINY
     inv = 1.0 / np.where(ok, a_n, 1.0)
-    # Where even K_{i+1} = 0 leaves the rows slack, K_i is its fixed bound: no loop work.
-    free = (bound <= np.min(np.where(ok, c_n, np.inf) * inv, axis=1)).tolist()
-    rows, _cols = np.nonzero(ok)
-    starts = np.searchsorted(rows, np.arange(len(bound) + 1)).tolist()
-    pairs = list(zip(c_n[ok].tolist(), inv[ok].tolist(), strict=True))
-    bounds = bound.tolist()
-    K = [0.0] * (len(bounds) + 1)
-    for i in range(len(bounds) - 1, -1, -1):
-        value = bounds[i]
-        if not free[i]:
-            nxt, lo, hi = K[i + 1], starts[i], starts[i + 1]
-            value = min(value, min([(nxt + c) * w for c, w in pairs[lo:hi]]))
-        K[i] = max(value, 0.0)
+    groups = _by_interval(ok & (np.where(ok, c_n, np.inf) * inv < bound), c_n, inv)
+    K = [0.0] * (len(bound) + 1)
+    nxt = 0.0  # K_G
+    for i, value, group in zip(
+        range(len(bound) - 1, -1, -1), reversed(bound.tolist()), reversed(groups), strict=True
+    ):
+        for c, w in group:  # value = min(value, (K_{i+1} + c) w), as min() would pick
+            candidate = (nxt + c) * w
+            if candidate < value:
+                value = candidate
+        nxt = K[i] = max(value, 0.0)
     return K
 
 
 def _forward(K: list[float], a_p: np.ndarray, c_p: np.ndarray) -> list[float]:
     """The greedy forward pass: the largest x_{i+1} ≤ K_{i+1} reachable from x_i.
 
-    Upper rows: x_{i+1} ≤ c_p − a_p x_i. Where they allow K_{i+1} from any x_i
-    in [0, K_i], that is x_{i+1} and the loop skips its rows.
+    Upper rows: x_{i+1} ≤ c_p − a_p x_i. A row that allows K_{i+1} at both ends of
+    x_i ∈ [0, K_i] allows it all along (its rounded value is monotone in x_i) and
+    is left out of the loop; an interval left with none reaches K_{i+1}.
     """
     K_arr = np.array(K)
-    worst = np.minimum(c_p, c_p - a_p * K_arr[:-1, None]).min(axis=1)
-    easy = (worst >= K_arr[1:]).tolist()
     upper = np.isfinite(c_p)  # entries that are not upper rows: c = ∞, a = 0
-    rows, _cols = np.nonzero(upper)
-    starts = np.searchsorted(rows, np.arange(len(K))).tolist()
-    rows_p = list(zip(c_p[upper].tolist(), a_p[upper].tolist(), strict=True))
+    worst = np.minimum(c_p, c_p - a_p * K_arr[:-1])
+    groups = _by_interval(upper & (worst < K_arr[1:]), c_p, a_p)
     xs = [0.0] * len(K)
-    for i in range(len(K) - 1):
-        reach = K[i + 1]
-        if not easy[i]:
-            here, lo, hi = xs[i], starts[i], starts[i + 1]
-            reach = min(reach, min([c - m * here for c, m in rows_p[lo:hi]]))
-        xs[i + 1] = max(reach, 0.0)
+    here = 0.0  # x_0
+    for i, (reach, group) in enumerate(zip(K[1:], groups, strict=True)):
+        for c, m in group:  # reach = min(reach, c − m x_i)
+            candidate = c - m * here
+            if candidate < reach:
+                reach = candidate
+        here = xs[i + 1] = max(reach, 0.0)
     return xs
 
 
-def _largest_feasible(
-    a_p: np.ndarray, c_p: np.ndarray, a_n: np.ndarray, c_n: np.ndarray, top: np.ndarray
-) -> np.ndarray:
-    """Largest x in [0, top] with max_n (a_n x − c_n) ≤ min_p (c_p − a_p x), per row.
+def _largest_feasible(ratio: np.ndarray, c: np.ndarray, top: np.ndarray) -> np.ndarray:
+    """Largest x in [0, top] with max_n (a_n x − c_n) ≤ min_p (c_p − a_p x), per interval.
 
+    Every bounded entry e is one upper row (a_p = r_e, c_p = c_e) and one lower row
+    (a_n = −r_e, c_n = c_e), so with t = r x both sides come from one product:
+    min_e (c_e − t_e) ≥ −min_e (t_e + c_e) (exact: rounding is symmetric).
     x = 0 is always feasible (the boom may stand still); the gap U − L is concave,
-    so its feasible set is an interval from 0 and bisection finds its end. Rows
-    feasible at ``top`` stay there; only the others are bisected (each row's
-    steps depend on itself alone, the stop on all of them).
+    so its feasible set is an interval from 0 and bisection finds its end.
+    Intervals feasible at ``top`` stay there; only the others are bisected (each
+    one's steps depend on itself alone, the stop on all of them).
     """
-
     out = top.copy()
-    todo = np.flatnonzero(~_feasible(top, a_p, c_p, a_n, c_n))
+    todo = np.flatnonzero(~_feasible(top, ratio, c))
     if len(todo) == 0:
         return out
-    a_p, c_p, a_n, c_n = a_p[todo], c_p[todo], a_n[todo], c_n[todo]
+    ratio, c = ratio[:, todo], c[:, todo]
     lo = np.zeros(len(todo))
     hi = top[todo]
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        ok = _feasible(mid, a_p, c_p, a_n, c_n)
+        ok = _feasible(mid, ratio, c)
         lo = np.where(ok, mid, lo)
         hi = np.where(ok, hi, mid)
         if np.all(hi - lo <= 1e-12 * np.maximum(hi, 1.0)):
@@ -174,9 +183,7 @@ def _largest_feasible(
     return out
 
 
-def _feasible(
-    x: np.ndarray, a_p: np.ndarray, c_p: np.ndarray, a_n: np.ndarray, c_n: np.ndarray
-) -> np.ndarray:
-    """Whether x_i meets every pair of row i: min_p (c_p − a_p x) ≥ max_n (a_n x − c_n)."""
-    xs = x[:, None]
-    return np.min(c_p - a_p * xs, axis=1) >= np.max(a_n * xs - c_n, axis=1)
+def _feasible(x: np.ndarray, ratio: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Whether x_i meets every pair of interval i (see :func:`_largest_feasible`)."""
+    t = ratio * x
+    return np.min(c - t, axis=0) >= -np.min(t + c, axis=0)

@@ -37,6 +37,19 @@ class TimedSegment:
     profile: PathProfile
     start_time: float
     first_waypoint: int
+    #: (path, profile, peaks of |q̇|, |q̈| (, |q⃛|) per joint at the profile's
+    #: ``check_times``) as the timing's check found them, or None; evaluate_timed
+    #: reuses the peaks while path and profile are still these very objects.
+    _checked: tuple[BlendedPath, PathProfile, tuple[np.ndarray, ...]] | None = field(
+        default=None, repr=False, compare=False
+    )
+
+    def checked_peaks(self) -> tuple[np.ndarray, ...] | None:
+        """The check's peaks (see ``_checked``) if they are this segment's, else None."""
+        if self._checked is None:
+            return None
+        path, profile, peaks = self._checked
+        return peaks if path is self.path and profile is self.profile else None
 
     @property
     def end_time(self) -> float:
