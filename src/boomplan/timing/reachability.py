@@ -85,6 +85,11 @@ def controllable_profile(
         speed_cap = np.minimum(speed_cap, tip_cap**2)
     speed_cap[-1] = 0.0
     a_p, c_p, a_n, c_n, flat_bound = _normalised(d1, d2, ds, a)
+    # A row that bounds nothing anywhere (a joint that never moves: q' = 0) changes no
+    # minimum or maximum below; it is left out (one is kept so that the arrays have rows).
+    keep = ~np.isinf(c_p).all(axis=1)
+    keep[np.argmin(np.isinf(c_p).all(axis=1))] = True
+    a_p, c_p, a_n, c_n = a_p[keep], c_p[keep], a_n[keep], c_n[keep]
     # The pairs (upper row, lower row) bound x: max_n (a_n x − c_n) ≤ min_p (c_p − a_p x),
     # a concave condition in x, solved for every interval at once by bisection.
     fixed = _largest_feasible(a_p, c_p, np.minimum(speed_cap[:-1], 1e12))
@@ -97,6 +102,28 @@ def controllable_profile(
     x = np.array(xs)
     x[0] = x[-1] = 0.0
     return np.sqrt(x)
+
+
+#: Relative margin of :func:`_undominated`, far above the rounding of a row's value (~1e-16).
+_MARGIN = 1e-12
+
+
+def _undominated(at_start: np.ndarray, at_end: np.ndarray, margin: np.ndarray) -> np.ndarray:
+    """Rows (2n, G) that another row of their interval does not undercut everywhere.
+
+    Each row is linear in the pass's variable on the interval's range, with its
+    rounded values ``at_start`` and ``at_end`` of the range's ends (∞ for rows out
+    of the running) within ``margin``/4 of the exact ones over the whole range.
+    Row r' undercuts row r where r' + margin' + margin < r at both ends: then, the
+    rows being linear, r' is below r all along, rounding included, so r is never
+    the smallest and the minimum is the same without it.
+    """
+    lower_start = (at_start + margin)[:, None, :]  # r' (the candidate below)
+    lower_end = (at_end + margin)[:, None, :]
+    under = (lower_start < (at_start - margin)[None, :, :]) & (
+        lower_end < (at_end - margin)[None, :, :]
+    )
+    return ~under.any(axis=0)
 
 
 def _by_interval(mask: np.ndarray, *values: np.ndarray) -> list[list[tuple]]:
@@ -118,7 +145,14 @@ def _backward(bound: np.ndarray, a_n: np.ndarray, c_n: np.ndarray) -> list[float
     """
     ok = a_n > _TINY
     inv = 1.0 / np.where(ok, a_n, 1.0)
-    groups = _by_interval(ok & (np.where(ok, c_n, np.inf) * inv < bound), c_n, inv)
+    at_zero = np.where(ok, c_n, np.inf) * inv  # (0 + c) w, as the loop computes it
+    binding = ok & (at_zero < bound)
+    # K_{i+1} ∈ [0, max(bound_{i+1}, 0)]; the values there, of every row that can bind.
+    top = np.append(np.maximum(bound[1:], 0.0), 0.0)
+    at_top = np.where(binding, (top + np.where(ok, c_n, 0.0)) * inv, np.inf)
+    at_zero = np.where(binding, at_zero, np.inf)
+    binding &= _undominated(at_zero, at_top, _MARGIN * np.where(binding, at_top, 0.0))
+    groups = _by_interval(binding, c_n, inv)
     K = [0.0] * (len(bound) + 1)
     nxt = 0.0  # K_G
     for i, value, group in zip(
@@ -141,8 +175,13 @@ def _forward(K: list[float], a_p: np.ndarray, c_p: np.ndarray) -> list[float]:
     """
     K_arr = np.array(K)
     upper = np.isfinite(c_p)  # entries that are not upper rows: c = ∞, a = 0
-    worst = np.minimum(c_p, c_p - a_p * K_arr[:-1])
-    groups = _by_interval(upper & (worst < K_arr[1:]), c_p, a_p)
+    at_top = c_p - a_p * K_arr[:-1]  # c − m K_i, as the loop computes it
+    binding = upper & (np.minimum(c_p, at_top) < K_arr[1:])
+    scale = np.where(binding, np.abs(c_p) + np.abs(a_p) * K_arr[:-1], 0.0)
+    binding &= _undominated(
+        np.where(binding, c_p, np.inf), np.where(binding, at_top, np.inf), _MARGIN * scale
+    )
+    groups = _by_interval(binding, c_p, a_p)
     xs = [0.0] * len(K)
     here = 0.0  # x_0
     for i, (reach, group) in enumerate(zip(K[1:], groups, strict=True)):
