@@ -197,23 +197,23 @@ def _largest_feasible(ratio: np.ndarray, c: np.ndarray, top: np.ndarray) -> np.n
     """Largest x in [0, top] with max_n (a_n x − c_n) ≤ min_p (c_p − a_p x), per interval.
 
     Every bounded entry e is one upper row (a_p = r_e, c_p = c_e) and one lower row
-    (a_n = −r_e, c_n = c_e), so with t = r x both sides come from one product:
-    min_e (c_e − t_e) ≥ −min_e (t_e + c_e) (exact: rounding is symmetric).
-    x = 0 is always feasible (the boom may stand still); the gap U − L is concave,
-    so its feasible set is an interval from 0 and bisection finds its end.
-    Intervals feasible at ``top`` stay there; only the others are bisected (each
-    one's steps depend on itself alone, the stop on all of them).
+    (a_n = −r_e, c_n = c_e), so the test is min_e (c_e − r_e x) ≥ −min_e (c_e + r_e x)
+    (exact: rounding is symmetric). x = 0 is always feasible (the boom may stand
+    still); the gap U − L is concave, so its feasible set is an interval from 0
+    and bisection finds its end. Intervals feasible at ``top`` stay there; only
+    the others are bisected (each one's steps depend on itself alone, the stop on
+    all of them), on the rows that can be the smallest somewhere in [0, top].
     """
     out = top.copy()
-    todo = np.flatnonzero(~_feasible(top, ratio, c))
+    todo = np.flatnonzero(~_feasible(top, c, -ratio, c, ratio))
     if len(todo) == 0:
         return out
-    ratio, c = ratio[:, todo], c[:, todo]
+    ratio, c, hi = ratio[:, todo], c[:, todo], top[todo]
+    upper, lower = _compact(c, -ratio, hi), _compact(c, ratio, hi)
     lo = np.zeros(len(todo))
-    hi = top[todo]
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        ok = _feasible(mid, ratio, c)
+        ok = _feasible(mid, *upper, *lower)
         lo = np.where(ok, mid, lo)
         hi = np.where(ok, hi, mid)
         if np.all(hi - lo <= 1e-12 * np.maximum(hi, 1.0)):
@@ -222,7 +222,27 @@ def _largest_feasible(ratio: np.ndarray, c: np.ndarray, top: np.ndarray) -> np.n
     return out
 
 
-def _feasible(x: np.ndarray, ratio: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Whether x_i meets every pair of interval i (see :func:`_largest_feasible`)."""
-    t = ratio * x
-    return np.min(c - t, axis=0) >= -np.min(t + c, axis=0)
+def _compact(c: np.ndarray, m: np.ndarray, top: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The rows c + m x (2n, G) that another does not undercut on [0, top], packed.
+
+    Each interval's such rows come first (``_undominated``: the minimum over them
+    is the minimum over all, for every x in [0, top]); the rest of the packed
+    (k, G) arrays is rows c = ∞, m = 0, which change no minimum.
+    """
+    finite = np.isfinite(c)
+    at_top = np.where(finite, c + m * top, np.inf)
+    margin = _MARGIN * np.where(finite, np.abs(c) + np.abs(m) * top, 0.0)
+    keep = finite & _undominated(np.where(finite, c, np.inf), at_top, margin)
+    k = max(int(keep.sum(axis=0).max()), 1)
+    order = np.argsort(~keep, axis=0, kind="stable")[:k]
+    packed_c = np.take_along_axis(np.where(keep, c, np.inf), order, axis=0)
+    packed_m = np.take_along_axis(np.where(keep, m, 0.0), order, axis=0)
+    return packed_c, packed_m
+
+
+def _feasible(
+    x: np.ndarray, c_up: np.ndarray, m_up: np.ndarray, c_low: np.ndarray, m_low: np.ndarray
+) -> np.ndarray:
+    """Whether x_i meets every pair of interval i: min (c + m x) ≥ −min (c' + m' x)
+    over the upper rows (m = −r) and the lower ones (m' = r), see :func:`_largest_feasible`."""
+    return (c_up + m_up * x).min(axis=0) >= -(c_low + m_low * x).min(axis=0)

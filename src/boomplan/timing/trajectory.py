@@ -156,9 +156,10 @@ class TimedTrajectory:
         s_out = np.empty(len(tt))
         for seg, sel in self._split(tt):
             s, values = _motion(seg, tt[sel] - seg.start_time, (0, 1, 2, 3))
-            s_out[sel] = s
+            where = slice(None) if len(s) == len(tt) else sel  # one segment: all of them
+            s_out[where] = s
             for array, value in zip(out, values, strict=True):
-                array[sel] = value
+                array[where] = value
         return Samples(tt, s_out, *out)
 
     def _split(self, tt: np.ndarray) -> list[tuple[TimedSegment, np.ndarray]]:
@@ -259,17 +260,21 @@ def _invert(profile: PathProfile, targets: np.ndarray) -> np.ndarray:
     """Times at which s(t) = ``targets`` (bisection on the monotone s(t)).
 
     Sixty halvings at most; it stops early once an iteration changes nothing
-    (every bracket is down to adjacent doubles), which is where it would stay.
-    Each step evaluates s(t) as :meth:`PathProfile.evaluate` does (the same
-    operations, on coefficients gathered at once).
+    (every bracket is down to adjacent doubles), which is where it would stay
+    (looked for from the 40th on: a bracket of the duration needs ~52 halvings
+    to get there). Each step evaluates s(t) as :meth:`PathProfile.evaluate` does
+    (the same operations, on coefficients gathered at once); its clip to
+    [s_0, s_end] is left out where every target lies within (s_0, s_end], as
+    it then changes no comparison with them.
     """
     t, last = profile.t, len(profile.sdd) - 1
     coefficients = np.stack([profile.s[:-1], profile.sd[:-1], 0.5 * profile.sdd])
     cubic = bool(profile.jerk.any())  # TOPP-RA's pieces have none: j τ³ / 6 adds zero
     s_first, s_end = profile.s[0], profile.s[-1]
+    clip = not (len(targets) == 0 or (s_first < targets.min() and targets.max() <= s_end))
     lo = np.zeros(len(targets))
     hi = np.full(len(targets), profile.duration)
-    for _ in range(60):
+    for step in range(60):
         mid = 0.5 * (lo + hi)
         i = np.minimum(np.maximum(np.searchsorted(t, mid, side="right") - 1, 0), last)
         tau = mid - t.take(i)
@@ -277,10 +282,12 @@ def _invert(profile: PathProfile, targets: np.ndarray) -> np.ndarray:
         s = s0 + v0 * tau + half_a * tau**2
         if cubic:
             s = s + profile.jerk.take(i) * tau**3 / 6.0
-        below = np.minimum(np.maximum(s, s_first), s_end) < targets
+        if clip:
+            s = np.minimum(np.maximum(s, s_first), s_end)
+        below = s < targets
         new_lo = np.where(below, mid, lo)
         new_hi = np.where(below, hi, mid)
-        if np.array_equal(new_lo, lo) and np.array_equal(new_hi, hi):
+        if step >= 40 and np.array_equal(new_lo, lo) and np.array_equal(new_hi, hi):
             break
         lo, hi = new_lo, new_hi
     return 0.5 * (lo + hi)
