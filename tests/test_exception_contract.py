@@ -208,6 +208,11 @@ def valid_calls(
         "BoomModel.position_jacobian": (boom.position_jacobian, [q_paper], {}),
         "BoomModel.mass_matrix": (boom.mass_matrix, [q_paper], {}),
         "BoomModel.joint_torques": (boom.joint_torques, [q_paper, zeros, zeros], {}),
+        "BoomModel.joint_torques_many": (
+            boom.joint_torques_many,
+            [np.tile(q_paper, (3, 1)), np.zeros((3, 7)), np.zeros((3, 7))],
+            {},
+        ),
         "BoomModel.gravity_torques": (boom.gravity_torques, [q_paper], {}),
         "BoomModel.check_configuration": (boom.check_configuration, [q_paper], {}),
         "BoomModel.within_limits": (boom.within_limits, [q_paper], {}),

@@ -110,6 +110,19 @@ def test_mass_matrix_and_torques_against_hand_physics(boom):
         assert np.all(np.isfinite(tau))
 
 
+def test_torques_of_many_states_are_each_states_torques(boom):
+    rng = np.random.default_rng(3)
+    q = np.array(random_configurations(boom, 5, seed=3))
+    v, a = rng.normal(size=(5, 7)) * 0.05, rng.normal(size=(5, 7)) * 0.05
+    many = boom.joint_torques_many(q, v, a)
+    for k in range(5):  # the same RNEA, state by state
+        np.testing.assert_array_equal(many[k], boom.joint_torques(q[k], v[k], a[k]))
+    with pytest.raises(boomplan.InvalidInputError, match="velocity must have shape"):
+        boom.joint_torques_many(q, v[:3], a)
+    with pytest.raises(boomplan.InvalidInputError, match="acceleration"):
+        boom.joint_torques_many(q, v, np.full((5, 7), np.nan))
+
+
 def test_degree_conversions(boom, q_paper):
     assert boom.to_degrees(q_paper)["boom4"] == pytest.approx(150.0)
     np.testing.assert_allclose(

@@ -109,7 +109,8 @@ _MARGIN = 1e-12
 
 
 def _undominated(at_start: np.ndarray, at_end: np.ndarray, margin: np.ndarray) -> np.ndarray:
-    """Rows (2n, G) that another row of their interval does not undercut everywhere.
+    """Rows (2n, G) that neither the smallest row at the range's start nor the one at
+    its end undercuts everywhere on the range.
 
     Each row is linear in the pass's variable on the interval's range, with its
     rounded values ``at_start`` and ``at_end`` of the range's ends (∞ for rows out
@@ -118,12 +119,20 @@ def _undominated(at_start: np.ndarray, at_end: np.ndarray, margin: np.ndarray) -
     rows being linear, r' is below r all along, rounding included, so r is never
     the smallest and the minimum is the same without it.
     """
-    lower_start = (at_start + margin)[:, None, :]  # r' (the candidate below)
-    lower_end = (at_end + margin)[:, None, :]
-    under = (lower_start < (at_start - margin)[None, :, :]) & (
-        lower_end < (at_end - margin)[None, :, :]
+    low_start, low_end, high_start, high_end = (
+        at_start + margin,
+        at_end + margin,
+        at_start - margin,
+        at_end - margin,
     )
-    return ~under.any(axis=0)
+    kept = np.ones(at_start.shape, dtype=bool)
+    for values in (at_start, at_end):
+        best = np.argmin(values, axis=0)[None, :]  # r', per interval
+        kept &= ~(
+            (np.take_along_axis(low_start, best, axis=0) < high_start)
+            & (np.take_along_axis(low_end, best, axis=0) < high_end)
+        )
+    return kept
 
 
 def _by_interval(mask: np.ndarray, *values: np.ndarray) -> list[list[tuple]]:
@@ -209,14 +218,21 @@ def _largest_feasible(ratio: np.ndarray, c: np.ndarray, top: np.ndarray) -> np.n
     if len(todo) == 0:
         return out
     ratio, c, hi = ratio[:, todo], c[:, todo], top[todo]
-    upper, lower = _compact(c, -ratio, hi), _compact(c, ratio, hi)
+    (c_up, m_up), (c_low, m_low) = _compact(c, -ratio, hi), _compact(c, ratio, hi)
+    k = len(c_up)
+    both_c, both_m = np.vstack([c_up, c_low]), np.vstack([m_up, m_low])
+    # No bracket can meet the stop before its width, top·2^−step (to 1 %), is within
+    # 1e-12 max(top, 1): the test is skipped until two steps before the widest could.
+    widest = float(hi.max())
+    first_check = int(np.log2(max(widest / max(widest, 1.0), 1e-300) * 1e12)) - 2
     lo = np.zeros(len(todo))
-    for _ in range(60):
+    for step in range(60):
         mid = 0.5 * (lo + hi)
-        ok = _feasible(mid, *upper, *lower)
+        values = both_c + both_m * mid  # c + m x of every packed row, upper then lower
+        ok = values[:k].min(axis=0) >= -values[k:].min(axis=0)
         lo = np.where(ok, mid, lo)
         hi = np.where(ok, hi, mid)
-        if np.all(hi - lo <= 1e-12 * np.maximum(hi, 1.0)):
+        if step >= first_check and np.all(hi - lo <= 1e-12 * np.maximum(hi, 1.0)):
             break
     out[todo] = lo
     return out
