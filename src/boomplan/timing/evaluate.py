@@ -157,7 +157,7 @@ def _exact_peaks(timed: TimedTrajectory, orders: tuple[int, ...]) -> list[np.nda
     are these very values, so they are reused rather than evaluated again.
     """
     if len(timed.segments) == 1:
-        checked = timed.segments[0].checked_peaks()
+        checked = timed.segments[0]._current_checked_peaks()
         if checked is not None and len(checked) == len(orders):
             return list(checked)
     return timed._peaks(_dense_times(timed), orders)

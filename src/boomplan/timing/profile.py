@@ -59,14 +59,6 @@ class PathProfile:
         # Rounding must never move the tip backwards or past the end.
         return np.minimum(np.maximum(s, self.s[0]), self.s[-1]), np.maximum(sd, 0.0), sdd, j
 
-    def position(self, times: np.ndarray) -> np.ndarray:
-        """s at ``times`` in [0, duration], m: the first value of :meth:`evaluate`, alone."""
-        i, tau = self._piece(times)
-        s = self.s.take(i) + self.sd.take(i) * tau + 0.5 * self.sdd.take(i) * tau**2
-        if self.jerk.any():
-            s = s + self.jerk.take(i) * tau**3 / 6.0
-        return np.minimum(np.maximum(s, self.s[0]), self.s[-1])
-
     def _piece(self, tt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The piece each instant of ``tt`` (in [0, duration]) falls in, and τ = t − t_i."""
         i = np.searchsorted(self.t, tt, side="right") - 1

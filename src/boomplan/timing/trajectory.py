@@ -44,7 +44,7 @@ class TimedSegment:
         default=None, repr=False, compare=False
     )
 
-    def checked_peaks(self) -> tuple[np.ndarray, ...] | None:
+    def _current_checked_peaks(self) -> tuple[np.ndarray, ...] | None:
         """The check's peaks (see ``_checked``) if they are this segment's, else None."""
         if self._checked is None:
             return None
