@@ -75,8 +75,8 @@ constexpr double kDaqpPrimalTol = 1e-10;         // DAQPBackend.default_settings
 constexpr double kClosedFormBoundEdge = 1e-12;   // CLOSED_FORM_BOUND_EDGE, rad
 
 // The step formulation: the daqp-native QP, or the closed form's weighted least-norm step
-// (ClosedFormSolver("wln"); a step that would leave the bounds, its §4.2 saturation rule,
-// is left to the Python path).
+// (ClosedFormSolver("wln"), with its §4.2 saturation rule for steps that would leave the
+// bounds).
 enum Step { kQP = 0, kWLN = 1 };
 
 Vector to_vector(const Array1& a, const char* what, long n) {
@@ -141,6 +141,7 @@ struct Outcome {
   int iterations = 0;
   double residual = NAN;
   double solve_time = 0.0;
+  std::vector<int> saturated;  // joints the closed form held at a bound (union, ascending)
 };
 
 // ---------------------------------------------------------------------------------------
@@ -273,6 +274,7 @@ struct RunRows {
   Rows q, tip, weights;
   std::vector<int> iterations;
   std::vector<double> residual, solve_time;
+  std::vector<std::vector<int>> saturated;
 };
 
 RunState to_state(const BoolArray& working, const Int8Array& direction,
@@ -348,6 +350,8 @@ class NewtonKernel {
     Eigen::Vector3d tip;
     Eigen::MatrixXd J(3, n_);
     double first_residual = -1.0;
+    std::vector<char> held(n_, 0);  // saturated in some iteration (reach_target's union)
+    std::vector<int> saturated;
     for (int iteration = 0; iteration <= max_iterations; ++iteration) {
       kinematics(q, tip, J);
       const Eigen::Vector3d error = target - tip;
@@ -358,6 +362,8 @@ class NewtonKernel {
         out.code = kReached;
         out.q = q;
         out.tip = tip;
+        for (int i = 0; i < n_; ++i)
+          if (held[i]) out.saturated.push_back(i);
         return out;
       }
       if (first_residual < 0.0) {
@@ -373,7 +379,8 @@ class NewtonKernel {
       bounds(q, q_start, box, lower, upper);
       const auto started = std::chrono::steady_clock::now();
       const char* why = mode == kWLN
-                            ? wln_step(J, error, weights, lower, upper, max_condition, step)
+                            ? wln_step(J, error, weights, lower, upper, max_condition, step,
+                                       saturated)
                             : solve_step(J, error, weights, lower, upper, max_condition, step);
       out.solve_time +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -385,6 +392,8 @@ class NewtonKernel {
         out.reason = "step above max_step";
         return out;
       }
+      if (mode == kWLN)
+        for (const int i : saturated) held[i] = 1;
       // The bounds keep q inside the limits; the clip only removes rounding.
       q = (q + step).cwiseMax(q_lower).cwiseMin(q_upper);
     }
@@ -424,6 +433,7 @@ class NewtonKernel {
       rows.iterations.push_back(out.iterations);
       rows.residual.push_back(out.residual);
       rows.solve_time.push_back(out.solve_time);
+      rows.saturated.push_back(out.saturated);
       rows.count = row + 1;
       if (row == policy_row || !quiet_end(q, out.q, policy, state, q_lower, q_upper)) {
         rows.end = kRunPolicy;
@@ -457,14 +467,15 @@ class NewtonKernel {
     }
   }
 
-  // StepProblem.condition_above's cheap certificate: true when the free joints'
-  // Jacobian is certainly well conditioned (else the Python path decides by SVD).
-  bool well_conditioned(const Eigen::MatrixXd& J, const Vector& lower, const Vector& upper,
+  // StepProblem.condition_above's cheap certificate: true when the Jacobian of the free
+  // joints (`free`; the unfixed ones, lb < ub, for the QP) is certainly well conditioned
+  // (else the Python path decides by SVD).
+  bool well_conditioned(const Eigen::MatrixXd& J, const std::vector<char>& free,
                         double limit) const {
     Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
     int count = 0;
     for (int i = 0; i < n_; ++i) {
-      if (upper[i] - lower[i] <= 0.0) continue;
+      if (!free[i]) continue;
       ++count;
       G += J.col(i) * J.col(i).transpose();
     }
@@ -473,6 +484,13 @@ class NewtonKernel {
     const double det = G.determinant();
     const double bound = limit / 100.0;
     return det > 0.0 && trace * trace * trace < det * bound * bound;
+  }
+
+  bool well_conditioned(const Eigen::MatrixXd& J, const Vector& lower, const Vector& upper,
+                        double limit) {
+    free_.resize(n_);
+    for (int i = 0; i < n_; ++i) free_[i] = upper[i] - lower[i] > 0.0;
+    return well_conditioned(J, free_, limit);
   }
 
   // One checked step, or the reason to defer (nullptr: `step` holds the clipped step).
@@ -520,36 +538,59 @@ class NewtonKernel {
     return nullptr;
   }
 
-  // ClosedFormSolver("wln").solve without saturation: held joints (lb = ub) on their bound,
-  // the free ones dθ_F = W_F⁻¹J_Fᵀ(J_F W_F⁻¹ J_Fᵀ)⁻¹(e − J_H dθ_H); optimal by construction.
+  // ClosedFormSolver("wln").solve with its §4.2 saturation rule, pass by pass: held joints
+  // (lb = ub) on their bound; per pass, the free joints F take the weighted least-norm
+  // step dθ_F = W_F⁻¹J_Fᵀ(J_F W_F⁻¹ J_Fᵀ)⁻¹(e − J_H dθ_H); a free joint below lb − edge is
+  // set to lb, above ub + edge to ub, and leaves F (recorded in `saturated`, in the order
+  // Python records them); repeat until none is outside. Optimal by construction (the
+  // stationarity check is skipped, as in Python). Deferred: a free set the cheap
+  // certificate cannot show well conditioned (Python's SVD decides singular vs out of
+  // joints), a singular J_F W_F⁻¹ J_Fᵀ, a NaN, a failed check.
   const char* wln_step(const Eigen::MatrixXd& J, const Eigen::Vector3d& e, const Vector& w,
                        const Vector& lower, const Vector& upper, double max_condition,
-                       Vector& step) const {
-    if (!well_conditioned(J, lower, upper, max_condition)) return "possibly singular";
-    Eigen::Vector3d remaining = e;
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+                       Vector& step, std::vector<int>& saturated) {
+    saturated.clear();
+    free_.resize(n_);
     for (int i = 0; i < n_; ++i) {
-      if (upper[i] - lower[i] <= 0.0) {
-        step[i] = lower[i];
-        if (lower[i] != 0.0) remaining -= J.col(i) * lower[i];
-      } else {
-        A += J.col(i) * (J.col(i).transpose() / w[i]);
-      }
+      free_[i] = upper[i] - lower[i] > 0.0;
+      step[i] = free_[i] ? 0.0 : lower[i];  // fixed joints sit on their bound
     }
-    const Eigen::PartialPivLU<Eigen::Matrix3d> lu(A);
-    if (!(std::abs(lu.determinant()) > 0.0)) return "J W⁻¹ Jᵀ singular";
-    const Eigen::Vector3d multipliers = lu.solve(remaining);
-    for (int i = 0; i < n_; ++i) {
-      if (upper[i] - lower[i] <= 0.0) continue;
-      step[i] = J.col(i).dot(multipliers) / w[i];
-      if (!(step[i] >= lower[i] - kClosedFormBoundEdge && step[i] <= upper[i] + kClosedFormBoundEdge))
-        return "a joint saturates (or NaN)";
+    bool settled = false;
+    for (int pass = 0; pass <= n_ && !settled; ++pass) {
+      if (!well_conditioned(J, free_, max_condition)) return "possibly singular";
+      Eigen::Vector3d remaining = e;
+      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+      for (int i = 0; i < n_; ++i) {
+        if (!free_[i]) {
+          if (step[i] != 0.0) remaining -= J.col(i) * step[i];
+        } else {
+          A += J.col(i) * (J.col(i).transpose() / w[i]);
+        }
+      }
+      const Eigen::PartialPivLU<Eigen::Matrix3d> lu(A);
+      if (!(std::abs(lu.determinant()) > 0.0)) return "J W⁻¹ Jᵀ singular";
+      const Eigen::Vector3d multipliers = lu.solve(remaining);
+      for (int i = 0; i < n_; ++i) {
+        if (!free_[i]) continue;
+        step[i] = J.col(i).dot(multipliers) / w[i];
+        if (std::isnan(step[i])) return "a NaN step";
+      }
+      settled = true;
+      for (int i = 0; i < n_; ++i) {
+        if (!free_[i]) continue;
+        const bool too_low = step[i] < lower[i] - kClosedFormBoundEdge;
+        if (!too_low && !(step[i] > upper[i] + kClosedFormBoundEdge)) continue;
+        step[i] = too_low ? lower[i] : upper[i];  // §4.2: held at the bound, the rest re-solved
+        free_[i] = 0;
+        saturated.push_back(i);
+        settled = false;
+      }
     }
     const Eigen::Vector3d misfit = J * step - e;
     double violation = 0.0;
     for (int i = 0; i < n_; ++i)
       violation = std::max({violation, lower[i] - step[i], step[i] - upper[i]});
-    if (!(misfit.norm() <= kEqualityTolerance && violation <= kBoundTolerance))
+    if (!(misfit.norm() <= kEqualityTolerance && violation <= kBoundTolerance) || !step.allFinite())
       return "step fails the checks";
     step = step.cwiseMax(lower).cwiseMin(upper);
     return nullptr;
@@ -623,6 +664,7 @@ class NewtonKernel {
   pinocchio::Data::Matrix6x J6_;
   std::vector<double> H_, f_, A_, bupper_, blower_, x_, lam_;
   std::vector<int> sense_;
+  std::vector<char> free_;  // the closed form's free joints (a workspace, no allocation)
   DAQPWorkspace* work_ = nullptr;
   DAQPProblem qp_{};
   bool has_model_ = false, has_solved_ = false;
@@ -742,7 +784,7 @@ NB_MODULE(_newton_kernel, m) {
               tip = nb::cast(to_numpy(out.tip));
             }
             return nb::make_tuple(out.code == kReached, q, out.iterations, out.residual, tip,
-                                  out.solve_time, out.reason);
+                                  out.solve_time, out.reason, out.saturated);
           },
           nb::arg("q_start"), nb::arg("target"), nb::arg("weights"), nb::arg("room_lower"),
           nb::arg("room_upper"), nb::arg("lower_free"), nb::arg("upper_free"),
@@ -774,7 +816,7 @@ NB_MODULE(_newton_kernel, m) {
             }
             return nb::make_tuple(rows.end, to_numpy_rows(rows.q), to_numpy_rows(rows.tip),
                                   to_numpy_rows(rows.weights), rows.iterations, rows.residual,
-                                  rows.solve_time);
+                                  rows.solve_time, rows.saturated);
           },
           nb::arg("policy"), nb::arg("q0"), nb::arg("targets"), nb::arg("k0"),
           nb::arg("policy_row"), nb::arg("working"), nb::arg("direction"),

@@ -8,15 +8,17 @@ Jacobian, DAQP's C solver (vendored, ``third_party/daqp``) kept alive and
 warm-started as :class:`~boomplan.solvers.persistent.DAQPBackend` does, and the
 cheap checks of :func:`~boomplan.step.problem.check_solution` (equality residual,
 bounds, stationarity with DAQP's multipliers); for the closed form, the weighted
-least-norm step W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e of the free joints. Python keeps the policy (weights,
-bounds, switching), events, diagnostics and callbacks; :mod:`boomplan.planning.kernel_run`
+least-norm step W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e of the free joints, with the saturation rule of §4.2
+(a joint whose step leaves its bounds is held at the bound and the rest re-solved, as
+:meth:`~boomplan.solvers.closed_form.ClosedFormSolver.solve` does; the held joints are
+returned, so the plan's saturation events are the Python path's). Python keeps the
+policy (weights, bounds, switching), events, diagnostics and callbacks; :mod:`boomplan.planning.kernel_run`
 also runs the policy's routine part in the kernel, planning runs of sub-trajectories
 with these same Newton loops.
 
 The kernel only handles the plain case: whenever anything is doubtful (a
-Jacobian that may be singular, DAQP finding nothing, a failed check, a closed-form
-step that would leave its bounds (the saturation rule of §4.2), a step above
-``max_step``, divergence, the iteration cap) it defers, and the Python path
+Jacobian that may be singular, DAQP finding nothing, a failed check, a step
+above ``max_step``, divergence, the iteration cap) it defers, and the Python path
 (:func:`~boomplan.planning.newton.reach_target`, the reference) redoes the
 target from its start, with its full checks and messages. So plans are those of
 the Python path (the tests compare them), only faster.
@@ -204,15 +206,19 @@ def kernel_reach(
     if claim is not None:
         claim()  # one plan at a time in a persistent solver (SolverInUseError otherwise)
     try:
-        reached, q_new, iterations, residual, tip, solve_time, _ = kernel.reach(
+        answer = kernel.reach(
             q, target, *box, boom.lower, boom.upper, tolerance, max_iterations, max_step,
             float(getattr(solver, "max_condition", math.inf)), mode,
         )  # fmt: skip
     finally:
         if claim is not None:
             solver._in_use.release()  # type: ignore[attr-defined]
+    reached, q_new, iterations, residual, tip, solve_time = answer[:6]
     if not reached:
         return None
+    # The joints the closed form held at a bound; an extension built before the kernel had
+    # the saturation rule answers 7 items (it deferred every saturating step to Python).
+    saturated = set(answer[7]) if len(answer) > 7 else set()
     return TargetOutcome(
-        True, q_new, iterations, residual, StepStatus.SOLVED, "", solve_time, set(), [], tip
+        True, q_new, iterations, residual, StepStatus.SOLVED, "", solve_time, saturated, [], tip
     )

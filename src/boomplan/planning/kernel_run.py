@@ -52,6 +52,9 @@ class KernelRun(NamedTuple):
         weights: The weights W of each (all joints).
         iterations, residual, solve_time: Newton iterations, final ‖e‖ (m) and
             step-solver time (s) of each.
+        saturated: The joints the closed form held at a bound in some Newton iteration
+            of each (indices, ascending; none for the QP step), as
+            :func:`~boomplan.planning.newton.reach_target` collects them.
         deferred: The run stopped before sub-trajectory ``k0 + len(q)``, whose Newton
             loop the kernel left to the Python path.
         policy_end: The last row's ``end_target`` is Python's (it is not quiet, or
@@ -64,6 +67,7 @@ class KernelRun(NamedTuple):
     iterations: list[int]
     residual: list[float]
     solve_time: list[float]
+    saturated: list[list[int]]
     deferred: bool
     policy_end: bool
 
@@ -76,7 +80,7 @@ class KernelRun(NamedTuple):
         """The Newton loop of ``row`` as :func:`~boomplan.planning.kernel.kernel_reach` gives it."""
         return TargetOutcome(
             True, self.q[row], self.iterations[row], self.residual[row], StepStatus.SOLVED,
-            "", self.solve_time[row], set(), [], self.tip[row],
+            "", self.solve_time[row], set(self.saturated[row]), [], self.tip[row],
         )  # fmt: skip
 
 
@@ -108,7 +112,7 @@ class KernelRunner:
         if claim is not None:
             claim()  # one plan at a time in a persistent solver (SolverInUseError otherwise)
         try:
-            end, qs, tips, weights, iterations, residual, solve_time = self._kernel.run(
+            answer = self._kernel.run(
                 self._native, _floats(q), _floats(targets), k0, policy_row,
                 np.ascontiguousarray(state.working, dtype=np.bool_),
                 np.ascontiguousarray(state.direction, dtype=np.int8),
@@ -120,8 +124,12 @@ class KernelRunner:
         finally:
             if claim is not None:
                 self.solver._in_use.release()  # type: ignore[attr-defined]
+        end, qs, tips, weights, iterations, residual, solve_time = answer[:7]
+        # An extension built before the kernel's saturation rule answers 7 items (its
+        # closed form deferred every saturating step): no row has a saturated joint.
+        saturated = answer[7] if len(answer) > 7 else [[] for _ in iterations]
         run = KernelRun(
-            qs, tips, weights, iterations, residual, solve_time,
+            qs, tips, weights, iterations, residual, solve_time, saturated,
             end == _native.RUN_DEFERRED, end == _native.RUN_POLICY,
         )  # fmt: skip
         if run.quiet > 0:  # what end_target did after the last quiet sub-trajectory

@@ -16,7 +16,7 @@ This is Algorithm 1 of Liu et al. (2023) with the policy of the chosen method:
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -524,6 +524,8 @@ class _PlanRun:
                 run.residual[j],
                 StepStatus.SOLVED,
                 run.solve_time[j],
+                # A quiet end_target adds no event: the step's saturations are all (plan_one).
+                tuple(self._saturated(k + j, run.saturated[j])) if run.saturated[j] else (),
             )
             for j in range(quiet)
         ]
@@ -532,6 +534,8 @@ class _PlanRun:
         self.tips.extend(run.tip[:quiet])
         self.q = run.q[quiet - 1]
         self.records.extend(records)
+        for record in records:
+            self.events.extend(record.events)
 
     def plan_one(
         self, k: int, reached: TargetOutcome | None = None, kernel_tried: bool = False
@@ -597,9 +601,13 @@ class _PlanRun:
         return True
 
     def _saturation_events(self, k: int, outcome: TargetOutcome) -> list[Event]:
+        return self._saturated(k, outcome.saturated)
+
+    def _saturated(self, k: int, joints: Iterable[int]) -> list[Event]:
+        """The SATURATION events of sub-trajectory k: ``joints`` (indices) were held at a bound."""
         detail = f"held at a bound by the {self.solvers.primary.formulation} step"
         names = self.boom.joint_names
-        return [Event(k, EventKind.SATURATION, names[i], detail) for i in sorted(outcome.saturated)]
+        return [Event(k, EventKind.SATURATION, names[i], detail) for i in sorted(joints)]
 
     def cancel(self, message: str, k: int) -> None:
         self.status, self.message = PlanStatus.CANCELLED, message
