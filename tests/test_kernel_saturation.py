@@ -30,7 +30,7 @@ from boomplan.result import EventKind
 if not kernel_module.kernel_available(closed_form=True):
     if os.environ.get("CI"):
         pytest.fail("the compiled kernel boomplan._newton_kernel is not built", pytrace=False)
-    pytest.skip("the compiled kernel is not built (or BOOMPLAN_KERNEL off)", allow_module_level=True)
+    pytest.skip("the compiled kernel is not built (or BOOMPLAN_KERNEL)", allow_module_level=True)
 
 
 @pytest.fixture
@@ -111,7 +111,7 @@ def test_paper_cases_equal_the_python_path(number, method, options, python_loops
     boom = boomplan.paper_boom()
     case = CASES[number]
     q0, path = case.start(boom), case.path(boom)
-    fast, deferred = _compare(boom, q0, path, method, python_loops, **options)
+    _, deferred = _compare(boom, q0, path, method, python_loops, **options)
     # The kernel planned (nearly) every target, saturating ones included.
     assert deferred <= 0.05 * path.n_steps
 
@@ -165,3 +165,47 @@ def test_seeded_starts_on_limits_equal_the_python_path(reading, python_loops):
             total += path.n_steps
     assert saturating > 0 and total > 0
     assert deferred <= 0.1 * total
+
+
+class _SevenItems:
+    """A kernel workspace answering as an extension built before the saturation rule:
+    ``reach`` and ``run`` without their last item (the saturated joints)."""
+
+    calls = 0
+
+    def __init__(self, kernel):
+        self._kernel = kernel
+
+    def reach(self, *args):
+        _SevenItems.calls += 1
+        return self._kernel.reach(*args)[:7]
+
+    def run(self, *args):
+        _SevenItems.calls += 1
+        return self._kernel.run(*args)[:7]
+
+
+@pytest.mark.parametrize("runs", ["1", "0"])
+def test_an_extension_without_saturated_joints_still_plans(monkeypatch, runs):
+    # Case 5 under WNI saturates nowhere: the older answers give the same plan.
+    from boomplan.planning import kernel_run
+    from boomplan.planning.kernel_run import RUNS_ENV
+
+    monkeypatch.setenv(RUNS_ENV, runs)
+    boom = boomplan.paper_boom()
+    case = CASES[5]
+    q0, path = case.start(boom), case.path(boom)
+    new = _plan(boom, q0, path, "wni", True)
+    assert not _saturation(new)
+    original = kernel_module.kernel_workspace
+
+    def older(solver, boom):
+        kernel, mode = original(solver, boom)
+        return (None if kernel is None else _SevenItems(kernel)), mode
+
+    monkeypatch.setattr(kernel_module, "kernel_workspace", older)
+    monkeypatch.setattr(kernel_run, "kernel_workspace", older)
+    _SevenItems.calls = 0
+    old = _plan(boom, q0, path, "wni", True)
+    assert _SevenItems.calls > 0  # the older answers were used
+    assert old.q.tobytes() == new.q.tobytes() and old.events == new.events

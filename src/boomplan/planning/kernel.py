@@ -12,9 +12,9 @@ least-norm step W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e of the free joints, with the satur
 (a joint whose step leaves its bounds is held at the bound and the rest re-solved, as
 :meth:`~boomplan.solvers.closed_form.ClosedFormSolver.solve` does; the held joints are
 returned, so the plan's saturation events are the Python path's). Python keeps the
-policy (weights, bounds, switching), events, diagnostics and callbacks; :mod:`boomplan.planning.kernel_run`
-also runs the policy's routine part in the kernel, planning runs of sub-trajectories
-with these same Newton loops.
+policy (weights, bounds, switching), events, diagnostics and callbacks;
+:mod:`boomplan.planning.kernel_run` also runs the policy's routine part in the kernel,
+planning runs of sub-trajectories with these same Newton loops.
 
 The kernel only handles the plain case: whenever anything is doubtful (a
 Jacobian that may be singular, DAQP finding nothing, a failed check, a step
