@@ -21,7 +21,8 @@ It prints the median per path of each, over ``--rounds`` rounds, and the ratios 
 issue sets targets for: pink / AWNI-QP (≥ 3×), AWNI-QP / bare QP loop (≤ 2×),
 WNI closed form / bare WLN loop (≤ 1.5×), and what the kernel gains (Python path /
 kernel, for AWNI-QP and WNI closed form); then plan_many's throughput on 2
-processes against serial plans (≥ 1.6×), and a profile of one AWNI-QP path.
+processes against serial plans (≥ 1.6×) on sweep batches of 16, 64 and 256 plans, beside
+the machine's ceiling for the same work, and a profile of one AWNI-QP path.
 
 Usage (from the repository root):
 
@@ -42,6 +43,7 @@ import concurrent.futures as cf
 import cProfile
 import importlib.util
 import io
+import itertools
 import os
 import pstats
 import statistics
@@ -63,6 +65,12 @@ from boomplan.solvers.persistent import DAQPBackend
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE_NUMBERS = (3, 4, 5, 6)
+
+#: Grid sides of the plan_many batches (4·side² plans each) and the batch whose ratio
+#: is held against issue 14's target: a 4 × 4 sweep of starts × the four moves, the
+#: size of README's ``boomplan sweep`` example (5 × 3 × 2), not a handful of plans.
+THROUGHPUT_GRID_SIDES = (2, 4, 8)
+THROUGHPUT_HEADLINE_PLANS = 64
 
 #: Newton iterations per target in the pink loop, as in the bare loops.
 PINK_ITERATIONS = 10
@@ -229,33 +237,110 @@ def medians_markdown(medians: dict[str, dict[int, float]]) -> str:
     return "\n".join(lines)
 
 
-def throughput(rounds: int) -> str:
-    """plan_many on 2 processes (a warm pool, and its own pool) against serial plans."""
-    boom = boomplan.paper_boom()
+def sweep_batch(boom: boomplan.BoomModel, side: int) -> tuple[list[np.ndarray], list]:
+    """A sweep's plans: a side × side grid of starts (boom1 60–80°, boom2 130–150°
+    about case 3's start, as README's ``boomplan sweep`` example) × the paper's four
+    10 m moves (±X, ±Z): 4·side² plans."""
+    base = CASES[3].start(boom)
     starts, paths = [], []
-    for c in CASE_NUMBERS:
-        for _ in range(4):
-            starts.append(CASES[c].start(boom))
-            paths.append(CASES[c].path(boom))
-    serial, warm, cold = [], [], []
-    # Serial rounds first, in a process that has run no batch: right after a batch the
-    # same serial plans measured ~25 % slower here, which would flatter plan_many.
-    for _ in range(max(1, rounds // 2)):
-        serial.append(
-            timed(lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)])
-        )
+    for boom1, boom2 in itertools.product(
+        np.radians(np.linspace(60.0, 80.0, side)), np.radians(np.linspace(130.0, 150.0, side))
+    ):
+        q0 = base.copy()
+        q0[boom.joint_names.index("boom1")] = boom1
+        q0[boom.joint_names.index("boom2")] = boom2
+        tip = boom.tip_position(q0)
+        for move in ((10.0, 0, 0), (-10.0, 0, 0), (0, 0, 10.0), (0, 0, -10.0)):
+            starts.append(q0)
+            paths.append(boomplan.line(tip, move))
+    return starts, paths
+
+
+def plan_batch_alone(side: int) -> float:
+    """In a pool worker: plan the ``side`` sweep batch serially, s (the ceiling's
+    runs: two of these at once on the two workers share nothing but the machine)."""
+    boom = _worker_paper_boom()
+    starts, paths = sweep_batch(boom, side)
+    return timed(lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)])
+
+
+def _worker_paper_boom() -> boomplan.BoomModel:
+    global _WORKER_BOOM
+    if _WORKER_BOOM is None:
+        _WORKER_BOOM = boomplan.paper_boom()
+    return _WORKER_BOOM
+
+
+_WORKER_BOOM: boomplan.BoomModel | None = None
+
+
+def batch_runs(
+    pool: cf.ProcessPoolExecutor, boom: boomplan.BoomModel, starts: list, paths: list, side: int
+) -> dict:
+    """The four timed runs of one batch: serial, plan_many on the warm pool, plan_many on
+    its own pool, and the ceiling (each worker plans the whole batch alone, at once)."""
+    return {
+        "serial": lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)],
+        "warm": lambda: boomplan.plan_many(boom, starts, paths, executor=pool, progress=False),
+        "cold": lambda: boomplan.plan_many(boom, starts, paths, progress=False),
+        "ceiling": lambda: list(pool.map(plan_batch_alone, [side, side])),
+    }
+
+
+def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> str:
+    """plan_many on 2 processes (a warm pool, and its own pool) against serial plans,
+    and the machine's ceiling for the same work.
+
+    The ceiling: the two pool workers each plan the whole batch on their own, at once
+    (no task traffic, no results to send): 2 × serial / that wall time is the most two
+    processes can give over one on this machine. On the development VM (2 vCPUs) it
+    measured 1.44–1.76× in different runs, not 2×: two busy processes each run slower
+    than one alone (a pure-Python loop shows the same), so plan_many's ratio is quoted
+    beside it, with its share of it.
+    Serial, pooled and ceiling runs alternate within each round, and which goes first
+    alternates between rounds, so that the machine's drift weighs on all alike; the
+    medians are quoted."""
+    boom = boomplan.paper_boom()
+    rows = [
+        "| batch | plans | serial, s | warm pool, s | throughput | own pool (incl. "
+        "start-up), s | throughput | ceiling: 2 independent processes | warm pool / ceiling |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    found = []
     with cf.ProcessPoolExecutor(2) as pool:
-        boomplan.plan_many(boom, starts[:2], paths[:2], executor=pool, progress=False)
-        for _ in range(max(1, rounds // 2)):
-            warm.append(
-                timed(boomplan.plan_many, boom, starts, paths, executor=pool, progress=False)
+        for side in sides:
+            starts, paths = sweep_batch(boom, side)
+            if not all(boomplan.plan(boom, q, p).ok for q, p in zip(starts, paths, strict=True)):
+                raise SystemExit(f"speed.py: the {side}×{side} sweep batch has a failed plan")
+            runs = batch_runs(pool, boom, starts, paths, side)
+            runs["warm"]()  # the pool's workers build the boom
+            runs["ceiling"]()
+            times: dict[str, list[float]] = {kind: [] for kind in runs}
+            for r in range(max(1, rounds)):
+                order = list(runs) if r % 2 == 0 else list(reversed(runs))
+                for kind in order:
+                    times[kind].append(timed(runs[kind]))
+            s, w, c, two = (statistics.median(times[k]) for k in runs)
+            ceiling = 2 * s / two
+            rows.append(
+                f"| {side}×{side} starts × 4 moves | {len(paths)} | {s:.3f} | {w:.3f} | "
+                f"{s / w:.2f}× | {c:.3f} | {s / c:.2f}× | {ceiling:.2f}× | "
+                f"{(s / w) / ceiling:.0%} |"
             )
-            cold.append(timed(lambda: boomplan.plan_many(boom, starts, paths, progress=False)))
-    s, w, c = (statistics.median(x) for x in (serial, warm, cold))
+            found.append((len(paths), s / w, ceiling))
+    verdict = ""
+    for n, ratio, ceiling in found:
+        if n == THROUGHPUT_HEADLINE_PLANS:
+            verdict = (
+                f"\n\nplan_many on 2 processes, {n} plans (a 4×4 sweep): {ratio:.2f}× serial "
+                f"throughput (target ≥ 1.6×: {'met' if ratio >= 1.6 else 'MISSED'}); "
+                f"the machine's ceiling for the same work {ceiling:.2f}×"
+                + (" (below the target: not reachable here)" if ceiling < 1.6 else "")
+            )
     return (
-        f"plan_many, {len(paths)} plans of 10 m (medians of {len(serial)} rounds): serial "
-        f"{s:.3f} s; 2 processes (warm pool) {w:.3f} s = {s / w:.2f}× throughput (target "
-        f"≥ 1.6×); own pool incl. start-up {c:.3f} s = {s / c:.2f}×"
+        f"### plan_many: throughput on 2 processes (medians of {max(1, rounds)} rounds)\n\n"
+        + "\n".join(rows)
+        + verdict
     )
 
 

@@ -131,6 +131,50 @@ def test_a_pickled_plan_rebuilds_every_record_exactly(serial):
                     assert type(a) is type(b) and a == b, name
 
 
+def _same_records(got, want):
+    assert len(got) == len(want)
+    for a, b in zip(got, want, strict=True):
+        for name in b.__dataclass_fields__:
+            x, y = getattr(a, name), getattr(b, name)
+            assert x.tobytes() == y.tobytes() if isinstance(y, np.ndarray) else x == y, name
+
+
+def test_unpickled_records_are_built_on_first_read(serial):
+    """The parent of a batch unpickles every plan while its workers plan: the records
+    stay columns until read, then are built once; a plan pickled again before its
+    records were read travels the same columns."""
+    result = serial[0]
+    copy = pickle.loads(pickle.dumps(result))
+    assert "steps" not in vars(copy)  # not built yet
+    again = pickle.loads(pickle.dumps(copy))  # re-pickled while still columns
+    _same_records(copy.steps, result.steps)
+    assert "steps" in vars(copy) and copy.steps is copy.steps  # built once, then kept
+    assert "_step_columns" not in vars(copy)
+    _same_records(again.steps, result.steps)
+    assert copy.iterations.tolist() == result.iterations.tolist()
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        copy.nothing  # noqa: B018 - only "steps" is built on demand
+
+
+def test_unpickled_records_read_from_threads_at_once(serial):
+    """Threads reading the records of one unpickled plan at once all get the same list."""
+    for _ in range(20):
+        copy = pickle.loads(pickle.dumps(serial[1]))
+        barrier, seen = threading.Barrier(4), []
+
+        def read(copy=copy, barrier=barrier, seen=seen):
+            barrier.wait()
+            seen.append(copy.steps)
+
+        threads = [threading.Thread(target=read) for _ in range(4)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert all(s is copy.steps for s in seen)
+    _same_records(copy.steps, serial[1].steps)
+
+
 class _StallingExecutor(cf.Executor):
     """Runs the first ``finish`` tasks at once; the others stay pending until cancelled."""
 

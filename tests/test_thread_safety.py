@@ -145,9 +145,17 @@ def test_qp_plans_in_threads_leave_the_warning_filters_alone(boom):
     duration, so that every other thread's warnings are filtered by the plan's
     rules meanwhile. A watcher thread samples the list (identity and content)
     while several threads plan with qpsolvers backends.
+
+    The backends are imported before the watch (one plan each): qpsolvers is imported
+    on a plan's first use of it, not with boomplan, and some backends' own imports
+    (OSQP's, SciPy's) add filters once per process, run alone this test saw those.
     """
     import warnings
 
+    q0 = boom.q_from_degrees(slew=0, boom=[75, 140, 150, 150, 130, 90])
+    path = boomplan.line(boom.tip_position(q0), delta=[1.0, 0, 0], step=0.1)
+    for solver in ("daqp", "proxqp"):  # the backends' first imports, before the watch
+        boomplan.plan(boom, q0, path, method="awni", formulation="qp", solver=solver)
     original, snapshot = warnings.filters, list(warnings.filters)
     changed: list[str] = []
     planning = threading.Event()
@@ -159,9 +167,6 @@ def test_qp_plans_in_threads_leave_the_warning_filters_alone(boom):
             if warnings.filters is not original or list(warnings.filters) != snapshot:
                 changed.append("warnings.filters changed while plans ran")
                 return
-
-    q0 = boom.q_from_degrees(slew=0, boom=[75, 140, 150, 150, 130, 90])
-    path = boomplan.line(boom.tip_position(q0), delta=[1.0, 0, 0], step=0.1)
 
     def job(solver: str) -> Callable[[], object]:
         def run() -> object:

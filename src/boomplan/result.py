@@ -148,17 +148,32 @@ class PlanResult:
     def __getstate__(self) -> dict[str, Any]:
         """Pickled with the sub-trajectory records as columns (arrays, not ~100 small
         objects of small arrays): a plan travels back from a worker (plan_many) in a
-        fraction of the time. Unpickling rebuilds equal records."""
+        fraction of the time."""
         state = dict(self.__dict__)
-        steps = state.pop("steps")
-        state["_step_columns"] = _step_columns(steps)
+        if "steps" in state:
+            state.pop(_COLUMNS, None)
+            state[_COLUMNS] = _step_columns(state.pop("steps"))
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        columns = state.pop("_step_columns", None)
-        if columns is not None:
-            state["steps"] = _steps_from_columns(columns)
+        # The records stay columns until first read (__getattr__): the parent of a
+        # batch unpickles every plan while its workers plan the next ones, on the same
+        # cores, and most batch users read q, status and the metrics, not the records.
         self.__dict__.update(state)
+
+    def __getattr__(self, name: str) -> Any:
+        """``steps`` of an unpickled plan: equal records rebuilt from the columns once."""
+        if name != "steps":
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        attributes = self.__dict__
+        columns = attributes.get(_COLUMNS)
+        if columns is None:
+            if "steps" in attributes:  # another thread built them meanwhile
+                return attributes["steps"]
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute 'steps'")
+        steps = attributes.setdefault("steps", _steps_from_columns(columns))
+        attributes.pop(_COLUMNS, None)  # after "steps" is set: see the check above
+        return steps
 
     @property
     def ok(self) -> bool:
@@ -280,6 +295,9 @@ def _steps_from_columns(columns: tuple[Any, ...]) -> list[SubTrajectory]:
         steps.append(step)
     return steps
 
+
+#: Where an unpickled PlanResult keeps its records as columns until they are read.
+_COLUMNS = "_step_columns"
 
 #: SubTrajectory's fields, in the order of _step_columns.
 _STEP_FIELDS = tuple(SubTrajectory.__dataclass_fields__)
