@@ -15,6 +15,14 @@ moved between modules is still found; a line that is no longer there is
 reported as "not found" and one that is there more than once as "ambiguous",
 rather than mutated at a guess.
 
+The tests run on the Python path (``BOOMPLAN_KERNEL=0``): the mutants are lines of
+the Python reference, which the compiled kernel (kernel/newton_kernel.cpp) mirrors
+and by default bypasses, so under the kernel a wrong Python rule would go unseen by
+every test but the kernel's own; tests/test_kernel.py holds the kernel to that
+reference (joint trajectories within 1e-10 rad, events equal) on the paper's cases,
+random starts and ten option sets. Mutants of the C++ itself would
+need a build each (minutes) and are not run here.
+
 The table (mutant, outcome, killing test, seconds) is printed and written to
 ``results/mutants.md`` (through ``boomplan.io``, with the machine and versions in
 its header); ``--only`` runs leave the file alone unless ``--out`` is given.
@@ -36,6 +44,7 @@ from pathlib import Path
 from common import RESULTS, command_line, header, markdown_table
 
 from boomplan.io import atomic_write_text
+from boomplan.planning.kernel import KERNEL_ENV
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -448,7 +457,12 @@ def run_mutant(root: Path, mutant: Mutant, timeout: float) -> tuple[str, str, fl
     indent = lines[index][: len(lines[index]) - len(lines[index].lstrip())]
     lines[index] = indent + mutant.mutated + "\n"
     path.write_text("".join(lines), encoding="utf-8")
-    env = {**os.environ, "PYTHONPATH": str(root / "src"), "PYTHONDONTWRITEBYTECODE": "1"}
+    env = {
+        **os.environ,
+        "PYTHONPATH": str(root / "src"),
+        "PYTHONDONTWRITEBYTECODE": "1",
+        KERNEL_ENV: "0",  # the Python reference: see the module docstring
+    }
     started = time.perf_counter()
     outcome, detail = "SURVIVED", ""
     try:
