@@ -316,9 +316,9 @@ def block_speed_table() -> str:
 
 
 def block_speed_throughput() -> str:
-    text = sections(speed_md())["Medians per 10 m path, ms, and ratios"]
-    line = next((x for x in text.splitlines() if x.startswith("plan_many")), None)
-    return line or "plan_many's throughput was not measured in this run (--no-throughput)."
+    """The throughput table and its verdict, verbatim from speed.md."""
+    text = sections(speed_md()).get("plan_many: throughput on 2 processes", "").strip()
+    return text or "plan_many's throughput was not measured in this run (--no-throughput)."
 
 
 def block_speed_profile() -> str:

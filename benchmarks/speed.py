@@ -72,6 +72,9 @@ CASE_NUMBERS = (3, 4, 5, 6)
 THROUGHPUT_GRID_SIDES = (2, 4, 8)
 THROUGHPUT_HEADLINE_PLANS = 64
 
+#: The results file's section of the throughput figures (readme_figures.py reads it).
+THROUGHPUT_SECTION = "plan_many: throughput on 2 processes"
+
 #: Newton iterations per target in the pink loop, as in the bare loops.
 PINK_ITERATIONS = 10
 
@@ -338,7 +341,7 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
                 + (" (below the target: not reachable here)" if ceiling < 1.6 else "")
             )
     return (
-        f"### plan_many: throughput on 2 processes (medians of {max(1, rounds)} rounds)\n\n"
+        f"## {THROUGHPUT_SECTION}\n\nMedians of {max(1, rounds)} rounds, s per batch.\n\n"
         + "\n".join(rows)
         + verdict
     )
