@@ -315,6 +315,35 @@ def test_runs_hand_back_events_deferrals_and_corners(kernel_runs, python_loops):
     _same_plan(fast, _reference(boom, q0, path))
 
 
+def test_runs_plan_through_vertices_where_no_new_move_starts(kernel_runs, python_loops):
+    """A finely sampled arc turns a little at every vertex: no new move starts there, so
+    the runs plan on through them (they handed back at each before); a sharp vertex
+    (over corner_angle) still ends a run; the plan is the per-target kernel's, bit for
+    bit; with corner_new_move off no vertex ends a run."""
+    boom = boomplan.paper_boom()
+    q0 = CASES[3].start(boom)
+    p0 = boom.tip_position(q0)
+    s = np.linspace(0.0, 1.0, 41)  # a 4 m arc bending 20 deg over 40 vertices ...
+    arc = np.column_stack(
+        [4.0 * np.sin(0.35 * s) / 0.35, 0 * s, 4.0 * (1 - np.cos(0.35 * s)) / 0.35]
+    )
+    sharp = arc[-1] + np.array([0.0, 0.0, -2.0]) * np.linspace(0.05, 1.0, 20)[:, None]
+    path = boomplan.polyline(p0 + np.vstack([arc, sharp]), step=0.2)  # ... then a 90+ deg turn
+    inner = [c for c in path.corners if 0 < c < path.n_steps]
+    sharp_vertex = next(c for c in inner if path.turn_at(c) > np.radians(30))
+    assert len(inner) > 50 and all(
+        path.turn_at(c) < np.radians(1) for c in inner if c != sharp_vertex
+    )
+    for options in ({}, {"corner_new_move": False}):
+        kernel_runs.clear()
+        fast = boomplan.plan(boom, q0, path, **options)
+        ends = {k0 + rows - 1 for k0, rows, deferred, policy_end in kernel_runs if policy_end}
+        assert (sharp_vertex in ends) == (not options)
+        assert len(kernel_runs) < len(inner) / 4  # far fewer runs than vertices
+        _same_bits(fast, _per_target(boom, q0, path, **options))
+    assert not any("new move" in e.detail for e in fast.events)  # corner_new_move off
+
+
 def test_runs_on_a_second_boom_and_a_stopping_plan(kernel_runs, python_loops):
     boom5 = boomplan.second_boom()
     q5 = boom5.q_from_degrees_vector([30, 60, 130, 140, 140, 90])

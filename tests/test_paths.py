@@ -69,3 +69,19 @@ def test_segments_of_a_nanometre_and_more_end_on_their_vertex(length):
     path = boomplan.polyline([start, start + UP, end])
     assert np.array_equal(path.points[-1], end)
     assert path.corners[-1] == path.n_steps and path.n_steps == 11
+
+
+def test_turns_at_every_vertex_of_a_random_polyline():
+    """turn_at (computed for the whole path at once) against the angle between the
+    segments by atan2(|a × b|, a · b), vertex by vertex; 0 at the two ends."""
+    rng = np.random.default_rng(7)
+    points = np.cumsum(rng.normal(size=(30, 3)), axis=0)
+    path = boomplan.polyline(points, step=10.0)  # long step: each segment one sub-trajectory
+    assert path.n_steps == 29
+    for c in range(1, path.n_steps):
+        a, b = points[c] - points[c - 1], points[c + 1] - points[c]
+        expected = np.arctan2(np.linalg.norm(np.cross(a, b)), a @ b)
+        assert path.turn_at(c) == pytest.approx(expected, abs=1e-12)
+    assert path.turn_at(0) == path.turn_at(path.n_steps) == 0.0
+    straight = boomplan.line([0, 0, 0], [5, 0, 0])
+    assert all(straight.turn_at(c) == 0.0 for c in range(straight.n_steps + 1))

@@ -8,6 +8,7 @@ along the path. A :class:`TipPath` holds those target points in the world frame
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -97,10 +98,21 @@ class TipPath:
         directions of the sub-trajectories into and out of it (0 at the start and end)."""
         if not 0 < corner < self.n_steps:
             return 0.0
-        into = self.points[corner] - self.points[corner - 1]
-        out = self.points[corner + 1] - self.points[corner]
-        cosine = float(into @ out) / float(np.linalg.norm(into) * np.linalg.norm(out))
-        return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
+        return float(self._turns[corner])
+
+    @functools.cached_property
+    def _turns(self) -> np.ndarray:
+        """The turn at every point, rad, shape (N+1,), computed once for the whole path (a
+        planner asks at every vertex; a finely sampled curve has one per sub-trajectory)."""
+        turns = np.zeros(len(self.points))
+        if len(self.points) > 2:
+            steps = np.diff(self.points, axis=0)
+            into, out = steps[:-1], steps[1:]
+            scale = np.linalg.norm(into, axis=1) * np.linalg.norm(out, axis=1)
+            dot = np.einsum("ij,ij->i", into, out)
+            cosine = np.divide(dot, scale, out=np.ones_like(dot), where=scale > 0.0)
+            turns[1:-1] = np.arccos(np.clip(cosine, -1.0, 1.0))
+        return turns
 
     def turning_corners(self, min_turn: float) -> tuple[int, ...]:
         """The inner vertices (indices into ``points``) where the path turns by more

@@ -556,13 +556,23 @@ class WorkingSetPolicy:
                     events.append(self._lock_event(0, i))
         return events
 
+    def acts_at_corner(self, turn: float) -> bool:
+        """Whether :meth:`new_move` starts a new move at a vertex where the path turns by
+        ``turn`` rad; at any other vertex it does nothing (and a kernel run plans on
+        through it as through any point of a segment)."""
+        s = self.settings
+        return bool(
+            s.lock_directions
+            and s.corner_new_move
+            and s.directions is None
+            and turn > s.corner_angle
+        )
+
     def new_move(self, k: int, q: np.ndarray, next_target: np.ndarray, turn: float) -> list[Event]:
         """After sub-trajectory k, at a vertex where the path turns by ``turn`` rad: start
         a new move for the direction rule (``corner_new_move``, module docstring)."""
         s, state = self.settings, self.state
-        if not (s.lock_directions and s.corner_new_move and s.directions is None):
-            return []
-        if not turn > s.corner_angle:
+        if not self.acts_at_corner(turn):
             return []
         before = state.direction.copy()
         state.direction[:] = 0
@@ -922,6 +932,6 @@ _RUN_HOOKS = {
     name: getattr(WorkingSetPolicy, name)
     for name in (
         "begin_target", "build_problem", "end_target", "kernel_box", "_past_threshold",
-        "_stopped", "_stalled", "quiet_end_target",
+        "_stopped", "_stalled", "quiet_end_target", "new_move", "acts_at_corner",
     )
 }  # fmt: skip

@@ -15,6 +15,7 @@ This is Algorithm 1 of Liu et al. (2023) with the policy of the chosen method:
 
 from __future__ import annotations
 
+import bisect
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -488,13 +489,22 @@ class _PlanRun:
         """Plan k = 1…N as :meth:`plan_all` does, in runs of the compiled kernel
         (:mod:`boomplan.planning.kernel_run`); Python plans each target a run hands back."""
         n, newton = self.path.n_steps, self.newton
-        corners = sorted(self.inner_corners)
+        # A run hands back at the vertices where the policy may start a new move, not at
+        # the others (a polyline sampled finely, a spiral, turns a little at every one).
+        acts = getattr(runner.policy, "acts_at_corner", None)
+        corners = sorted(
+            c for c in self.inner_corners if acts is None or acts(self.path.turn_at(c))
+        )
         k = 1
         while k <= n:
             self.k = k
-            corner = next((c for c in corners if c >= k), -1)
+            following = bisect.bisect_left(corners, k)  # the next such vertex at or after k
+            corner = corners[following] if following < len(corners) else -1
+            # The targets up to that vertex only: a run never plans past it, and the
+            # kernel copies what it is given (the whole rest of a long path, per run).
+            last = corner if corner > 0 else n
             run = runner.run(
-                k, self.q, self.path.points[k:], corner - k if corner > 0 else -1,
+                k, self.q, self.path.points[k : last + 1], corner - k if corner > 0 else -1,
                 newton.tolerance, newton.max_iterations, newton.max_step,
             )  # fmt: skip
             self._commit_run(k, run)
