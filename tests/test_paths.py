@@ -85,3 +85,17 @@ def test_turns_at_every_vertex_of_a_random_polyline():
     assert path.turn_at(0) == path.turn_at(path.n_steps) == 0.0
     straight = boomplan.line([0, 0, 0], [5, 0, 0])
     assert all(straight.turn_at(c) == 0.0 for c in range(straight.n_steps + 1))
+
+
+def test_lengths_and_distances_are_computed_once_and_read_only():
+    """A plan reads them after every sub-trajectory: one computation per path, shared,
+    so read-only (writing into one would change the path's figures for every reader)."""
+    points = np.array([[0.0, 0, 0], [3.0, 4.0, 0], [3.0, 4.0, 12.0]])
+    path = boomplan.polyline(points, step=1.0)
+    assert path.length == pytest.approx(5.0 + 12.0)
+    assert path.distance[-1] == pytest.approx(17.0) and path.distance[0] == 0.0
+    np.testing.assert_allclose(np.diff(path.distance), path.step_lengths)
+    assert path.distance is path.distance and path.step_lengths is path.step_lengths
+    for array in (path.distance, path.step_lengths):
+        with pytest.raises(ValueError, match="read-only"):
+            array[0] = 1.0

@@ -96,3 +96,27 @@ def test_plan_target_plans_one_sub_trajectory_like_plan(boom, q_paper, straight)
     planned = plan_target(boom, policy, q_paper, path.points[1], 1, StepSolvers(make_step_solver()))
     assert planned.reached
     np.testing.assert_array_equal(planned.outcome.q, full.q[1])
+
+
+def test_partial_results_are_read_only_views_that_stay_put(boom, q_paper):
+    """The callback's partial q and tip are the rows so far, read-only (a callback cannot
+    edit the plan), and keep their values as the plan grows past its first buffer (a
+    200-step path: the row buffer is reallocated on the way); the final arrays are the
+    plan's own, writable."""
+    path = boomplan.line(boom.tip_position(q_paper), delta=[0.0, 0, -10.0], step=0.05)
+    kept = []
+
+    def callback(progress, partial):
+        assert not partial.q.flags.writeable and not partial.tip.flags.writeable
+        with pytest.raises(ValueError, match="read-only"):
+            partial.q[0, 0] = 0.0
+        kept.append((progress.k, partial.q, partial.q.copy(), partial.tip.copy()))
+
+    result = boomplan.plan(boom, q_paper, path, method="awni", callback=callback)
+    assert result.ok and path.n_steps == 200 and len(kept) == 200
+    for k, view, q_then, tip_then in kept:
+        assert view.tobytes() == q_then.tobytes()  # unchanged by the steps after k
+        assert q_then.tobytes() == result.q[: k + 1].tobytes()
+        assert tip_then.tobytes() == result.tip[: k + 1].tobytes()
+    assert result.q.flags.writeable and result.tip.flags.writeable
+    assert not np.shares_memory(result.q, kept[-1][1])

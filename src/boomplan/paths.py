@@ -80,18 +80,36 @@ class TipPath:
 
     @property
     def step_lengths(self) -> np.ndarray:
-        """Length of each sub-trajectory, m, shape (N,)."""
-        return np.linalg.norm(np.diff(self.points, axis=0), axis=1)
+        """Length of each sub-trajectory, m, shape (N,) (read-only)."""
+        return self._step_lengths
+
+    @functools.cached_property
+    def _step_lengths(self) -> np.ndarray:
+        # Once per path, as distance and length: a plan reads them after every step.
+        lengths = np.linalg.norm(np.diff(self.points, axis=0), axis=1)
+        lengths.flags.writeable = False
+        return lengths
 
     @property
     def length(self) -> float:
         """Total path length Z, m (the divisor of eq. (16))."""
+        return self._length
+
+    @functools.cached_property
+    def _length(self) -> float:
         return float(self.step_lengths.sum())
 
     @property
     def distance(self) -> np.ndarray:
-        """Path distance of every point from the start, m, shape (N+1,)."""
-        return np.concatenate([[0.0], np.cumsum(self.step_lengths)])
+        """Path distance of every point from the start, m, shape (N+1,) (read-only)."""
+        return self._distance
+
+    @functools.cached_property
+    def _distance(self) -> np.ndarray:
+        # Once per path: a plan's progress callback reads it after every sub-trajectory.
+        distance = np.concatenate([[0.0], np.cumsum(self.step_lengths)])
+        distance.flags.writeable = False
+        return distance
 
     def turn_at(self, corner: int) -> float:
         """Angle (rad, 0…π) by which the path turns at point ``corner``: between the

@@ -440,8 +440,8 @@ class _PlanRun:
         self.build = (
             policy.build_problem if field is None else field.constrain(policy.build_problem)
         )
-        self.trajectory = [q0]
-        self.tips = [boom.tip_position(q0)]
+        self.trajectory = _Rows(q0)
+        self.tips = _Rows(boom.tip_position(q0))
         self.records: list[SubTrajectory] = []
         self.events: list[Event] = []
         self.status = PlanStatus.COMPLETED
@@ -480,7 +480,9 @@ class _PlanRun:
                 time.perf_counter() - step_started,
                 time.perf_counter() - self.started,
             )
-            partial = self.result(PlanStatus.IN_PROGRESS, f"{k} of {self.path.n_steps} planned")
+            partial = self.result(
+                PlanStatus.IN_PROGRESS, f"{k} of {self.path.n_steps} planned", partial=True
+            )
             if callback(progress, partial) is False:
                 self.cancel(f"cancelled by the callback after {self.where(k)}", k)
                 return
@@ -618,7 +620,8 @@ class _PlanRun:
     def interrupted(self) -> None:
         """A KeyboardInterrupt: keep the whole sub-trajectories planned before it."""
         n = len(self.records)
-        del self.trajectory[n + 1 :], self.tips[n + 1 :]
+        self.trajectory.trim(n + 1)
+        self.tips.trim(n + 1)
         self.events = [e for e in self.events if e.step <= n]
         reset = getattr(self.solvers.primary, "reset", None)
         if callable(reset):  # a persistent solver may have been stopped mid-solve
@@ -626,7 +629,12 @@ class _PlanRun:
         k = min(n + 1, self.path.n_steps)
         self.cancel(f"cancelled by a KeyboardInterrupt during {self.where(k)}", k)
 
-    def result(self, status: PlanStatus | None = None, message: str | None = None) -> PlanResult:
+    def result(
+        self, status: PlanStatus | None = None, message: str | None = None, partial: bool = False
+    ) -> PlanResult:
+        """The plan so far. ``partial`` (for the progress callback, after every
+        sub-trajectory): ``q`` and ``tip`` are read-only views of the rows planned so far,
+        not copies, so that a long path's callbacks cost O(1) each, not O(k)."""
         settings = self.policy.settings
         return PlanResult(
             boom=self.boom,
@@ -634,8 +642,8 @@ class _PlanRun:
             method=settings.name,
             formulation=self.solvers.primary.formulation,
             solver=self.solvers.primary.name,
-            q=np.array(self.trajectory),
-            tip=np.array(self.tips),
+            q=self.trajectory.rows() if partial else self.trajectory.rows().copy(),
+            tip=self.tips.rows() if partial else self.tips.rows().copy(),
             steps=list(self.records),
             events=list(self.events),
             status=self.status if status is None else status,
@@ -650,6 +658,47 @@ class _PlanRun:
             },
             planning_time=time.perf_counter() - self.started,
         )
+
+
+class _Rows:
+    """Rows of a growing table (joint angles, rad, or tip positions, m), appended one or
+    many at a time into a buffer that doubles when full: amortised O(1) per row, and
+    the rows so far read as an array without copying them (:meth:`rows`)."""
+
+    def __init__(self, first: np.ndarray) -> None:
+        self._buffer = np.empty((64, np.size(first)))
+        self._buffer[0] = first
+        self._count = 1
+
+    def __len__(self) -> int:
+        return self._count
+
+    def _room(self, extra: int) -> None:
+        needed = self._count + extra
+        if needed > len(self._buffer):
+            grown = np.empty((max(needed, 2 * len(self._buffer)), self._buffer.shape[1]))
+            grown[: self._count] = self._buffer[: self._count]
+            self._buffer = grown  # earlier views keep the old buffer, whose rows stay put
+
+    def append(self, row: np.ndarray) -> None:
+        self._room(1)
+        self._buffer[self._count] = row
+        self._count += 1
+
+    def extend(self, rows: np.ndarray) -> None:
+        self._room(len(rows))
+        self._buffer[self._count : self._count + len(rows)] = rows
+        self._count += len(rows)
+
+    def trim(self, count: int) -> None:
+        """Keep the first ``count`` rows (only before the plan's result is taken)."""
+        self._count = min(self._count, count)
+
+    def rows(self) -> np.ndarray:
+        """The rows so far: a read-only view (rows are only ever added after it)."""
+        view = self._buffer[: self._count]
+        view.flags.writeable = False
+        return view
 
 
 def _scaling_events(k: int, outcome: TargetOutcome) -> list[Event]:
