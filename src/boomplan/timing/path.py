@@ -56,17 +56,21 @@ def fit_blends(
     """
     shrink = np.ones(max(len(s) - 2, 0))
     path = BlendedPath(s, q, shrink)
-    # The plan itself reached each point within its tolerance: only the blend's share counts.
-    planned = np.array(
-        [_distance(tip_position(x), p) for x, p in zip(q[1:-1], tips[1:-1], strict=True)]
-    )
+    # The plan itself reached each point within its tolerance: only the blend's share
+    # counts. Its distance ("planned", ≥ 0) matters only where the error exceeds the
+    # tolerance alone, so it is computed there, once (NaN: not yet).
+    planned = np.full(len(shrink), np.nan)
     check = np.arange(len(shrink))
     for _ in range(rounds):
         at_knots = path(path.s[1:-1][check], 0)
         error = np.array(
             [_distance(tip_position(x), tips[1 + k]) for x, k in zip(at_knots, check, strict=True)]
         )
-        check = check[error > WAYPOINT_TOLERANCE + planned[check]]
+        over = error > WAYPOINT_TOLERANCE
+        for k in check[over & np.isnan(planned[check])]:
+            planned[k] = _distance(tip_position(q[1 + k]), tips[1 + k])
+        over[over] = error[over] > WAYPOINT_TOLERANCE + planned[check[over]]
+        check = check[over]
         if len(check) == 0:
             break
         shrink[check] *= 0.5
