@@ -96,14 +96,15 @@ class MethodSpec:
 
 
 #: The methods of Tables 2 and 3: the paper's three in its closed form, WNI and
-#: AWNI as QPs (DAQP), and the baselines WLN, SNS and MinKE (not in the paper;
+#: AWNI as QPs (the default backend, DAQP called natively, as every plan here takes
+#: the package defaults), and the baselines WLN, SNS and MinKE (not in the paper;
 #: marked as such in the report). One line per method.
 TABLE_METHODS: tuple[MethodSpec, ...] = (
     MethodSpec("NI", "ni", "closed-form"),
     MethodSpec("WNI", "wni", "closed-form"),
     MethodSpec("AWNI", "awni", "closed-form"),
-    MethodSpec("WNI-QP", "wni", "qp", {"solver": "daqp"}),
-    MethodSpec("AWNI-QP", "awni", "qp", {"solver": "daqp"}),
+    MethodSpec("WNI-QP", "wni", "qp"),
+    MethodSpec("AWNI-QP", "awni", "qp"),
     # Algorithm 2 read literally: a joint is switched off as soon as it passes its threshold.
     MethodSpec("AWNI-switch", "awni", "closed-form", {"threshold_rule": "switch"}),
     # Baselines, not part of the paper (boomplan.methods.baselines):
