@@ -287,20 +287,36 @@ def _default_max(n_boom: int) -> float:
 def _fits(
     J: np.ndarray, e: np.ndarray, w: np.ndarray, lower: np.ndarray, upper: np.ndarray
 ) -> bool:
-    """A quick sufficient test that some step in the box reaches e: the box's midpoint on
-    pinned joints and the weighted least-norm step of the rest fall inside it."""
+    """A quick sufficient test that some step in the box reaches e (else the widening LP
+    decides, :func:`least_widening`): the box's midpoint on pinned joints and the weighted
+    least-norm step of the rest fall inside it (within ``_FIT_SLACK``); failing that, the
+    joints that leave the box are held at the bound they cross and the rest re-solved
+    (§4.2's saturation rule), pass by pass, until a step lies exactly inside the box.
+
+    Only the answer True/False is used, and a True is a point of the box that solves
+    J Δθ = e, so the LP (whose β ≤ 1 leaves the box as it is) is needed only where no
+    such point is found: it was called ~680 times per reproduction, always to find β ≤ 1.
+    """
     if np.any(lower > upper):
         return False
     free = upper - lower > 0.0
     step = np.where(free, 0.0, 0.5 * (lower + upper))
-    if np.count_nonzero(free) < J.shape[0]:
-        return False
-    try:
-        rest = e - J[:, ~free] @ step[~free]
-        step[free] = weighted_least_norm_step(J[:, free], rest, w[free])
-    except np.linalg.LinAlgError:
-        return False
-    return bool(np.all(step >= lower - _FIT_SLACK) and np.all(step <= upper + _FIT_SLACK))
+    slack = _FIT_SLACK
+    for _ in range(J.shape[1]):
+        if np.count_nonzero(free) < J.shape[0]:
+            return False
+        try:
+            rest = e - J[:, ~free] @ step[~free]
+            step[free] = weighted_least_norm_step(J[:, free], rest, w[free])
+        except np.linalg.LinAlgError:
+            return False
+        too_low, too_high = step < lower - slack, step > upper + slack
+        if not (np.any(too_low) or np.any(too_high)):
+            return True
+        step = np.where(too_low, lower, np.where(too_high, upper, step))
+        free &= ~(too_low | too_high)
+        slack = 0.0  # a held joint sits on its bound: the rest must be inside, exactly
+    return False
 
 
 def _bounds_list(lower: np.ndarray, upper: np.ndarray) -> list[tuple[float | None, float | None]]:

@@ -1,0 +1,73 @@
+"""awni-smooth's quick feasibility test (methods.smooth._fits) against the exact LP.
+
+``_fits`` decides whether the rate box needs the widening LP at all; a True must be a
+real point of the box solving J Δθ = e (else awni-smooth would skip a widening it needs),
+and it should find one wherever one is easy to find (else the LP runs for nothing)."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import linprog
+
+from boomplan.methods.smooth import _fits
+
+
+def _feasible(J, e, lower, upper) -> bool:
+    """Exact: some Δθ in [lower, upper] with J Δθ = e (HiGHS)."""
+    result = linprog(
+        np.zeros(J.shape[1]),
+        A_eq=J,
+        b_eq=e,
+        bounds=list(zip(lower, upper, strict=True)),
+        method="highs",
+    )
+    return result.status == 0
+
+
+def _problems(seed: int, count: int):
+    """Random boom-like step problems: a 3 × 7 Jacobian, a small target step, weights
+    1…6, and boxes from loose to tight (some joints pinned, some boxes excluding 0)."""
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        J = rng.normal(size=(3, 7)) * rng.uniform(1.0, 30.0, size=7)
+        e = rng.normal(size=3) * 0.05
+        w = rng.uniform(1.0, 6.0, size=7)
+        centre = rng.normal(size=7) * 0.002
+        half = rng.uniform(0.0, 0.01, size=7) * (rng.random(7) > 0.1)  # ~10 % pinned
+        yield J, e, w, centre - half, centre + half
+
+
+def test_a_fit_is_a_point_of_the_box_that_reaches_the_target():
+    found = feasible_boxes = 0
+    for J, e, w, lower, upper in _problems(seed=3, count=400):
+        feasible = _feasible(J, e, lower, upper)
+        feasible_boxes += feasible
+        if _fits(J, e, w, lower, upper):
+            assert feasible  # never a fit where no step exists
+            found += 1
+    # Here 305 of the 400 boxes hold a step; the weighted least-norm step alone (the
+    # test's first pass, all it did before the saturation passes) lies inside 93 of
+    # them; with the passes the test finds 293.
+    assert feasible_boxes > 250
+    assert found >= 0.8 * feasible_boxes
+
+
+def test_the_saturation_passes_find_what_the_first_pass_misses():
+    """A box where the least-norm step leaves it but holding that joint at its bound and
+    re-solving the rest lands inside: the first pass alone says no, the test says yes."""
+    J = np.array([[1.0, 1.0, 0.0, 0.0], [0.0, 1.0, 1.0, 0.0], [0.0, 0.0, 1.0, 1.0]])
+    e = np.array([1.0, 0.0, 0.0])
+    w = np.ones(4)
+    # Least-norm step: (0.75, 0.25, -0.25, 0.25); joint 2 may not go below -0.1.
+    lower = np.array([-2.0, -2.0, -0.1, -2.0])
+    upper = np.full(4, 2.0)
+    step = J.T @ np.linalg.solve(J @ J.T, e)
+    assert step[2] < lower[2]
+    assert _fits(J, e, w, lower, upper)
+    assert _feasible(J, e, lower, upper)
+    # Pinned the other way (joint 2 held at +0.5 and joint 3 at 0): no point exists.
+    lower2, upper2 = lower.copy(), upper.copy()
+    lower2[1] = upper2[1] = 3.0
+    lower2[3] = upper2[3] = 0.0
+    assert not _feasible(J, e, lower2, upper2)
+    assert not _fits(J, e, w, lower2, upper2)
