@@ -166,3 +166,16 @@ def test_unknown_tip_frame(tmp_path):
 def test_unknown_slew_joint():
     with pytest.raises(UnknownJointError, match="slew=None"):
         boomplan.load_boom(boomplan.bundled_urdf("pump_boom_6"), slew="turntable")
+
+
+def test_mass_matrix_columns_are_the_torques_of_unit_accelerations(boom):
+    """Every entry of M(q), the mirrored lower triangle included, against RNEA (another
+    Pinocchio algorithm): column i is τ(q, 0, e_i) − τ(q, 0, 0)."""
+    zero = np.zeros(boom.nq)
+    for q in random_configurations(boom, 5, seed=11):
+        M = boom.mass_matrix(q)
+        gravity = boom.joint_torques(q, zero, zero)
+        columns = np.column_stack(
+            [boom.joint_torques(q, zero, unit) - gravity for unit in np.eye(boom.nq)]
+        )
+        np.testing.assert_allclose(M, columns, rtol=1e-9, atol=1e-6 * np.abs(M).max())

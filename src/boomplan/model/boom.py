@@ -11,6 +11,7 @@ Units: metres, kilograms, seconds and radians. Degrees appear only in the
 
 from __future__ import annotations
 
+import functools
 import os
 import threading
 from collections.abc import Mapping, Sequence
@@ -41,6 +42,16 @@ __all__ = [
     "paper_boom",
     "second_boom",
 ]
+
+
+@functools.cache
+def _mirror_indices(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Flat indices of the strictly lower triangle of an n × n matrix and of the upper
+    entries they mirror ((i, j) ← (j, i)), once per size (np.tril_indices takes ~0.1 ms)."""
+    rows, cols = np.tril_indices(n, -1)
+    below, above = rows * n + cols, cols * n + rows
+    below.flags.writeable = above.flags.writeable = False
+    return below, above
 
 
 class BoomModel:
@@ -362,8 +373,14 @@ class BoomModel:
     # ---------------------------------------------------------------- dynamics
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space mass matrix M(q) from CRBA, kg·m², symmetric (nq, nq)."""
-        upper = pin.crba(self._model, self._data, self._joint_vector(q))
-        return np.triu(upper) + np.triu(upper, 1).T
+        # CRBA fills the upper triangle only; the lower is mirrored from it in place
+        # (two triu copies and a sum took ~10x as long: awni-smooth and E1 call this per
+        # sub-trajectory).
+        matrix = pin.crba(self._model, self._data, self._joint_vector(q)).copy()
+        below, above = _mirror_indices(self.nq)
+        flat = matrix.reshape(-1)  # a view: the copy is C-contiguous
+        flat[below] = flat[above]
+        return matrix
 
     def joint_torques(
         self, q: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
