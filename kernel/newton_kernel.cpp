@@ -15,6 +15,10 @@
 // divergence, the iteration cap) it answers DEFER and the Python reference path
 // redoes the target from its start, with its full diagnosis. Units: SI, radians.
 //
+// NewtonKernel.reach_smooth is reach() with awni-smooth's problems (boomplan.methods.smooth):
+// the rate box, its quick feasibility test (a box it cannot show feasible defers: Python's
+// widening LP decides) and the dense smoothness term H = λM + diag(w), f = −λM c.
+//
 // NewtonKernel.run plans a run of sub-trajectories with the same loop, doing between
 // them what boomplan.methods.paper.WorkingSetPolicy does (eq. (18) weights and boxes in
 // begin_target, the test whether end_target would act), until the policy has a decision
@@ -131,6 +135,19 @@ struct Box {
   Vector room_lower, room_upper, lower_free, upper_free, mask_lower, mask_upper;
   bool locked = false, held = false;
 };
+
+// awni-smooth's additions to one sub-trajectory's step problems (SmoothPolicy.build_problem,
+// boomplan.methods.smooth), from its second sub-trajectory on: the rate box
+// c ± rate, c = previous − (q − q_start) (RateLimit), intersected with the box above, and
+// with the smoothness term H = λM + diag(w), f = −λM c (`dense`; λM row-major, n × n).
+struct Smooth {
+  Vector previous, rate;
+  std::vector<double> inertia;
+  bool dense = false;
+};
+
+// SmoothPolicy's quick feasibility test (_FIT_SLACK of boomplan.methods.smooth), rad.
+constexpr double kFitSlack = 1e-12;
 
 enum Code { kReached = 0, kDefer = 1 };
 
@@ -344,9 +361,10 @@ class NewtonKernel {
 
   Outcome reach(const Vector& q_start, const Eigen::Vector3d& target, const Vector& weights,
                 const Box& box, const Vector& q_lower, const Vector& q_upper, double tolerance,
-                int max_iterations, double max_step, double max_condition, int mode) {
+                int max_iterations, double max_step, double max_condition, int mode,
+                const Smooth* smooth = nullptr) {
     Outcome out;
-    Vector q = q_start, lower(n_), upper(n_), step(n_);
+    Vector q = q_start, lower(n_), upper(n_), step(n_), centre(n_);
     Eigen::Vector3d tip;
     Eigen::MatrixXd J(3, n_);
     double first_residual = -1.0;
@@ -377,11 +395,17 @@ class NewtonKernel {
         return out;
       }
       bounds(q, q_start, box, lower, upper);
+      if (smooth != nullptr && !rate_box(q, q_start, *smooth, J, error, weights, lower, upper,
+                                         centre)) {
+        out.reason = "the rate box may need widening";  // Python's LP decides
+        return out;
+      }
       const auto started = std::chrono::steady_clock::now();
-      const char* why = mode == kWLN
-                            ? wln_step(J, error, weights, lower, upper, max_condition, step,
-                                       saturated)
-                            : solve_step(J, error, weights, lower, upper, max_condition, step);
+      const char* why =
+          mode == kWLN
+              ? wln_step(J, error, weights, lower, upper, max_condition, step, saturated)
+              : solve_step(J, error, weights, lower, upper, max_condition, step,
+                           smooth != nullptr && smooth->dense ? smooth : nullptr, centre);
       out.solve_time +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       if (why != nullptr) {
@@ -496,9 +520,30 @@ class NewtonKernel {
   // One checked step, or the reason to defer (nullptr: `step` holds the clipped step).
   const char* solve_step(const Eigen::MatrixXd& J, const Eigen::Vector3d& e, const Vector& w,
                          const Vector& lower, const Vector& upper, double max_condition,
-                         Vector& step) {
+                         Vector& step, const Smooth* dense = nullptr,
+                         const Vector& centre = Vector()) {
     if (!well_conditioned(J, lower, upper, max_condition)) return "possibly singular";
-    for (int i = 0; i < n_; ++i) H_[static_cast<size_t>(i * (n_ + 1))] = w[i];
+    // DAQPBackend sets DAQP up afresh when the problem's shape changes (a dense H with a
+    // linear term, or not): so does the kernel.
+    const bool is_dense = dense != nullptr;
+    if (is_dense != dense_) {
+      reset();
+      std::fill(H_.begin(), H_.end(), 0.0);
+      std::fill(f_.begin(), f_.end(), 0.0);
+      dense_ = is_dense;
+    }
+    if (is_dense) {
+      // H = λM + diag(w), f = −(λM c) (SmoothPolicy._smoothed).
+      std::copy(dense->inertia.begin(), dense->inertia.end(), H_.begin());
+      for (int i = 0; i < n_; ++i) {
+        H_[static_cast<size_t>(i * (n_ + 1))] += w[i];
+        double sum = 0.0;
+        for (int j = 0; j < n_; ++j) sum += dense->inertia[static_cast<size_t>(i * n_ + j)] * centre[j];
+        f_[static_cast<size_t>(i)] = -sum;
+      }
+    } else {
+      for (int i = 0; i < n_; ++i) H_[static_cast<size_t>(i * (n_ + 1))] = w[i];
+    }
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < n_; ++c) A_[static_cast<size_t>(r * n_ + c)] = J(r, c);
     for (int i = 0; i < n_; ++i) {
@@ -531,7 +576,7 @@ class NewtonKernel {
       return "step fails the checks";
     }
     step = x.cwiseMax(lower).cwiseMin(upper);
-    if (!stationary(J, w, lower, upper, step)) {
+    if (is_dense ? !stationary_dense(J, lower, upper, step) : !stationary(J, w, lower, upper, step)) {
       reset();
       return "stationarity not shown by DAQP's multipliers";
     }
@@ -612,6 +657,91 @@ class NewtonKernel {
     return inside <= tol2 * gradient.dot(gradient);  // NaN: false
   }
 
+  // check_solution's stationarity with a dense H and linear term f (StepProblem.
+  // stationarity_residual, which minimises over λ): DAQP's λ of J dθ = e bounds it from
+  // above, ‖(H dθ + f + Jᵀλ)_F‖ against ‖H dθ‖ + ‖f‖ (gradient_scale); shown within half
+  // the tolerance (a margin for rounding), else not shown (Python decides).
+  bool stationary_dense(const Eigen::MatrixXd& J, const Vector& lower, const Vector& upper,
+                        const Vector& step) const {
+    const Eigen::Map<const Eigen::Vector3d> lam(lam_.data() + n_);
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+        H(H_.data(), n_, n_);
+    const Eigen::Map<const Vector> f(f_.data(), n_);
+    const Vector quadratic = H * step;
+    const double scale = quadratic.norm() + f.norm();
+    const Vector remainder = quadratic + f + J.transpose() * lam;
+    double inside = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      if (step[i] > lower[i] + kActiveBoundTolerance && step[i] < upper[i] - kActiveBoundTolerance)
+        inside += remainder[i] * remainder[i];
+    }
+    const double tol = 0.5 * kOptimalityTolerance;
+    return std::isfinite(scale) && inside <= tol * tol * scale * scale;  // NaN: false
+  }
+
+  // SmoothPolicy.build_problem's rate box from its second sub-trajectory on: `lower` and
+  // `upper` (the hard bounds) intersected with c ± rate, `centre` c; false when the quick
+  // test (_fits) does not show a step in that box that reaches e (Python's widening decides).
+  bool rate_box(const Vector& q, const Vector& q_start, const Smooth& smooth,
+                const Eigen::MatrixXd& J, const Eigen::Vector3d& e, const Vector& w,
+                Vector& lower, Vector& upper, Vector& centre) {
+    for (int i = 0; i < n_; ++i) {
+      centre[i] = smooth.previous[i] - (q[i] - q_start[i]);
+      lower[i] = std::max(lower[i], centre[i] - smooth.rate[i]);
+      upper[i] = std::min(upper[i], centre[i] + smooth.rate[i]);
+    }
+    return fits(J, e, w, lower, upper);
+  }
+
+  // boomplan.methods.smooth._fits, step by step: the box's midpoint on pinned joints, the
+  // weighted least-norm step of the rest, joints that leave the box held at the bound they
+  // cross and the rest re-solved, pass by pass (slack kFitSlack on the first pass, 0 after).
+  bool fits(const Eigen::MatrixXd& J, const Eigen::Vector3d& e, const Vector& w,
+            const Vector& lower, const Vector& upper) {
+    for (int i = 0; i < n_; ++i)
+      if (lower[i] > upper[i]) return false;
+    std::vector<char>& free = fit_free_;
+    free.assign(static_cast<size_t>(n_), 0);
+    Vector& step = fit_step_;
+    step.resize(n_);
+    for (int i = 0; i < n_; ++i) {
+      free[i] = upper[i] - lower[i] > 0.0;
+      step[i] = free[i] ? 0.0 : 0.5 * (lower[i] + upper[i]);
+    }
+    double slack = kFitSlack;
+    for (int pass = 0; pass < n_; ++pass) {
+      int count = 0;
+      for (int i = 0; i < n_; ++i) count += free[i] ? 1 : 0;
+      if (count < 3) return false;
+      Eigen::Vector3d rest = e;
+      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+      for (int i = 0; i < n_; ++i) {
+        if (free[i])
+          A += J.col(i) * (J.col(i).transpose() / w[i]);
+        else
+          rest -= J.col(i) * step[i];
+      }
+      const Eigen::PartialPivLU<Eigen::Matrix3d> lu(A);
+      if (!(std::abs(lu.determinant()) > 0.0)) return false;  // singular: not fitting
+      const Eigen::Vector3d multipliers = lu.solve(rest);
+      if (!multipliers.allFinite()) return false;
+      for (int i = 0; i < n_; ++i)
+        if (free[i]) step[i] = J.col(i).dot(multipliers) / w[i];
+      bool outside = false;
+      for (int i = 0; i < n_; ++i) {
+        const bool too_low = step[i] < lower[i] - slack;
+        const bool too_high = step[i] > upper[i] + slack;
+        if (!(too_low || too_high)) continue;
+        outside = true;
+        step[i] = too_low ? lower[i] : upper[i];
+        free[i] = 0;
+      }
+      if (!outside) return true;
+      slack = 0.0;  // a held joint sits on its bound: the rest must be inside, exactly
+    }
+    return false;
+  }
+
   void fill_problem() {
     qp_.n = n_;
     qp_.m = n_ + 3;
@@ -654,7 +784,8 @@ class NewtonKernel {
   int update() {
     fill_problem();
     qp_.sense = has_solved_ ? work_->sense : sense_.data();
-    const int mask = DAQP_UPDATE_Rinv | DAQP_UPDATE_M | DAQP_UPDATE_d | DAQP_UPDATE_sense;
+    int mask = DAQP_UPDATE_Rinv | DAQP_UPDATE_M | DAQP_UPDATE_d | DAQP_UPDATE_sense;
+    if (dense_) mask |= DAQP_UPDATE_v;  // DAQPBackend passes its linear term f
     return daqp_update_ldp(mask, work_, &qp_);
   }
 
@@ -665,6 +796,9 @@ class NewtonKernel {
   std::vector<double> H_, f_, A_, bupper_, blower_, x_, lam_;
   std::vector<int> sense_;
   std::vector<char> free_;  // the closed form's free joints (a workspace, no allocation)
+  std::vector<char> fit_free_;  // fits()'s workspace
+  Vector fit_step_;
+  bool dense_ = false;  // the DAQP workspace holds a dense H with a linear term
   DAQPWorkspace* work_ = nullptr;
   DAQPProblem qp_{};
   bool has_model_ = false, has_solved_ = false;
@@ -792,6 +926,61 @@ NB_MODULE(_newton_kernel, m) {
           nb::arg("q_lower"), nb::arg("q_upper"), nb::arg("tolerance"),
           nb::arg("max_iterations"), nb::arg("max_step"), nb::arg("max_condition"),
           nb::arg("mode"))
+      .def(
+          "reach_smooth",
+          [](NewtonKernel& k, const Array1& q_start, const Array1& target, const Array1& weights,
+             const Array1& room_lower, const Array1& room_upper, const Array1& lower_free,
+             const Array1& upper_free, const Array1& mask_lower, const Array1& mask_upper,
+             bool locked, bool held, const Array1& previous, const Array1& rate,
+             const Array2& inertia, const Array1& q_lower, const Array1& q_upper,
+             double tolerance, int max_iterations, double max_step, double max_condition) {
+            // reach() with awni-smooth's rate box and smoothness term (struct Smooth);
+            // `inertia` λM (n × n), or 0 × 0 without the smoothness term.
+            const long n = k.nq();
+            const Vector qs = to_vector(q_start, "q_start", n);
+            const Eigen::Vector3d goal = to_vector(target, "target", 3);
+            const Vector w = to_vector(weights, "weights", n);
+            Box box;
+            box.room_lower = to_vector(room_lower, "room_lower", n);
+            box.room_upper = to_vector(room_upper, "room_upper", n);
+            box.lower_free = to_vector(lower_free, "lower_free", n);
+            box.upper_free = to_vector(upper_free, "upper_free", n);
+            box.mask_lower = to_vector(mask_lower, "mask_lower", n);
+            box.mask_upper = to_vector(mask_upper, "mask_upper", n);
+            box.locked = locked;
+            box.held = held;
+            Smooth smooth;
+            smooth.previous = to_vector(previous, "previous", n);
+            smooth.rate = to_vector(rate, "rate", n);
+            const size_t rows = inertia.shape(0), cols = inertia.shape(1);
+            if (rows != 0 || cols != 0) {
+              if (static_cast<long>(rows) != n || static_cast<long>(cols) != n)
+                throw std::invalid_argument("inertia: wrong shape");
+              smooth.inertia.assign(inertia.data(), inertia.data() + n * n);
+              smooth.dense = true;
+            }
+            const Vector lo = to_vector(q_lower, "q_lower", n);
+            const Vector up = to_vector(q_upper, "q_upper", n);
+            Outcome out;
+            {
+              nb::gil_scoped_release release;  // inputs copied: no Python object below
+              out = k.reach(qs, goal, w, box, lo, up, tolerance, max_iterations, max_step,
+                            max_condition, kQP, &smooth);
+            }
+            nb::object q = nb::none(), tip = nb::none();
+            if (out.code == kReached) {
+              q = nb::cast(to_numpy(out.q));
+              tip = nb::cast(to_numpy(out.tip));
+            }
+            return nb::make_tuple(out.code == kReached, q, out.iterations, out.residual, tip,
+                                  out.solve_time, out.reason, out.saturated);
+          },
+          nb::arg("q_start"), nb::arg("target"), nb::arg("weights"), nb::arg("room_lower"),
+          nb::arg("room_upper"), nb::arg("lower_free"), nb::arg("upper_free"),
+          nb::arg("mask_lower"), nb::arg("mask_upper"), nb::arg("locked"), nb::arg("held"),
+          nb::arg("previous"), nb::arg("rate"), nb::arg("inertia"), nb::arg("q_lower"),
+          nb::arg("q_upper"), nb::arg("tolerance"), nb::arg("max_iterations"),
+          nb::arg("max_step"), nb::arg("max_condition"))
       .def(
           "run",
           [](NewtonKernel& k, const RunPolicy& policy, const Array1& q0, const Array2& targets,

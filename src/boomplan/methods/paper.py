@@ -732,9 +732,14 @@ class WorkingSetPolicy:
         The kernel (:mod:`boomplan.planning.kernel`) computes the same bounds from
         these with the same operations. None when a subclass poses its problems otherwise.
         """
-        setup, fused = self._setup, self._fused
         if type(self).build_problem is not _BUILD_PROBLEM or "build_problem" in vars(self):
             return None  # overridden by a subclass, patched on the class or on this policy
+        return self._kernel_box_parts()
+
+    def _kernel_box_parts(self) -> KernelBox | None:
+        """:meth:`kernel_box`'s answer whoever poses the problems (a subclass that adds to
+        this box, :meth:`boomplan.methods.smooth.SmoothPolicy.kernel_smooth`), or None."""
+        setup, fused = self._setup, self._fused
         if setup is None or fused is None or setup.weights.ndim != 1:
             return None
         (lower_free, upper_free), (mask_lower, mask_upper) = fused

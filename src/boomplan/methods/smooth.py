@@ -46,20 +46,20 @@ the method takes the QP formulation only.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.limits import RateLimit, compose_bounds
-from boomplan.methods.paper import MethodSettings, WorkingSetPolicy, method_settings
+from boomplan.methods.paper import KernelBox, MethodSettings, WorkingSetPolicy, method_settings
 from boomplan.model.boom import BoomModel
 from boomplan.result import Event, EventKind
 from boomplan.solvers.closed_form import weighted_least_norm_step
 from boomplan.step.problem import StepProblem
 from boomplan.validation import positive_number
 
-__all__ = ["SmoothPolicy", "SmoothSettings", "smooth_settings"]
+__all__ = ["KernelSmooth", "SmoothPolicy", "SmoothSettings", "smooth_settings"]
 
 #: Relative margin on the least widening β, so that the QP's box is not degenerate.
 _WIDEN_MARGIN = 1e-6
@@ -136,6 +136,23 @@ def smooth_settings(method: Any = "awni-smooth", **options: Any) -> SmoothSettin
         own["acceleration"] = tuple(float(v) for v in values)
     settings = method_settings(base, **options)
     return replace(settings, **own)  # type: ignore[arg-type,return-value]
+
+
+class KernelSmooth(NamedTuple):
+    """What :meth:`SmoothPolicy.build_problem` poses at one sub-trajectory, for the kernel.
+
+    ``box``: AWNI's weights and hard bounds (:class:`~boomplan.methods.paper.KernelBox`).
+    ``rated``: from the second sub-trajectory on (k ≥ 2), the rate box c ± ``rate``
+    (rad), c = ``previous`` − (q − q_start), is intersected with them; ``inertia`` is
+    λM (1/(kg·m²) · kg·m², dimensionless per rad², (n, n)) when the smoothness term is
+    on (H = λM + diag(w), f = −λM c), else None. Without ``rated`` the problem is AWNI's.
+    """
+
+    box: KernelBox
+    rated: bool
+    previous: np.ndarray
+    rate: np.ndarray
+    inertia: np.ndarray | None
 
 
 class SmoothPolicy(WorkingSetPolicy):
@@ -230,6 +247,33 @@ class SmoothPolicy(WorkingSetPolicy):
             upper = np.maximum(np.minimum(hard.upper, wide.upper), lower)
         return self._smoothed(jacobian, error, lower, upper, centre)
 
+    def kernel_smooth(self) -> KernelSmooth | None:
+        """What :meth:`build_problem` poses at this sub-trajectory, for the compiled kernel
+        (:func:`boomplan.planning.kernel.kernel_reach`), or None where the kernel could not
+        reproduce it (a hook overridden by a subclass or patched on the class or the policy).
+
+        The kernel computes the rate box and the smoothness term from these with the
+        operations of :meth:`build_problem`; wherever the quick test :func:`_fits` does not
+        show the rate box feasible it defers, so the widening LP, its ``task_scaling``
+        events and AWNI's alternatives stay this class's.
+        """
+        if any(
+            getattr(type(self), name) is not original or name in vars(self)
+            for name, original in _KERNEL_HOOKS.items()
+        ):
+            return None
+        box = self._kernel_box_parts()
+        if box is None or self._setup is None:
+            return None
+        limits = self._setup.limits
+        if len(limits) != 3 or limits[0] is not self._room:  # not the box kernel_box describes
+            return None
+        rated = self._k >= 2
+        inertia = self._inertia if rated else None
+        if inertia is not None and inertia.shape != (self.boom.nq, self.boom.nq):
+            return None
+        return KernelSmooth(box, rated, self._previous, self.rate, inertia)
+
     def _smoothed(
         self,
         jacobian: np.ndarray,
@@ -276,6 +320,16 @@ class SmoothPolicy(WorkingSetPolicy):
     def _stopped(self, i: int | np.integer, motion: float, crossing_motion: float) -> bool:
         """Ramped down: its motion is within one rate step of zero (the mask then holds it)."""
         return abs(motion) <= self.rate[i]
+
+
+#: The hooks :meth:`SmoothPolicy.kernel_smooth`'s data stand for (None if one is overridden).
+_KERNEL_HOOKS = {
+    name: getattr(SmoothPolicy, name)
+    for name in (
+        "begin_target", "build_problem", "_smoothed", "kernel_smooth", "_kernel_box_parts",
+        "_physical_weights", "_box_limits",
+    )
+}  # fmt: skip
 
 
 def _default_max(n_boom: int) -> float:

@@ -193,8 +193,15 @@ def kernel_reach(
     those of :func:`~boomplan.planning.newton.reach_target`; ``policy`` must be
     the one whose ``build_problem`` is ``build``.
     """
+    if build != getattr(policy, "build_problem", None):
+        return None
+    kernel_smooth = getattr(policy, "kernel_smooth", None)
+    if kernel_smooth is not None:
+        return _smooth_reach(
+            boom, kernel_smooth, solver, q, target, tolerance, max_iterations, max_step
+        )
     kernel_box = getattr(policy, "kernel_box", None)
-    if kernel_box is None or build != getattr(policy, "build_problem", None):
+    if kernel_box is None:
         return None
     kernel, mode = kernel_workspace(solver, boom)
     if kernel is None:
@@ -222,3 +229,58 @@ def kernel_reach(
     return TargetOutcome(
         True, q_new, iterations, residual, StepStatus.SOLVED, "", solve_time, saturated, [], tip
     )
+
+
+def _smooth_reach(
+    boom: BoomModel,
+    kernel_smooth: Any,
+    solver: StepSolver,
+    q: np.ndarray,
+    target: np.ndarray,
+    tolerance: float,
+    max_iterations: int,
+    max_step: float,
+) -> TargetOutcome | None:
+    """:func:`kernel_reach` for awni-smooth (:meth:`~boomplan.methods.smooth.SmoothPolicy.
+    kernel_smooth`): the QP step only (daqp-native with boomplan's settings), AWNI's
+    problem before the third sub-trajectory, then the rate box and the smoothness term.
+    None where the kernel does not apply or deferred (a rate box its quick test cannot
+    show feasible among the reasons: Python's widening LP decides)."""
+    kernel, mode = kernel_workspace(solver, boom)
+    if kernel is None or _native is None or mode != _native.STEP_QP:
+        return None
+    if not hasattr(kernel, "reach_smooth"):
+        return None  # an extension built before the kernel had awni-smooth's step
+    smooth = kernel_smooth()
+    if smooth is None:
+        return None
+    box = smooth.box
+    claim = getattr(solver, "_claim", None)
+    if claim is not None:
+        claim()  # one plan at a time in a persistent solver (SolverInUseError otherwise)
+    try:
+        condition = float(getattr(solver, "max_condition", math.inf))
+        if not smooth.rated:
+            answer = kernel.reach(
+                q, target, *box, boom.lower, boom.upper, tolerance, max_iterations, max_step,
+                condition, mode,
+            )  # fmt: skip
+        else:
+            inertia = _NO_INERTIA if smooth.inertia is None else smooth.inertia
+            answer = kernel.reach_smooth(
+                q, target, *box, smooth.previous, smooth.rate, inertia, boom.lower,
+                boom.upper, tolerance, max_iterations, max_step, condition,
+            )  # fmt: skip
+    finally:
+        if claim is not None:
+            solver._in_use.release()  # type: ignore[attr-defined]
+    reached, q_new, iterations, residual, tip, solve_time = answer[:6]
+    if not reached:
+        return None
+    return TargetOutcome(
+        True, q_new, iterations, residual, StepStatus.SOLVED, "", solve_time, set(), [], tip
+    )
+
+
+#: reach_smooth's ``inertia`` without the smoothness term.
+_NO_INERTIA = np.zeros((0, 0))
