@@ -16,6 +16,12 @@ policy (weights, bounds, switching), events, diagnostics and callbacks;
 :mod:`boomplan.planning.kernel_run` also runs the policy's routine part in the kernel,
 planning runs of sub-trajectories with these same Newton loops.
 
+awni-smooth (:class:`~boomplan.methods.smooth.SmoothPolicy`, QP only) is planned per
+target (``NewtonKernel.reach_smooth``) from what
+:meth:`~boomplan.methods.smooth.SmoothPolicy.kernel_smooth` gives: AWNI's box, the rate
+box and the dense smoothness term; a rate box its quick test (``_fits``) cannot show
+feasible is deferred, so the widening LP and its events stay Python's.
+
 The kernel only handles the plain case: whenever anything is doubtful (a
 Jacobian that may be singular, DAQP finding nothing, a failed check, a step
 above ``max_step``, divergence, the iteration cap) it defers, and the Python path
