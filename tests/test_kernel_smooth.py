@@ -145,3 +145,19 @@ def test_a_patched_build_problem_keeps_the_python_path(boom, kernel_targets, mon
     _plan(boom, q0, line(boom.tip_position(q0), (0.0, 0.0, 1.0)), True)
     assert kernel_targets[0] == 0 and kernel_targets[1] > 0
     assert calls
+
+
+@pytest.mark.parametrize(
+    "options",
+    [{"physical_weights": "inertia"}, {"physical_weights": "gravity"}, {"smoothness": 0.0}],
+    ids=["inertia-weights", "gravity-weights", "no-smoothness"],
+)
+def test_options_match_python(boom, kernel_targets, options):
+    """physical_weights (in the weights the kernel is given) and ρ = 0 (the rate box
+    without the dense term) are planned by the kernel, as the Python path plans them."""
+    q0 = CASES[3].start(boom)
+    path = CASES[3].path(boom)
+    _same_plan(_plan(boom, q0, path, True, **options), _plan(boom, q0, path, False, **options))
+    planned, total = kernel_targets
+    # Inertia weights widen the rate box more often (78 of 101 targets the kernel's).
+    assert total > 0 and planned >= 0.6 * total, (planned, total)
