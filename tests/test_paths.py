@@ -99,3 +99,23 @@ def test_lengths_and_distances_are_computed_once_and_read_only():
     for array in (path.distance, path.step_lengths):
         with pytest.raises(ValueError, match="read-only"):
             array[0] = 1.0
+
+
+def test_a_pickled_path_stays_read_only_and_sends_no_caches():
+    """plan_many sends paths to its workers and plans (with their paths) back: unpickled
+    arrays are writeable, so without care a write into an unpickled path's points or
+    cached distances changed its length and distances for every later reader (a fresh
+    path refuses the write); the cached arrays also doubled the pickle of a 10 m line."""
+    import copy
+    import pickle
+
+    path = boomplan.line([0.0, 0.0, 0.0], [10.0, 0.0, 0.0])
+    bare = len(pickle.dumps(path))
+    assert path.length == pytest.approx(10.0) and path.turn_at(3) == 0.0  # caches built
+    assert len(pickle.dumps(path)) == bare
+    for other in (pickle.loads(pickle.dumps(path)), copy.deepcopy(path), copy.copy(path)):
+        for array in (other.points, other.distance, other.step_lengths):
+            with pytest.raises(ValueError, match="read-only"):
+                array[-1] = 0.0
+        assert other.length == pytest.approx(10.0) and other.distance[-1] == pytest.approx(10.0)
+        assert np.array_equal(other.points, path.points) and other.corners == path.corners
