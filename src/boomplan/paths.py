@@ -12,6 +12,7 @@ import functools
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -68,19 +69,19 @@ class TipPath:
         object.__setattr__(self, "points", points)
         object.__setattr__(self, "corners", corners)
 
-    def __getstate__(self) -> dict[str, object]:
+    def __getstate__(self) -> dict[str, Any]:
         """The fields only: the cached turns, lengths and distances (functools.
         cached_property, in the instance dict) are recomputed where they are read, so a
         path sent to a worker (plan_many) does not carry them."""
         return {"points": self.points, "corners": self.corners}
 
-    def __setstate__(self, state: dict[str, object]) -> None:
+    def __setstate__(self, state: dict[str, Any]) -> None:
         # Unpickled arrays are writeable: the points (and so the caches built from them,
         # shared by every reader) stay read-only, as __post_init__ made them.
         points = np.array(state["points"], dtype=float)
         points.flags.writeable = False
         object.__setattr__(self, "points", points)
-        object.__setattr__(self, "corners", tuple(state["corners"]))  # type: ignore[call-overload]
+        object.__setattr__(self, "corners", tuple(state["corners"]))
 
     @property
     def start(self) -> np.ndarray:
