@@ -120,3 +120,55 @@ def test_partial_results_are_read_only_views_that_stay_put(boom, q_paper):
         assert tip_then.tobytes() == result.tip[: k + 1].tobytes()
     assert result.q.flags.writeable and result.tip.flags.writeable
     assert not np.shares_memory(result.q, kept[-1][1])
+
+
+class _InterruptedRecords(list):
+    """The plan's records, with a Ctrl-C arriving right after the ``at``-th commit of
+    records (an append of one sub-trajectory or an extend by a kernel run's rows)."""
+
+    def __init__(self, at):
+        super().__init__()
+        self.at, self.commits = at, 0
+
+    def _commit(self):
+        self.commits += 1
+        if self.commits == self.at:
+            raise KeyboardInterrupt
+
+    def append(self, item):
+        super().append(item)
+        self._commit()
+
+    def extend(self, items):
+        super().extend(items)
+        self._commit()
+
+
+@pytest.mark.parametrize(("kernel", "at"), [("1", 1), ("1", 2), ("1", 3), ("0", 22), ("0", 40)])
+def test_an_interrupt_right_after_a_commit_keeps_whole_sub_trajectories(monkeypatch, kernel, at):
+    # Case 3 under AWNI's closed form saturates at most targets (events in the kernel
+    # runs' quiet rows too). The records are the commit point: before, a Ctrl-C right
+    # after them left q and tip a row short (plan_one) or the rows' saturation events
+    # out of the plan's events (a kernel run's rows).
+    from boomplan.paper.cases import CASES
+    from boomplan.planning import kernel as kernel_module
+    from boomplan.planning import planner
+
+    boom = boomplan.paper_boom()
+    q0, path = CASES[3].start(boom), CASES[3].path(boom)
+    monkeypatch.setenv(kernel_module.KERNEL_ENV, kernel)
+    full = boomplan.plan(boom, q0, path, "awni", "closed-form")
+    original = planner._PlanRun.__init__
+
+    def init(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        self.records = _InterruptedRecords(at)
+
+    monkeypatch.setattr(planner._PlanRun, "__init__", init)
+    result = boomplan.plan(boom, q0, path, "awni", "closed-form")
+    assert result.status == "cancelled" and "KeyboardInterrupt" in result.message
+    n = len(result.steps)
+    assert n >= 1 and len(result.q) == len(result.tip) == n + 1
+    np.testing.assert_array_equal(result.q, full.q[: n + 1])
+    assert result.events[:-1] == [e for e in full.events if e.step <= n]
+    assert any(s.events for s in result.steps)  # some recorded events to lose

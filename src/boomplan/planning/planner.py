@@ -541,13 +541,13 @@ class _PlanRun:
             )
             for j in range(quiet)
         ]
-        # The trajectory first: an interrupt trims it to the records (interrupted()).
+        # The records last: an interrupt trims the rest to them (interrupted()).
         self.trajectory.extend(run.q[:quiet])
         self.tips.extend(run.tip[:quiet])
         self.q = run.q[quiet - 1]
-        self.records.extend(records)
         for record in records:
             self.events.extend(record.events)
+        self.records.extend(records)
 
     def plan_one(
         self, k: int, reached: TargetOutcome | None = None, kernel_tried: bool = False
@@ -603,13 +603,14 @@ class _PlanRun:
             solve_time=outcome.solve_time,
             events=tuple(step_events + switch_events),
         )
-        # Committed together, so that an interrupt leaves whole sub-trajectories only.
-        self.records.append(record)
-        self.events.extend(record.events)
+        # The record last: an interrupt trims the rest to the records (interrupted()), so
+        # it leaves whole sub-trajectories only.
         self.trajectory.append(outcome.q)
         assert outcome.tip is not None  # a reached target has its tip
         self.tips.append(outcome.tip)  # computed by the Newton loop's last FK at q
         self.q = outcome.q
+        self.events.extend(record.events)
+        self.records.append(record)
         return True
 
     def _saturation_events(self, k: int, outcome: TargetOutcome) -> list[Event]:
