@@ -643,7 +643,8 @@ class _PlanRun:
     ) -> PlanResult:
         """The plan so far. ``partial`` (for the progress callback, after every
         sub-trajectory): ``q`` and ``tip`` are read-only views of the rows planned so far,
-        not copies, so that a long path's callbacks cost O(1) each, not O(k)."""
+        not copies (the lists of records and events are still copied, k pointers each:
+        a callback's cost grows with k, but no longer by k rows of arrays)."""
         settings = self.policy.settings
         return PlanResult(
             boom=self.boom,
