@@ -78,7 +78,7 @@ class TipPath:
     def __setstate__(self, state: dict[str, Any]) -> None:
         # Unpickled arrays are writeable: the points (and so the caches built from them,
         # shared by every reader) stay read-only, as __post_init__ made them.
-        points = np.array(state["points"], dtype=float)
+        points = np.asarray(state["points"], dtype=float)
         points.flags.writeable = False
         object.__setattr__(self, "points", points)
         object.__setattr__(self, "corners", tuple(state["corners"]))
