@@ -260,8 +260,7 @@ def sweep_batch(boom: boomplan.BoomModel, side: int) -> tuple[list[np.ndarray], 
 
 
 def plan_batch_alone(side: int) -> float:
-    """In a pool worker: plan the ``side`` sweep batch serially, s (the ceiling's
-    runs: two of these at once on the two workers share nothing but the machine)."""
+    """In a pool worker: plan the ``side`` sweep batch serially; its wall time, s."""
     boom = _worker_paper_boom()
     starts, paths = sweep_batch(boom, side)
     return timed(lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)])
@@ -280,13 +279,27 @@ _WORKER_BOOM: boomplan.BoomModel | None = None
 def batch_runs(
     pool: cf.ProcessPoolExecutor, boom: boomplan.BoomModel, starts: list, paths: list, side: int
 ) -> dict:
-    """The four timed runs of one batch: serial, plan_many on the warm pool, plan_many on
-    its own pool, and the ceiling (each worker plans the whole batch alone, at once)."""
+    """The timed runs of one batch, each returning its time, s: serial plans in this
+    process (after an untimed serial quarter, so that they never follow a pooled batch:
+    right after one the same plans ran ~8-25 % slower here, which would flatter the
+    pool), plan_many on the warm pool and on its own pool, and the two parts of the
+    ceiling, inside the workers: one worker planning the batch alone, and both planning
+    it at once (the slower of the two)."""
+
+    def serial() -> float:
+        [boomplan.plan(boom, q, p) for q, p in zip(starts[::4], paths[::4], strict=True)]
+        return timed(
+            lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)]
+        )
+
     return {
-        "serial": lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)],
-        "warm": lambda: boomplan.plan_many(boom, starts, paths, executor=pool, progress=False),
-        "cold": lambda: boomplan.plan_many(boom, starts, paths, progress=False),
-        "ceiling": lambda: list(pool.map(plan_batch_alone, [side, side])),
+        "serial": serial,
+        "warm": lambda: timed(
+            boomplan.plan_many, boom, starts, paths, executor=pool, progress=False
+        ),
+        "cold": lambda: timed(boomplan.plan_many, boom, starts, paths, progress=False),
+        "alone": lambda: pool.submit(plan_batch_alone, side).result(),
+        "both": lambda: max(pool.map(plan_batch_alone, [side, side])),
     }
 
 
@@ -294,19 +307,20 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
     """plan_many on 2 processes (a warm pool, and its own pool) against serial plans,
     and the machine's ceiling for the same work.
 
-    The ceiling: the two pool workers each plan the whole batch on their own, at once
-    (no task traffic, no results to send): 2 × serial / that wall time is the most two
-    processes can give over one on this machine. On the development VM (2 vCPUs) it
-    measured 1.44–1.76× in different runs, not 2×: two busy processes each run slower
-    than one alone (a pure-Python loop shows the same), so plan_many's ratio is quoted
-    beside it, with its share of it.
-    Serial, pooled and ceiling runs alternate within each round, and which goes first
-    alternates between rounds, so that the machine's drift weighs on all alike; the
+    The ceiling: two pool workers each plan the whole batch on their own, at once (no
+    task traffic, no results to send), against one worker planning it alone:
+    2 × alone / both is the most two processes give over one on this machine, the
+    contention of the two cores alone. On the development VM (2 vCPUs) it measured
+    1.4–1.8× in different runs, not 2×: two busy processes each run slower than one
+    alone (a pure-Python loop shows the same). plan_many's ratio is quoted beside it,
+    with its share of it. The kinds of run alternate within each round, and their order
+    reverses between rounds, so that the machine's drift weighs on all alike; the
     medians are quoted."""
     boom = boomplan.paper_boom()
     rows = [
         "| batch | plans | serial, s | warm pool, s | throughput | own pool (incl. "
-        "start-up), s | throughput | ceiling: 2 independent processes | warm pool / ceiling |",
+        "start-up), s | throughput | ceiling: 2 × alone / both (in the workers) | "
+        "warm pool / ceiling |",
         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     found = []
@@ -317,14 +331,14 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
                 raise SystemExit(f"speed.py: the {side}×{side} sweep batch has a failed plan")
             runs = batch_runs(pool, boom, starts, paths, side)
             runs["warm"]()  # the pool's workers build the boom
-            runs["ceiling"]()
+            runs["both"]()
             times: dict[str, list[float]] = {kind: [] for kind in runs}
             for r in range(max(1, rounds)):
                 order = list(runs) if r % 2 == 0 else list(reversed(runs))
                 for kind in order:
-                    times[kind].append(timed(runs[kind]))
-            s, w, c, two = (statistics.median(times[k]) for k in runs)
-            ceiling = 2 * s / two
+                    times[kind].append(runs[kind]())
+            s, w, c, alone, both = (statistics.median(times[k]) for k in runs)
+            ceiling = 2 * alone / both
             rows.append(
                 f"| {side}×{side} starts × 4 moves | {len(paths)} | {s:.3f} | {w:.3f} | "
                 f"{s / w:.2f}× | {c:.3f} | {s / c:.2f}× | {ceiling:.2f}× | "
@@ -337,8 +351,8 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
             verdict = (
                 f"\n\nplan_many on 2 processes, {n} plans (a 4×4 sweep): {ratio:.2f}× serial "
                 f"throughput (target ≥ 1.6×: {'met' if ratio >= 1.6 else 'MISSED'}); "
-                f"the machine's ceiling for the same work {ceiling:.2f}×"
-                + (" (below the target: not reachable here)" if ceiling < 1.6 else "")
+                f"two independent processes on this machine reach {ceiling:.2f}× on the "
+                "same work"
             )
     return (
         f"## {THROUGHPUT_SECTION}\n\nMedians of {max(1, rounds)} rounds, s per batch.\n\n"
