@@ -1,7 +1,7 @@
 """awni-smooth in the compiled kernel (NewtonKernel.reach_smooth) against the Python path.
 
 awni-smooth's step problems (boomplan.methods.smooth.SmoothPolicy.build_problem) add to
-AWNI's a rate box and, from the third sub-trajectory on, a dense smoothness term. The
+AWNI's, from the second sub-trajectory on, a rate box and a dense smoothness term. The
 kernel poses them per target and defers wherever the quick feasibility test does not
 show the rate box feasible (Python's widening LP decides). The reference is the Python
 path (BOOMPLAN_KERNEL=0): plans must agree to 1e-10 rad with the same statuses,
@@ -107,7 +107,7 @@ def test_limit_start_moves_match_python(boom, kernel_targets):
 
 def test_task_scaling_targets_defer_to_python(boom, monkeypatch):
     """A rate box the quick test cannot show feasible is Python's: with a tiny acceleration
-    limit every target from the third on needs the widening LP, and the kernel defers them
+    limit every target from the second on needs the widening LP, and the kernel defers them
     all; the plan (its task_scaling events) is the Python path's."""
     q0 = CASES[3].start(boom)
     path = line(boom.tip_position(q0), (0.0, 0.0, 2.0))

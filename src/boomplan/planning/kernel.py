@@ -249,7 +249,7 @@ def _smooth_reach(
 ) -> TargetOutcome | None:
     """:func:`kernel_reach` for awni-smooth (:meth:`~boomplan.methods.smooth.SmoothPolicy.
     kernel_smooth`): the QP step only (daqp-native with boomplan's settings), AWNI's
-    problem before the third sub-trajectory, then the rate box and the smoothness term.
+    problem at the first sub-trajectory, from the second the rate box and the smoothness term.
     None where the kernel does not apply or deferred (a rate box its quick test cannot
     show feasible among the reasons: Python's widening LP decides)."""
     kernel, mode = kernel_workspace(solver, boom)
