@@ -37,10 +37,12 @@ for the QP step only (see :func:`kernel_available`); without the compiled extens
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import threading
 import weakref
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -180,6 +182,21 @@ def kernel_workspace(solver: object, boom: BoomModel) -> tuple[Any, int]:
     return None, 0
 
 
+@contextlib.contextmanager
+def claimed(solver: object) -> Iterator[None]:
+    """Hold a persistent solver for one kernel call: one plan at a time per solver, as its
+    own solve does (SolverInUseError from ``_claim`` otherwise); other solvers: nothing."""
+    claim = getattr(solver, "_claim", None)
+    if claim is None:
+        yield
+        return
+    claim()
+    try:
+        yield
+    finally:
+        solver._in_use.release()  # type: ignore[attr-defined]
+
+
 def kernel_reach(
     boom: BoomModel,
     policy: object,
@@ -215,17 +232,11 @@ def kernel_reach(
     box = kernel_box()
     if box is None:
         return None
-    claim = getattr(solver, "_claim", None)
-    if claim is not None:
-        claim()  # one plan at a time in a persistent solver (SolverInUseError otherwise)
-    try:
+    with claimed(solver):
         answer = kernel.reach(
             q, target, *box, boom.lower, boom.upper, tolerance, max_iterations, max_step,
             float(getattr(solver, "max_condition", math.inf)), mode,
         )  # fmt: skip
-    finally:
-        if claim is not None:
-            solver._in_use.release()  # type: ignore[attr-defined]
     reached, q_new, iterations, residual, tip, solve_time = answer[:6]
     if not reached:
         return None
@@ -261,10 +272,7 @@ def _smooth_reach(
     if smooth is None:
         return None
     box = smooth.box
-    claim = getattr(solver, "_claim", None)
-    if claim is not None:
-        claim()  # one plan at a time in a persistent solver (SolverInUseError otherwise)
-    try:
+    with claimed(solver):
         condition = float(getattr(solver, "max_condition", math.inf))
         if not smooth.rated:
             answer = kernel.reach(
@@ -277,9 +285,6 @@ def _smooth_reach(
                 q, target, *box, smooth.previous, smooth.rate, inertia, boom.lower,
                 boom.upper, tolerance, max_iterations, max_step, condition,
             )  # fmt: skip
-    finally:
-        if claim is not None:
-            solver._in_use.release()  # type: ignore[attr-defined]
     reached, q_new, iterations, residual, tip, solve_time = answer[:6]
     if not reached:
         return None

@@ -33,7 +33,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from boomplan.model.boom import BoomModel
-from boomplan.planning.kernel import _native, kernel_workspace
+from boomplan.planning.kernel import _native, claimed, kernel_workspace
 from boomplan.planning.newton import ProblemBuilder, TargetOutcome
 from boomplan.step.problem import StepSolver, StepStatus
 
@@ -108,10 +108,7 @@ class KernelRunner:
         ``targets`` (m) while the policy takes no decision (module docstring); row
         ``policy_row`` (−1: none) ends at a corner, where Python's ``end_target`` runs."""
         state = self.policy.state
-        claim = getattr(self.solver, "_claim", None)
-        if claim is not None:
-            claim()  # one plan at a time in a persistent solver (SolverInUseError otherwise)
-        try:
+        with claimed(self.solver):
             answer = self._kernel.run(
                 self._native, _floats(q), _floats(targets), k0, policy_row,
                 np.ascontiguousarray(state.working, dtype=np.bool_),
@@ -121,9 +118,6 @@ class KernelRunner:
                 _floats(self.boom.upper), tolerance, max_iterations, max_step,
                 self._max_condition, self._mode,
             )  # fmt: skip
-        finally:
-            if claim is not None:
-                self.solver._in_use.release()  # type: ignore[attr-defined]
         end, qs, tips, weights, iterations, residual, solve_time = answer[:7]
         # An extension built before the kernel's saturation rule answers 7 items (its
         # closed form deferred every saturating step): no row has a saturated joint.
