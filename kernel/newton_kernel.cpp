@@ -806,6 +806,34 @@ class NewtonKernel {
 
 }  // namespace
 
+// The per-target box of reach() and reach_smooth() from their arguments (lengths checked).
+Box to_box(const Array1& room_lower, const Array1& room_upper, const Array1& lower_free,
+           const Array1& upper_free, const Array1& mask_lower, const Array1& mask_upper,
+           bool locked, bool held, long n) {
+  Box box;
+  box.room_lower = to_vector(room_lower, "room_lower", n);
+  box.room_upper = to_vector(room_upper, "room_upper", n);
+  box.lower_free = to_vector(lower_free, "lower_free", n);
+  box.upper_free = to_vector(upper_free, "upper_free", n);
+  box.mask_lower = to_vector(mask_lower, "mask_lower", n);
+  box.mask_upper = to_vector(mask_upper, "mask_upper", n);
+  box.locked = locked;
+  box.held = held;
+  return box;
+}
+
+// What reach() and reach_smooth() return to Python: (reached, q or None, iterations,
+// residual, tip or None, solve time, reason, saturated joints).
+nb::tuple reach_answer(const Outcome& out) {
+  nb::object q = nb::none(), tip = nb::none();
+  if (out.code == kReached) {
+    q = nb::cast(to_numpy(out.q));
+    tip = nb::cast(to_numpy(out.tip));
+  }
+  return nb::make_tuple(out.code == kReached, q, out.iterations, out.residual, tip,
+                        out.solve_time, out.reason, out.saturated);
+}
+
 NB_MODULE(_newton_kernel, m) {
   m.doc() = "boomplan's compiled Newton kernel (Pinocchio C++ kinematics + vendored DAQP).";
   m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
@@ -894,15 +922,8 @@ NB_MODULE(_newton_kernel, m) {
             const Vector qs = to_vector(q_start, "q_start", n);
             const Eigen::Vector3d goal = to_vector(target, "target", 3);
             const Vector w = to_vector(weights, "weights", n);
-            Box box;
-            box.room_lower = to_vector(room_lower, "room_lower", n);
-            box.room_upper = to_vector(room_upper, "room_upper", n);
-            box.lower_free = to_vector(lower_free, "lower_free", n);
-            box.upper_free = to_vector(upper_free, "upper_free", n);
-            box.mask_lower = to_vector(mask_lower, "mask_lower", n);
-            box.mask_upper = to_vector(mask_upper, "mask_upper", n);
-            box.locked = locked;
-            box.held = held;
+            const Box box = to_box(room_lower, room_upper, lower_free, upper_free, mask_lower,
+                                   mask_upper, locked, held, n);
             const Vector lo = to_vector(q_lower, "q_lower", n);
             const Vector up = to_vector(q_upper, "q_upper", n);
             Outcome out;
@@ -912,13 +933,7 @@ NB_MODULE(_newton_kernel, m) {
               out = k.reach(qs, goal, w, box, lo, up, tolerance, max_iterations, max_step,
                             max_condition, mode);
             }
-            nb::object q = nb::none(), tip = nb::none();
-            if (out.code == kReached) {
-              q = nb::cast(to_numpy(out.q));
-              tip = nb::cast(to_numpy(out.tip));
-            }
-            return nb::make_tuple(out.code == kReached, q, out.iterations, out.residual, tip,
-                                  out.solve_time, out.reason, out.saturated);
+            return reach_answer(out);
           },
           nb::arg("q_start"), nb::arg("target"), nb::arg("weights"), nb::arg("room_lower"),
           nb::arg("room_upper"), nb::arg("lower_free"), nb::arg("upper_free"),
@@ -940,15 +955,8 @@ NB_MODULE(_newton_kernel, m) {
             const Vector qs = to_vector(q_start, "q_start", n);
             const Eigen::Vector3d goal = to_vector(target, "target", 3);
             const Vector w = to_vector(weights, "weights", n);
-            Box box;
-            box.room_lower = to_vector(room_lower, "room_lower", n);
-            box.room_upper = to_vector(room_upper, "room_upper", n);
-            box.lower_free = to_vector(lower_free, "lower_free", n);
-            box.upper_free = to_vector(upper_free, "upper_free", n);
-            box.mask_lower = to_vector(mask_lower, "mask_lower", n);
-            box.mask_upper = to_vector(mask_upper, "mask_upper", n);
-            box.locked = locked;
-            box.held = held;
+            const Box box = to_box(room_lower, room_upper, lower_free, upper_free, mask_lower,
+                                   mask_upper, locked, held, n);
             Smooth smooth;
             smooth.previous = to_vector(previous, "previous", n);
             smooth.rate = to_vector(rate, "rate", n);
@@ -967,13 +975,7 @@ NB_MODULE(_newton_kernel, m) {
               out = k.reach(qs, goal, w, box, lo, up, tolerance, max_iterations, max_step,
                             max_condition, kQP, &smooth);
             }
-            nb::object q = nb::none(), tip = nb::none();
-            if (out.code == kReached) {
-              q = nb::cast(to_numpy(out.q));
-              tip = nb::cast(to_numpy(out.tip));
-            }
-            return nb::make_tuple(out.code == kReached, q, out.iterations, out.residual, tip,
-                                  out.solve_time, out.reason, out.saturated);
+            return reach_answer(out);
           },
           nb::arg("q_start"), nb::arg("target"), nb::arg("weights"), nb::arg("room_lower"),
           nb::arg("room_upper"), nb::arg("lower_free"), nb::arg("upper_free"),

@@ -237,6 +237,11 @@ def kernel_reach(
             q, target, *box, boom.lower, boom.upper, tolerance, max_iterations, max_step,
             float(getattr(solver, "max_condition", math.inf)), mode,
         )  # fmt: skip
+    return _outcome(answer)
+
+
+def _outcome(answer: tuple) -> TargetOutcome | None:
+    """The kernel's answer for one target as a TargetOutcome (None: it deferred)."""
     reached, q_new, iterations, residual, tip, solve_time = answer[:6]
     if not reached:
         return None
@@ -285,12 +290,7 @@ def _smooth_reach(
                 q, target, *box, smooth.previous, smooth.rate, inertia, boom.lower,
                 boom.upper, tolerance, max_iterations, max_step, condition,
             )  # fmt: skip
-    reached, q_new, iterations, residual, tip, solve_time = answer[:6]
-    if not reached:
-        return None
-    return TargetOutcome(
-        True, q_new, iterations, residual, StepStatus.SOLVED, "", solve_time, set(), [], tip
-    )
+    return _outcome(answer)
 
 
 #: reach_smooth's ``inertia`` without the smoothness term.
