@@ -693,22 +693,43 @@ class NewtonKernel {
     return fits(J, e, w, lower, upper);
   }
 
-  // boomplan.methods.smooth._fits, step by step: the box's midpoint on pinned joints, the
-  // weighted least-norm step of the rest, joints that leave the box held at the bound they
-  // cross and the rest re-solved, pass by pass (slack kFitSlack on the first pass, 0 after).
+  // boomplan.methods.smooth._fits, step by step: the box's midpoint on pinned joints and
+  // the weighted least-norm step of the rest (slack kFitSlack on the first pass), failing
+  // that the least-norm step from the box's midpoint in the box's own scale (weights
+  // 1/half-width², exact); each with the saturation passes of saturated_fit().
   bool fits(const Eigen::MatrixXd& J, const Eigen::Vector3d& e, const Vector& w,
             const Vector& lower, const Vector& upper) {
     for (int i = 0; i < n_; ++i)
       if (lower[i] > upper[i]) return false;
+    Vector& base = fit_base_;
+    Vector& scale = fit_scale_;
+    base.resize(n_);
+    scale.resize(n_);
+    for (int i = 0; i < n_; ++i) {
+      const bool free = upper[i] - lower[i] > 0.0;
+      base[i] = free ? 0.0 : 0.5 * (lower[i] + upper[i]);
+    }
+    if (saturated_fit(J, e, w, base, lower, upper, kFitSlack)) return true;
+    for (int i = 0; i < n_; ++i) {
+      const double half = 0.5 * (upper[i] - lower[i]);
+      base[i] = 0.5 * (lower[i] + upper[i]);
+      scale[i] = upper[i] - lower[i] > 0.0 ? 1.0 / (half * half) : 1.0;
+    }
+    return saturated_fit(J, e, scale, base, lower, upper, 0.0);
+  }
+
+  // smooth._saturated_fit: base + the w-weighted least-norm correction of the free joints
+  // (those whose box is wider than a point; the rest at base), joints that leave the box
+  // held at the bound they cross and the rest re-solved, pass by pass (slack on the first
+  // pass, 0 after); true when a pass lies inside the box.
+  bool saturated_fit(const Eigen::MatrixXd& J, const Eigen::Vector3d& e, const Vector& w,
+                     const Vector& base, const Vector& lower, const Vector& upper,
+                     double slack) {
     std::vector<char>& free = fit_free_;
     free.assign(static_cast<size_t>(n_), 0);
     Vector& step = fit_step_;
-    step.resize(n_);
-    for (int i = 0; i < n_; ++i) {
-      free[i] = upper[i] - lower[i] > 0.0;
-      step[i] = free[i] ? 0.0 : 0.5 * (lower[i] + upper[i]);
-    }
-    double slack = kFitSlack;
+    step = base;
+    for (int i = 0; i < n_; ++i) free[i] = upper[i] - lower[i] > 0.0;
     for (int pass = 0; pass < n_; ++pass) {
       int count = 0;
       for (int i = 0; i < n_; ++i) count += free[i] ? 1 : 0;
@@ -716,17 +737,19 @@ class NewtonKernel {
       Eigen::Vector3d rest = e;
       Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
       for (int i = 0; i < n_; ++i) {
-        if (free[i])
+        if (free[i]) {
           A += J.col(i) * (J.col(i).transpose() / w[i]);
-        else
+          rest -= J.col(i) * base[i];
+        } else {
           rest -= J.col(i) * step[i];
+        }
       }
       const Eigen::PartialPivLU<Eigen::Matrix3d> lu(A);
       if (!(std::abs(lu.determinant()) > 0.0)) return false;  // singular: not fitting
       const Eigen::Vector3d multipliers = lu.solve(rest);
       if (!multipliers.allFinite()) return false;
       for (int i = 0; i < n_; ++i)
-        if (free[i]) step[i] = J.col(i).dot(multipliers) / w[i];
+        if (free[i]) step[i] = base[i] + J.col(i).dot(multipliers) / w[i];
       bool outside = false;
       for (int i = 0; i < n_; ++i) {
         const bool too_low = step[i] < lower[i] - slack;
@@ -797,7 +820,7 @@ class NewtonKernel {
   std::vector<int> sense_;
   std::vector<char> free_;  // the closed form's free joints (a workspace, no allocation)
   std::vector<char> fit_free_;  // fits()'s workspace
-  Vector fit_step_;
+  Vector fit_step_, fit_base_, fit_scale_;  // fits()'s workspace
   bool dense_ = false;  // the DAQP workspace holds a dense H with a linear term
   DAQPWorkspace* work_ = nullptr;
   DAQPProblem qp_{};

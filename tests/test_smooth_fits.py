@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import linprog
 
-from boomplan.methods.smooth import _fits
+from boomplan.methods.smooth import _FIT_SLACK, _fits, _saturated_fit
 
 
 def _feasible(J, e, lower, upper) -> bool:
@@ -37,19 +37,50 @@ def _problems(seed: int, count: int):
         yield J, e, w, centre - half, centre + half
 
 
+def _first_candidate(J, e, w, lower, upper) -> bool:
+    """The test's first candidate alone (the weighted least-norm step with its passes)."""
+    free = upper - lower > 0.0
+    base = np.where(free, 0.0, 0.5 * (lower + upper))
+    return not np.any(lower > upper) and _saturated_fit(
+        J, e, w, base, free, lower, upper, _FIT_SLACK
+    )
+
+
 def test_a_fit_is_a_point_of_the_box_that_reaches_the_target():
-    found = feasible_boxes = 0
+    found = first = feasible_boxes = 0
     for J, e, w, lower, upper in _problems(seed=3, count=400):
         feasible = _feasible(J, e, lower, upper)
         feasible_boxes += feasible
         if _fits(J, e, w, lower, upper):
             assert feasible  # never a fit where no step exists
             found += 1
+        first += _first_candidate(J, e, w, lower, upper)
     # Here 305 of the 400 boxes hold a step; the weighted least-norm step alone (the
     # test's first pass, all it did before the saturation passes) lies inside 93 of
-    # them; with the passes the test finds 293.
+    # them; with the passes the first candidate finds 293, and with the second (the
+    # box's own scale from its midpoint) the test finds all 305.
     assert feasible_boxes > 250
-    assert found >= 0.8 * feasible_boxes
+    assert found >= 0.95 * feasible_boxes
+    assert found > first
+
+
+def test_tight_rate_boxes_fit_in_their_own_scale():
+    """awni-smooth's rate boxes are narrow (a few mrad) around the previous motion, with
+    AWNI's weights (1…6) far from the box's scale: the weighted step leaves such a box
+    where a point of it still reaches e. The second candidate finds those."""
+    rng = np.random.default_rng(11)
+    missed_by_first = 0
+    for _ in range(200):
+        J = rng.normal(size=(3, 7)) * rng.uniform(1.0, 30.0, size=7)
+        centre = rng.normal(size=7) * 0.01
+        half = rng.uniform(0.0005, 0.002, size=7)
+        inside = centre + rng.uniform(-0.9, 0.9, size=7) * half  # a point of the box
+        e = J @ inside
+        w = rng.choice([0.1, 1.0, 6.0], size=7)
+        lower, upper = centre - half, centre + half
+        assert _fits(J, e, w, lower, upper)
+        missed_by_first += not _first_candidate(J, e, w, lower, upper)
+    assert missed_by_first > 20  # the case the second candidate is for
 
 
 def test_the_saturation_passes_find_what_the_first_pass_misses():

@@ -342,26 +342,55 @@ def _fits(
     J: np.ndarray, e: np.ndarray, w: np.ndarray, lower: np.ndarray, upper: np.ndarray
 ) -> bool:
     """A quick sufficient test that some step in the box reaches e (else the widening LP
-    decides, :func:`least_widening`): the box's midpoint on pinned joints and the weighted
-    least-norm step of the rest fall inside it (within ``_FIT_SLACK``); failing that, the
-    joints that leave the box are held at the bound they cross and the rest re-solved
-    (§4.2's saturation rule), pass by pass, until a step lies exactly inside the box.
+    decides, :func:`least_widening`).
+
+    Two candidates, each refined by §4.2's saturation rule (the joints that leave the box
+    are held at the bound they cross and the rest re-solved, pass by pass, until a step
+    lies exactly inside the box; :func:`_saturated_fit`):
+
+    1. the box's midpoint on pinned joints and the weighted least-norm step of the rest
+       (within ``_FIT_SLACK`` on its first pass): the step AWNI's weights favour;
+    2. failing that, the least-norm step from the box's midpoint in the box's own scale
+       (the weights 1/half-width²), which the tight rate boxes of awni-smooth fit where
+       the first misses: every rate box of the 2026-12-16 reproduction whose first
+       candidate failed (83, all of LP widening β < 1).
 
     Only the answer True/False is used, and a True is a point of the box that solves
     J Δθ = e, so the LP (whose β ≤ 1 leaves the box as it is) is needed only where no
-    such point is found: it was called ~680 times per reproduction, always to find β ≤ 1.
+    such point is found.
     """
     if np.any(lower > upper):
         return False
     free = upper - lower > 0.0
-    step = np.where(free, 0.0, 0.5 * (lower + upper))
-    slack = _FIT_SLACK
+    midpoint = 0.5 * (lower + upper)
+    if _saturated_fit(J, e, w, np.where(free, 0.0, midpoint), free, lower, upper, _FIT_SLACK):
+        return True
+    half = 0.5 * (upper - lower)
+    scale = np.divide(1.0, half * half, out=np.ones_like(half), where=free)
+    return _saturated_fit(J, e, scale, midpoint, free, lower, upper, 0.0)
+
+
+def _saturated_fit(
+    J: np.ndarray,
+    e: np.ndarray,
+    w: np.ndarray,
+    base: np.ndarray,
+    free: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    slack: float,
+) -> bool:
+    """Whether base + the w-weighted least-norm correction of the ``free`` joints (the
+    rest at ``base``), with §4.2's saturation passes, lies in [lower, upper] (``slack`` on
+    the first pass, exact after) and solves J Δθ = e."""
+    free = free.copy()
+    step = base.copy()
     for _ in range(J.shape[1]):
         if np.count_nonzero(free) < J.shape[0]:
             return False
         try:
-            rest = e - J[:, ~free] @ step[~free]
-            step[free] = weighted_least_norm_step(J[:, free], rest, w[free])
+            rest = e - J @ np.where(free, base, step)
+            step[free] = base[free] + weighted_least_norm_step(J[:, free], rest, w[free])
         except np.linalg.LinAlgError:
             return False
         too_low, too_high = step < lower - slack, step > upper + slack
