@@ -34,7 +34,7 @@ import pinocchio as pin
 from boomplan.errors import InvalidInputError
 from boomplan.model.boom import BoomModel
 from boomplan.obstacles.shapes import HalfSpace, Obstacle, rotation_to_z
-from boomplan.solvers.qp import bounded_fit_residual
+from boomplan.solvers.qp import out_of_reach
 from boomplan.step.problem import StepProblem
 
 __all__ = [
@@ -300,7 +300,7 @@ class ClearanceField:
             return None
         problem, pairs = self.last_rows
         free = replace(problem, inequality_matrix=None, inequality_bound=None)
-        if bounded_fit_residual(free) > 1e-9:
+        if out_of_reach(free, 1e-9):
             return None
         assert problem.inequality_bound is not None
         return pairs[int(np.argmin(problem.inequality_bound))]

@@ -39,6 +39,7 @@ __all__ = [
     "bounded_fit_residual",
     "checked_qp_solve",
     "install_hint",
+    "out_of_reach",
 ]
 
 #: The default backend of the one-shot qpsolvers path (:class:`QPStepSolver` with no
@@ -210,7 +211,7 @@ def checked_qp_solve(
     The step is refused as singular before the backend is called when the free
     joints' Jacobian is too ill-conditioned; a backend that raises is a failure;
     one that reports no solution gets its infeasibility decided here
-    (:func:`bounded_fit_residual`), not taken from it; one that reports a
+    (:func:`out_of_reach`), not taken from it; one that reports a
     solution has it checked by :func:`boomplan.step.problem.check_solution`.
 
     Args:
@@ -255,7 +256,7 @@ def _infeasible_or_failed(
     infeasible when even the bound-respecting least-squares fit of JΔθ = e
     misses e (a tiny bounded least-squares problem, solved exactly).
     """
-    if bounded_fit_residual(problem) > INFEASIBLE_FIT_RESIDUAL:
+    if out_of_reach(problem):
         return StepSolution.failed(
             StepStatus.INFEASIBLE,
             solver,
@@ -293,6 +294,68 @@ def _rows_feasible(problem: StepProblem) -> bool:
         method="highs",
     )
     return bool(fit.status == 0)
+
+
+def out_of_reach(problem: StepProblem, threshold: float = INFEASIBLE_FIT_RESIDUAL) -> bool:
+    """Whether no step in the box reaches e: min ‖JΔθ − e‖ over lb ≤ Δθ ≤ ub > ``threshold``, m.
+
+    :func:`bounded_fit_residual` decides it exactly, but its solver (scipy.optimize)
+    costs ~0.6 s to import, once per process, at the first failed step. Most cases are
+    decided first by two certificates from one DAQP solve of the bounded least squares
+    (lightly regularised: ½‖JΔθ − e‖² + ½ε‖Δθ‖², ε = 1e-10 of JᵀJ's mean diagonal) at
+    Δθ̂, clipped into the box:
+
+    * the fit residual is at most ‖JΔθ̂ − e‖ (Δθ̂ is a point of the box): not out of
+      reach when that is within ``threshold``;
+    * it is at least yᵀe − max over the box of yᵀJΔθ for the unit y = (e − JΔθ̂)/‖·‖ (a
+      plane separating e from the box's image; the bound is tight at the exact fit):
+      out of reach when that is above ``threshold``.
+
+    Where neither decides (an infinite bound, DAQP failing, the fit within rounding of
+    ``threshold``), the exact fit does.
+    """
+    J, e, lower, upper = problem.jacobian, problem.error, problem.lower, problem.upper
+    bounds = _fit_bounds(J, e, lower, upper)
+    if bounds is not None:
+        most, least = bounds
+        if most <= threshold:
+            return False
+        if least > threshold:
+            return True
+    return bounded_fit_residual(problem) > threshold
+
+
+#: Regularisation of :func:`out_of_reach`'s DAQP fit, relative to JᵀJ's mean diagonal.
+_FIT_REGULARISATION = 1e-10
+
+
+def _fit_bounds(
+    J: np.ndarray, e: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> tuple[float, float] | None:
+    """(upper, lower) bounds on min ‖JΔθ − e‖ over the box, m, from one DAQP fit; None
+    where DAQP finds nothing or a bound of the box is infinite."""
+    import daqp  # a core dependency (the default backend's solver)
+
+    if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))) or np.any(lower > upper):
+        return None
+    n = J.shape[1]
+    normal = J.T @ J
+    normal[np.diag_indices(n)] += _FIT_REGULARISATION * float(np.trace(normal)) / n
+    x, _, flag, _ = daqp.solve(
+        normal, -(J.T @ e), np.zeros((0, n)), upper.copy(), lower.copy(),
+        np.zeros(n, dtype=np.intc),
+    )  # fmt: skip
+    if flag != 1 or not np.all(np.isfinite(x)):
+        return None
+    x = np.clip(x, lower, upper)
+    miss = e - J @ x
+    most = float(np.linalg.norm(miss))
+    if most == 0.0:
+        return 0.0, 0.0
+    c = J.T @ (miss / most)
+    # max over the box of cᵀΔθ, joint by joint (a joint with c_i = 0 adds nothing)
+    support = float(np.where(c > 0.0, c * upper, c * lower).sum())
+    return most, float(miss @ e) / most - support
 
 
 def bounded_fit_residual(problem: StepProblem) -> float:
