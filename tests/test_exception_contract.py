@@ -213,6 +213,11 @@ def valid_calls(
             [np.tile(q_paper, (3, 1)), np.zeros((3, 7)), np.zeros((3, 7))],
             {},
         ),
+        "BoomModel.mass_matrix_diagonals": (
+            boom.mass_matrix_diagonals,
+            [np.tile(q_paper, (3, 1))],
+            {},
+        ),
         "BoomModel.gravity_torques": (boom.gravity_torques, [q_paper], {}),
         "BoomModel.check_configuration": (boom.check_configuration, [q_paper], {}),
         "BoomModel.within_limits": (boom.within_limits, [q_paper], {}),

@@ -123,6 +123,17 @@ def test_torques_of_many_states_are_each_states_torques(boom):
         boom.joint_torques_many(q, v, np.full((5, 7), np.nan))
 
 
+def test_mass_diagonals_of_many_configurations_are_each_mass_matrix_diagonal(boom):
+    q = np.array(random_configurations(boom, 5, seed=4))
+    many = boom.mass_matrix_diagonals(q)
+    for k in range(5):  # the same CRBA, configuration by configuration
+        np.testing.assert_array_equal(many[k], np.diag(boom.mass_matrix(q[k])))
+    with pytest.raises(boomplan.InvalidInputError, match="q must have shape"):
+        boom.mass_matrix_diagonals(q[:, :3])
+    with pytest.raises(boomplan.InvalidInputError, match="q"):
+        boom.mass_matrix_diagonals(np.full((2, 7), np.inf))
+
+
 def test_degree_conversions(boom, q_paper):
     assert boom.to_degrees(q_paper)["boom4"] == pytest.approx(150.0)
     np.testing.assert_allclose(

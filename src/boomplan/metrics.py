@@ -205,13 +205,12 @@ def evaluate(
     E2 = float(mean_jerk.max())
 
     midpoints = 0.5 * (q[:-1] + q[1:])
-    composite_kinetic = np.empty_like(omega)
-    work = 0.0
+    composite_kinetic = 0.5 * boom.mass_matrix_diagonals(midpoints) * omega**2
     dq = np.diff(q, axis=0)
-    for t in range(m):
-        composite_kinetic[t] = 0.5 * np.diag(boom.mass_matrix(midpoints[t])) * omega[t] ** 2
-        tau = boom.joint_torques(midpoints[t], omega[t], alpha[t])
-        work += float(np.abs(tau * dq[t]).sum())
+    tau = boom.joint_torques_many(midpoints, omega, alpha)
+    work = 0.0
+    for row in np.abs(tau * dq).sum(axis=1):  # summed step by step, in order
+        work += float(row)
     E1_composite = float(np.abs(np.diff(composite_kinetic, axis=0, prepend=0.0)).sum() / Z)
 
     moving = np.abs(dq) > MOTION_EPSILON

@@ -394,6 +394,30 @@ class BoomModel:
         acceleration = self._joint_vector(acceleration, "acceleration")
         return pin.rnea(self._model, self._data, q, velocity, acceleration).copy()
 
+    def mass_matrix_diagonals(self, q: np.ndarray) -> np.ndarray:
+        """The diagonal of :meth:`mass_matrix` at K configurations: (K, nq) in, kg·m² (K, nq) out.
+
+        The same CRBA, row by row, with the argument checked once for all rows (E1 of
+        the composite inertias reads one per sub-trajectory).
+        """
+        (rows,) = self._state_rows(("q", q))
+        model, data = self._model, self._data
+        out = np.empty(rows.shape)
+        for k, x in enumerate(rows):
+            out[k] = pin.crba(model, data, x).diagonal()
+        return out
+
+    def _state_rows(self, *named: tuple[str, Any]) -> list[np.ndarray]:
+        """Finite (K, nq) float arrays of equal shape, one per (name, value), checked."""
+        rows = [finite_array(what, value) for what, value in named]
+        for (what, _), arr in zip(named, rows, strict=True):
+            if arr.ndim != 2 or arr.shape[1] != self.nq or arr.shape != rows[0].shape:
+                raise InvalidInputError(
+                    f"{what} must have shape (K, {self.nq}) like q (one row per state, "
+                    f"{', '.join(self.joint_names)}), got shape {arr.shape}"
+                )
+        return rows
+
     def joint_torques_many(
         self, q: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
     ) -> np.ndarray:
@@ -401,16 +425,7 @@ class BoomModel:
 
         The same RNEA, row by row, with the arguments checked once for all rows.
         """
-        rows = [
-            finite_array(what, value)
-            for what, value in (("q", q), ("velocity", velocity), ("acceleration", acceleration))
-        ]
-        for what, arr in zip(("q", "velocity", "acceleration"), rows, strict=True):
-            if arr.ndim != 2 or arr.shape[1] != self.nq or arr.shape != rows[0].shape:
-                raise InvalidInputError(
-                    f"{what} must have shape (K, {self.nq}) like q (one row per state, "
-                    f"{', '.join(self.joint_names)}), got shape {arr.shape}"
-                )
+        rows = self._state_rows(("q", q), ("velocity", velocity), ("acceleration", acceleration))
         model, data = self._model, self._data
         out = np.empty(rows[0].shape)
         for k, (x, v, a) in enumerate(zip(*rows, strict=True)):

@@ -61,7 +61,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from boomplan.methods.directions import preplan_move_directions
+from boomplan.methods.directions import preplan_move_directions, resolve_direction_rule
 from boomplan.methods.paper import DEFAULT_CORNER_ANGLE
 from boomplan.metrics import evaluate, motion_profile
 from boomplan.paper.cases import CASES
@@ -263,17 +263,42 @@ def _jerks(result: PlanResult, tip_speed: float) -> dict[str, float]:
 def _smooth_moves(repro: Reproduction, reading: tuple[str, str]) -> dict[str, dict[str, Any]]:
     """AWNI-smooth's jerk figures on :data:`SMOOTH_MOVES` under ``reading`` (the planner's
     own pre-plan for ``"pre-plan"``)."""
-    method, formulation = READING_METHODS["AWNI-smooth"]
     out = {}
     for name, (case, move) in SMOOTH_MOVES.items():
         q0 = CASES[case].start(repro.boom)
         path = line(repro.boom.tip_position(q0), move)
-        result = plan(
-            repro.boom, q0, path, method=method, formulation=formulation,
-            direction_rule=reading[0], boundary_rule=reading[1],
-        )  # fmt: skip
+        result = _plan_move(repro, "AWNI-smooth", reading, name, q0, path)
         out[name] = {"status": str(result.status), **_jerks(result, repro.tip_speed)}
     return out
+
+
+def _plan_move(
+    repro: Reproduction,
+    key: str,
+    reading: tuple[str, str],
+    move: object,
+    q0: np.ndarray,
+    path: Any,
+) -> PlanResult:
+    """Row ``key``'s plan of one unseen ``move`` (a name or an index) under ``reading``.
+
+    Under ``"pre-plan"`` the directions come from the planner's own rule
+    (:func:`~boomplan.methods.directions.resolve_direction_rule`, what :func:`plan` runs),
+    once per move and row: both pre-plan readings share the unlocked run, whose eq. (18)
+    boundary is the nearer limit under either boundary rule (:func:`_preplan`).
+    """
+    method, formulation = READING_METHODS[key]
+    options: dict[str, Any] = {"direction_rule": reading[0], "boundary_rule": reading[1]}
+    if reading[0] == "pre-plan":
+        cache: dict[tuple[str, object], Any] = repro.__dict__.setdefault("_move_preplans", {})
+        if (key, move) not in cache:
+            resolved = resolve_direction_rule(
+                plan, repro.boom, q0, path, method, options, formulation=formulation
+            )
+            cache[(key, move)] = resolved.get("move_directions")
+        if cache[(key, move)] is not None:
+            options["move_directions"] = cache[(key, move)]
+    return plan(repro.boom, q0, path, method=method, formulation=formulation, **options)
 
 
 def limit_start_moves(boom: Any) -> list[tuple[np.ndarray, Any]]:
@@ -296,16 +321,9 @@ def _limit_starts(repro: Reproduction, key: str, reading: tuple[str, str]) -> li
     """Indices of the :func:`limit_start_moves` that ``key`` completes under ``reading``."""
     cache: dict[int, Any] = repro.__dict__.setdefault("_limit_moves", {})
     moves = cache.setdefault(0, limit_start_moves(repro.boom))
-    method, formulation = READING_METHODS[key]
-    done = []
-    for i, (q0, path) in enumerate(moves):
-        result = plan(
-            repro.boom, q0, path, method=method, formulation=formulation,
-            direction_rule=reading[0], boundary_rule=reading[1],
-        )  # fmt: skip
-        if result.ok:
-            done.append(i)
-    return done
+    return [
+        i for i, (q0, path) in enumerate(moves) if _plan_move(repro, key, reading, i, q0, path).ok
+    ]
 
 
 def _mark_limit_starts(readings: list[dict[str, Any]], key: str) -> None:
