@@ -93,3 +93,18 @@ def test_a_failed_qp_step_needs_no_scipy_optimize():
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"
+
+
+def test_the_reproduction_needs_no_scipy_optimize():
+    """The whole reproduction (its failed QP steps, awni-smooth's rate boxes, the report's
+    E2 bound) runs without importing scipy.optimize, whose import costs ~0.6 s CPU:
+    issue 14 counts it in the reproduction's 5 s."""
+    script = (
+        "import sys\n"
+        "from boomplan.paper.experiments import reproduce\n"
+        "reproduce(figures=False)\n"
+        "print(sorted(m for m in sys.modules if m.startswith('scipy.optimize'))[:3])\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"

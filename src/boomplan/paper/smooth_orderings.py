@@ -14,10 +14,11 @@ set of joints (AWNI's initial working set: the slew and boom3–boom6):
 (from rest, Δt_k = ℓ_k / v; with equal chords j_2 = (Δθ_2 − 2Δθ_1) / Δt³), and the
 least value of max_i (|j_i,1| + |j_i,2|) over steps with
 J Δθ_1 = e_1 and J Δθ_2 = e_2 that move only those joints is a linear programme
-(HiGHS). To first order: J is taken at the start pose for both sub-trajectories and
-e_k is the k-th chord of the path (the planner's Newton steps solve the nonlinear
-problem, whose motions differ from these by O(‖e‖²)). When the bound exceeds WNI's E2,
-no such planner can have E2 below WNI's, whatever its weights or ramps.
+(DAQP, :mod:`boomplan.solvers.lp`). To first order: J is taken at the start pose for
+both sub-trajectories and e_k is the k-th chord of the path (the planner's Newton
+steps solve the nonlinear problem, whose motions differ from these by O(‖e‖²)). When
+the bound exceeds WNI's E2, no such planner can have E2 below WNI's, whatever its
+weights or ramps.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ import numpy as np
 from boomplan.metrics import DEFAULT_TIP_SPEED
 from boomplan.model.boom import BoomModel
 from boomplan.paths import TipPath
+from boomplan.solvers.lp import linear_programme
 
 if TYPE_CHECKING:
     from boomplan.paper.experiments import Reproduction
@@ -77,21 +79,16 @@ def start_jerk_bound(
     blocks.append(np.hstack([zero, zero, eye, eye, -np.ones((n, 1))]))  # u + v ≤ t
     equalities = np.zeros((6, size))
     equalities[:3, :n], equalities[3:, n : 2 * n] = J, J
-    still = [(0.0, 0.0) if i not in moving else (None, None) for i in range(n)]
-    from scipy.optimize import linprog  # on use: it sets a warnings filter
-
-    result = linprog(
-        np.eye(size)[-1],
-        A_ub=np.vstack(blocks),
-        b_ub=np.zeros(5 * n),
-        A_eq=equalities,
-        b_eq=np.concatenate([e1, e2]),
-        bounds=[*still, *still, *[(0.0, None)] * (2 * n + 1)],
-        method="highs",
-    )
-    if result.status != 0:
+    free = np.array([i in moving for i in range(n)])
+    lower = np.concatenate([np.where(free, -np.inf, 0.0)] * 2 + [np.zeros(2 * n + 1)])
+    upper = np.concatenate([np.where(free, np.inf, 0.0)] * 2 + [np.full(2 * n + 1, np.inf)])
+    x = linear_programme(
+        np.eye(size)[-1], np.vstack(blocks), np.zeros(5 * n), equalities,
+        np.concatenate([e1, e2]), lower, upper,
+    )  # fmt: skip
+    if x is None:
         return float("nan")
-    return float(result.x[-1]) / len(path.step_lengths)
+    return float(x[-1]) / len(path.step_lengths)
 
 
 def orderings(cases: dict[str, dict[str, Any]]) -> dict[str, Any]:
