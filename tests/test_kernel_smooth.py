@@ -91,8 +91,9 @@ def test_cases_and_unseen_moves_match_python(boom, kernel_targets, reading):
         reference = _plan(boom, q0, path, False, **options)
         _same_plan(fast, reference)
     planned, total = kernel_targets
-    # The kernel planned most targets (the old code planned none of awni-smooth's).
-    assert total > 0 and planned >= 0.8 * total, (planned, total)
+    # The kernel planned them all here since _fits' second candidate (the rate box in its
+    # own scale); before it, 80-97 % (the rest waited for the widening LP to find β < 1).
+    assert total > 0 and planned >= 0.98 * total, (planned, total)
 
 
 def test_limit_start_moves_match_python(boom, kernel_targets):
@@ -102,7 +103,7 @@ def test_limit_start_moves_match_python(boom, kernel_targets):
         reference = _plan(boom, q0, path, False)
         _same_plan(fast, reference)
     planned, total = kernel_targets
-    assert planned > 0.5 * total, (planned, total)
+    assert planned > 0.85 * total, (planned, total)  # here 176 of 190
 
 
 def test_task_scaling_targets_defer_to_python(boom, monkeypatch):
@@ -159,5 +160,6 @@ def test_options_match_python(boom, kernel_targets, options):
     path = CASES[3].path(boom)
     _same_plan(_plan(boom, q0, path, True, **options), _plan(boom, q0, path, False, **options))
     planned, total = kernel_targets
-    # Inertia weights widen the rate box more often (78 of 101 targets the kernel's).
-    assert total > 0 and planned >= 0.6 * total, (planned, total)
+    # Inertia weights made the first candidate of _fits miss more often (the kernel
+    # planned 78 of 101 targets before the second candidate, now 99).
+    assert total > 0 and planned >= 0.9 * total, (planned, total)
