@@ -7,6 +7,7 @@ import pytest
 
 import boomplan
 from boomplan.errors import InvalidInputError
+from boomplan.planning import planner
 from boomplan.solvers.registry import make_step_solver
 
 
@@ -122,7 +123,7 @@ def test_partial_results_are_read_only_views_that_stay_put(boom, q_paper):
     assert not np.shares_memory(result.q, kept[-1][1])
 
 
-class _InterruptedRecords(list):
+class _InterruptedRecords(planner._Records):
     """The plan's records, with a Ctrl-C arriving right after the ``at``-th commit of
     records (an append of one sub-trajectory or an extend by a kernel run's rows)."""
 
@@ -152,7 +153,6 @@ def test_an_interrupt_right_after_a_commit_keeps_whole_sub_trajectories(monkeypa
     # out of the plan's events (a kernel run's rows).
     from boomplan.paper.cases import CASES
     from boomplan.planning import kernel as kernel_module
-    from boomplan.planning import planner
 
     boom = boomplan.paper_boom()
     q0, path = CASES[3].start(boom), CASES[3].path(boom)

@@ -137,3 +137,48 @@ def test_plans_are_deterministic(boom):
     a = boomplan.plan(boom, case.start(boom), case.path(boom), method="awni")
     b = boomplan.plan(boom, case.start(boom), case.path(boom), method="awni")
     assert np.array_equal(a.q, b.q)
+
+
+def test_records_of_kernel_runs_are_columns_until_read(monkeypatch, caplog):
+    """A plan whose kernel runs planned most targets keeps those records as columns
+    (building ~100 SubTrajectory objects cost a tenth of the plan) and builds them when
+    ``steps`` is first read: the same records as the Python path's, in order, with
+    Python ints and floats, and the run's rows and the Python path's targets in between
+    (case 3's AWNI-QP switches working sets: both kinds of record). Logging the plan
+    (INFO) does not build them either."""
+    import logging
+
+    from boomplan.paper.cases import CASES
+    from boomplan.planning import kernel as kernel_module
+    from boomplan.result import SubTrajectory
+
+    if not kernel_module.kernel_available():
+        pytest.skip("the compiled kernel is not built")
+    boom = boomplan.paper_boom()
+    q0, path = CASES[3].start(boom), CASES[3].path(boom)
+    caplog.set_level(logging.INFO, logger="boomplan")
+    fast = boomplan.plan(boom, q0, path, "awni", "qp")
+    assert "steps" not in vars(fast)  # columns, not objects
+    assert "completed after 100 of 100" in caplog.text
+    iterations, residuals = fast.iterations, fast.residuals  # read from the columns
+    monkeypatch.setenv(kernel_module.KERNEL_ENV, "0")
+    reference = boomplan.plan(boom, q0, path, "awni", "qp")
+    assert "steps" in vars(reference)  # the Python path's records are objects already
+    steps = fast.steps
+    assert len(steps) == len(reference.steps) == path.n_steps
+    for k, (mine, theirs) in enumerate(zip(steps, reference.steps, strict=True), start=1):
+        assert isinstance(mine, SubTrajectory)
+        assert mine.index == theirs.index == k and type(mine.index) is int
+        assert type(mine.iterations) is int and mine.iterations == theirs.iterations
+        assert type(mine.residual) is float
+        np.testing.assert_array_equal(mine.target, path.points[k])
+        assert mine.working == theirs.working
+        np.testing.assert_allclose(mine.weights, theirs.weights, rtol=1e-12)
+        assert mine.solver_status == theirs.solver_status
+        assert mine.events == theirs.events
+    np.testing.assert_array_equal(iterations, [s.iterations for s in steps])
+    np.testing.assert_array_equal(residuals, [s.residual for s in steps])
+    np.testing.assert_allclose(residuals, reference.residuals, rtol=1e-6, atol=1e-12)
+    # A completed plan's events: the start's (step 0), then each record's, in order.
+    assert fast.ok
+    assert [e for s in steps for e in s.events] == [e for e in fast.events if e.step >= 1]

@@ -64,7 +64,7 @@ def log_plan(result: PlanResult) -> None:
         result.method,
         name,
         result.status.value,
-        len(result.steps),
+        result.completed_steps,
         result.path.n_steps,
         result.planning_time,
         result.message,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -14,7 +14,7 @@ from boomplan.step.problem import StepStatus
 if TYPE_CHECKING:
     from boomplan.model.boom import BoomModel
 
-__all__ = ["Event", "EventKind", "PlanResult", "PlanStatus", "SubTrajectory"]
+__all__ = ["Event", "EventKind", "PlanResult", "PlanStatus", "StepColumns", "SubTrajectory"]
 
 
 class PlanStatus(StrEnum):
@@ -152,7 +152,7 @@ class PlanResult:
         state = dict(self.__dict__)
         if "steps" in state:
             state.pop(_COLUMNS, None)
-            state[_COLUMNS] = _step_columns(state.pop("steps"))
+            state[_COLUMNS] = step_columns(state.pop("steps"))
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -162,7 +162,8 @@ class PlanResult:
         self.__dict__.update(state)
 
     def __getattr__(self, name: str) -> Any:
-        """``steps`` of an unpickled plan: equal records rebuilt from the columns once."""
+        """``steps`` of a plan holding its records as columns (unpickled, or planned by the
+        kernel's runs): equal records built from the columns once."""
         if name != "steps":
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
         attributes = self.__dict__
@@ -171,7 +172,7 @@ class PlanResult:
             if "steps" in attributes:  # another thread built them meanwhile
                 return attributes["steps"]
             raise AttributeError(f"{type(self).__name__!r} object has no attribute 'steps'")
-        steps = attributes.setdefault("steps", _steps_from_columns(columns))
+        steps = attributes.setdefault("steps", steps_from_columns(columns))
         attributes.pop(_COLUMNS, None)  # after "steps" is set: see the check above
         return steps
 
@@ -212,12 +213,27 @@ class PlanResult:
     @property
     def iterations(self) -> np.ndarray:
         """Newton iterations per reached sub-trajectory, shape (M,)."""
+        column = self._column("iterations")
+        if column is not None:
+            return column.astype(int)
         return np.array([s.iterations for s in self.steps], dtype=int)
 
     @property
     def residuals(self) -> np.ndarray:
         """Final tip error per reached sub-trajectory, m, shape (M,)."""
+        column = self._column("residual")
+        if column is not None:
+            return column.astype(float)
         return np.array([s.residual for s in self.steps])
+
+    def _column(self, name: str) -> np.ndarray | None:
+        """A field of the records, while they are still columns (else None: read steps)."""
+        columns = self.__dict__.get(_COLUMNS)
+        if columns is None:
+            return None
+        if not columns:  # no record
+            return np.zeros(0)
+        return getattr(StepColumns(*columns), name)
 
     def events_of(self, kind: EventKind | str) -> list[Event]:
         """Events of one kind."""
@@ -247,11 +263,43 @@ class PlanResult:
         }
 
 
-def _step_columns(steps: list[SubTrajectory]) -> tuple[Any, ...]:
-    """The records' fields as arrays and lists (see PlanResult.__getstate__)."""
+class StepColumns(NamedTuple):
+    """The fields of a plan's sub-trajectory records as columns, one row per record
+    (:class:`SubTrajectory`'s fields, in order): how a plan travels (pickled) and how the
+    planner keeps what its kernel runs planned. ``k`` is the records' ``index`` (a
+    tuple's ``index`` is its method)."""
+
+    k: np.ndarray
+    target: np.ndarray
+    iterations: np.ndarray
+    working: list[tuple[str, ...]]
+    weights: np.ndarray
+    residual: np.ndarray
+    solver_status: list[StepStatus]
+    solve_time: np.ndarray
+    events: list[tuple[Event, ...]]
+
+    @classmethod
+    def concatenate(cls, blocks: list[StepColumns]) -> StepColumns:
+        """The rows of ``blocks``, in order."""
+
+        def rows(name: str) -> np.ndarray:
+            return np.concatenate([getattr(block, name) for block in blocks])
+
+        def items(name: str) -> list[Any]:
+            return [item for block in blocks for item in getattr(block, name)]
+
+        return cls(
+            rows("k"), rows("target"), rows("iterations"), items("working"), rows("weights"),
+            rows("residual"), items("solver_status"), rows("solve_time"), items("events"),
+        )  # fmt: skip
+
+
+def step_columns(steps: list[SubTrajectory]) -> StepColumns | tuple[()]:
+    """The records' fields as arrays and lists (see PlanResult.__getstate__); () for none."""
     if not steps:
         return ()
-    return (
+    return StepColumns(
         np.array([st.index for st in steps]),
         np.array([st.target for st in steps]),
         np.array([st.iterations for st in steps]),
@@ -264,7 +312,7 @@ def _step_columns(steps: list[SubTrajectory]) -> tuple[Any, ...]:
     )
 
 
-def _steps_from_columns(columns: tuple[Any, ...]) -> list[SubTrajectory]:
+def steps_from_columns(columns: StepColumns | tuple[()]) -> list[SubTrajectory]:
     """The records back from their columns (each record's arrays: rows of the columns).
 
     Built as unpickling builds any object (``object.__new__`` and the instance dict),
@@ -296,8 +344,17 @@ def _steps_from_columns(columns: tuple[Any, ...]) -> list[SubTrajectory]:
     return steps
 
 
+def with_step_columns(result: PlanResult, columns: StepColumns | tuple[()]) -> PlanResult:
+    """``result`` holding its records as ``columns`` until ``steps`` is first read
+    (:meth:`PlanResult.__getattr__`), as an unpickled plan does."""
+    attributes = result.__dict__
+    attributes.pop("steps", None)
+    attributes[_COLUMNS] = columns
+    return result
+
+
 #: Where an unpickled PlanResult keeps its records as columns until they are read.
 _COLUMNS = "_step_columns"
 
-#: SubTrajectory's fields, in the order of _step_columns.
+#: SubTrajectory's fields, in the order of StepColumns.
 _STEP_FIELDS = tuple(SubTrajectory.__dataclass_fields__)

@@ -43,7 +43,17 @@ from boomplan.planning.newton import (
     TargetOutcome,
     reach_target,
 )
-from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
+from boomplan.result import (
+    Event,
+    EventKind,
+    PlanResult,
+    PlanStatus,
+    StepColumns,
+    SubTrajectory,
+    step_columns,
+    steps_from_columns,
+    with_step_columns,
+)
 from boomplan.solvers.registry import as_step_solver, make_step_solver
 from boomplan.step.problem import StepSolver, StepStatus
 from boomplan.tolerances import START_TOLERANCE
@@ -442,7 +452,7 @@ class _PlanRun:
         )
         self.trajectory = _Rows(q0)
         self.tips = _Rows(boom.tip_position(q0))
-        self.records: list[SubTrajectory] = []
+        self.records = _Records()
         self.events: list[Event] = []
         self.status = PlanStatus.COMPLETED
         self.message = f"all {path.n_steps} sub-trajectories planned"
@@ -524,30 +534,32 @@ class _PlanRun:
         quiet = run.quiet
         if quiet == 0:
             return
-        # The records' targets and weights: rows of two fresh blocks (one copy each).
-        working, targets = self.policy.working_names, self.path.points[k : k + quiet].copy()
-        records = [
-            SubTrajectory(
-                k + j,
-                targets[j],
-                run.iterations[j],
-                working,
-                run.weights[j],
-                run.residual[j],
-                StepStatus.SOLVED,
-                run.solve_time[j],
-                # A quiet end_target adds no event: the step's saturations are all (plan_one).
-                tuple(self._saturated(k + j, run.saturated[j])) if run.saturated[j] else (),
-            )
+        # The records as columns (the run's own arrays, the targets one copy): a
+        # SubTrajectory object per row cost ~4 µs, a tenth of a plan (PlanResult builds
+        # the objects when its ``steps`` are first read).
+        events = [
+            # A quiet end_target adds no event: the step's saturations are all (plan_one).
+            tuple(self._saturated(k + j, run.saturated[j])) if run.saturated[j] else ()
             for j in range(quiet)
         ]
+        block = StepColumns(
+            np.arange(k, k + quiet),
+            self.path.points[k : k + quiet].copy(),
+            np.array(run.iterations[:quiet]),
+            [self.policy.working_names] * quiet,
+            run.weights[:quiet],
+            np.array(run.residual[:quiet]),
+            [StepStatus.SOLVED] * quiet,
+            np.array(run.solve_time[:quiet]),
+            events,
+        )
         # The records last: an interrupt trims the rest to them (interrupted()).
         self.trajectory.extend(run.q[:quiet])
         self.tips.extend(run.tip[:quiet])
         self.q = run.q[quiet - 1]
-        for record in records:
-            self.events.extend(record.events)
-        self.records.extend(records)
+        for row_events in events:
+            self.events.extend(row_events)
+        self.records.extend(block)
 
     def plan_one(
         self, k: int, reached: TargetOutcome | None = None, kernel_tried: bool = False
@@ -646,7 +658,8 @@ class _PlanRun:
         not copies (the lists of records and events are still copied, k pointers each:
         a callback's cost grows with k, but no longer by k rows of arrays)."""
         settings = self.policy.settings
-        return PlanResult(
+        columns = None if partial else self.records.columns()
+        result = PlanResult(
             boom=self.boom,
             path=self.path,
             method=settings.name,
@@ -654,7 +667,7 @@ class _PlanRun:
             solver=self.solvers.primary.name,
             q=self.trajectory.rows() if partial else self.trajectory.rows().copy(),
             tip=self.tips.rows() if partial else self.tips.rows().copy(),
-            steps=list(self.records),
+            steps=self.records.as_list() if columns is None else [],
             events=list(self.events),
             status=self.status if status is None else status,
             message=self.message if message is None else message,
@@ -668,6 +681,59 @@ class _PlanRun:
             },
             planning_time=time.perf_counter() - self.started,
         )
+        return result if columns is None else with_step_columns(result, columns)
+
+
+class _Records:
+    """The sub-trajectory records of a plan, in order: single :class:`SubTrajectory`
+    records (the Python path, :meth:`append`) and blocks of records as columns (a kernel
+    run, :meth:`extend`), read as one list or as one set of columns."""
+
+    def __init__(self) -> None:
+        self._parts: list[SubTrajectory | StepColumns] = []
+        self._count = 0
+        self._blocks = 0
+
+    def __len__(self) -> int:
+        return self._count
+
+    def append(self, record: SubTrajectory) -> None:
+        self._parts.append(record)
+        self._count += 1
+
+    def extend(self, block: StepColumns) -> None:
+        self._parts.append(block)
+        self._count += len(block.k)
+        self._blocks += 1
+
+    def as_list(self) -> list[SubTrajectory]:
+        """Every record as an object (a block's rebuilt from its columns)."""
+        out: list[SubTrajectory] = []
+        for part in self._parts:
+            if isinstance(part, StepColumns):
+                out.extend(steps_from_columns(part))
+            else:
+                out.append(part)
+        return out
+
+    def columns(self) -> StepColumns | None:
+        """Every record as columns, or None when there is no block (the records are
+        objects already: :meth:`as_list` gives them as they are)."""
+        if self._blocks == 0 or self._count == 0:
+            return None
+        blocks: list[StepColumns] = []
+        singles: list[SubTrajectory] = []
+        for part in [*self._parts, None]:  # None: the end, after the last singles
+            if not isinstance(part, SubTrajectory) and singles:
+                block = step_columns(singles)
+                assert isinstance(block, StepColumns)  # records there: not ()
+                blocks.append(block)
+                singles = []
+            if isinstance(part, StepColumns):
+                blocks.append(part)
+            elif isinstance(part, SubTrajectory):
+                singles.append(part)
+        return blocks[0] if len(blocks) == 1 else StepColumns.concatenate(blocks)
 
 
 class _Rows:
