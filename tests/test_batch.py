@@ -237,27 +237,39 @@ class _RecordingPool(cf.ThreadPoolExecutor):
         return super().submit(fn, *args, **kwargs)
 
 
-def test_default_chunk_size():
-    from boomplan.planning.batch import CHUNKS_PER_WORKER, chunk_size
+def test_default_chunks_shrink_to_single_plans():
+    from boomplan.planning.batch import GUIDED_SHARE, chunk_sizes
 
-    assert CHUNKS_PER_WORKER == 4  # the rule of multiprocessing.Pool.map
-    # (plans, workers) -> ceil(plans / (4 workers)), never 0
-    cases = {(16, 2): 2, (1, 2): 1, (0, 2): 1, (3, 8): 1, (9, 2): 2, (100, 3): 9, (5, 0): 2}
-    for (n, workers), expected in cases.items():
-        assert chunk_size(n, workers) == expected, (n, workers)
+    assert chunk_sizes(0, 2) == []
+    assert chunk_sizes(1, 2) == [1]
+    for n, workers in [(6, 2), (16, 2), (64, 2), (256, 2), (100, 3), (5, 0), (1000, 8)]:
+        sizes = chunk_sizes(n, workers)
+        assert sum(sizes) == n and min(sizes) >= 1
+        assert sizes == sorted(sizes, reverse=True)  # large first, small at the end
+        remaining = n
+        for size in sizes:  # each a 1/(GUIDED_SHARE · workers) share of what is left
+            assert size == max(1, -(-remaining // (GUIDED_SHARE * max(workers, 1))))
+            remaining -= size
+        if n >= 4 * workers:
+            assert sizes[-1] == 1 and sizes[0] > 1
+            # few round trips: about share · ln(n) tasks, not one per plan
+            assert len(sizes) <= GUIDED_SHARE * max(workers, 1) * (1 + np.log(n))
 
 
 @pytest.mark.parametrize("chunksize", [None, 1, 4, 6, 50])
 def test_chunks_keep_order_and_identity(boom, batch, serial, chunksize):
-    # 6 plans: default (2 workers: 1 per chunk), single plans, 4 + 2 (not divisible),
-    # one chunk of all, and a chunk size above the batch size.
+    # 6 plans: default (2 workers: shrinking chunks 2, 1, 1, 1, 1), single plans, 4 + 2
+    # (not divisible), one chunk of all, and a chunk size above the batch size.
     with _RecordingPool(2) as pool:
         results = boomplan.plan_many(
             boom, *batch, executor=pool, method="awni", progress=False, chunksize=chunksize
         )
     assert_same(results, serial, boom)
-    size = chunksize or 1
-    expected = [min(size, len(serial) - first) for first in range(0, len(serial), size)]
+    if chunksize is None:
+        expected = [2, 1, 1, 1, 1]
+    else:
+        n = len(serial)
+        expected = [min(chunksize, n - first) for first in range(0, n, chunksize)]
     assert [len(digests) for digests, _ in pool.tasks] == expected
     # A pool it did not start may run a chunk anywhere: each chunk carries its boom, once.
     assert all(len(specs) == 1 for _, specs in pool.tasks)

@@ -7,9 +7,14 @@ and events; only ``planning_time`` differs.
 
 What travels:
 
-* the plans in chunks: a task plans several consecutive plans (``chunksize``; by
-  default about four chunks per worker, as :meth:`multiprocessing.pool.Pool.map`
-  chooses), so that a plan of ~20 ms does not pay a submission round trip of its own;
+* the plans in chunks: a task plans several consecutive plans, so that a plan of
+  ~20 ms does not pay a submission round trip of its own. A given ``chunksize`` fixes
+  their size; by default the chunks shrink (guided self-scheduling, Polychronopoulos
+  and Kuck, IEEE Trans. Computers 36(12), 1987): each takes 1/(``GUIDED_SHARE`` ·
+  workers) of the plans not yet handed out, so the first are large and the last hold
+  one plan each, and a worker that finishes early waits about one plan, not one chunk,
+  for the others (with Pool.map's four equal chunks per worker that wait cost ~10 % of
+  a 64-plan batch on 2 processes);
 * the boom: its Pinocchio model pickled and compressed (about 1 kB for the bundled
   boom), rebuilt into a :class:`BoomModel` on the worker and cached there under a
   digest of those bytes, so each worker (thread) builds it once. The default process
@@ -51,10 +56,9 @@ __all__ = ["BatchResults", "plan_many"]
 #: Batches of at least this many plans show a progress bar (when tqdm is installed).
 PROGRESS_MIN_PLANS = 8
 
-#: Chunks per worker when ``chunksize`` is not given (multiprocessing's Pool.map uses 4):
-#: few enough that the round trips stay small against the plans, enough that a slow
-#: chunk at the end leaves the other workers little idle time.
-CHUNKS_PER_WORKER = 4
+#: Guided chunks (``chunksize`` not given): each takes 1/(GUIDED_SHARE · workers) of the
+#: plans not yet handed out, so ~GUIDED_SHARE · workers · ln(n) tasks in all.
+GUIDED_SHARE = 2
 
 #: Booms a worker keeps built (least recently used dropped first).
 _CACHE_SIZE = 8
@@ -165,9 +169,9 @@ def plan_many(
         progress: Show a progress bar (tqdm, if installed) for batches of
             ``PROGRESS_MIN_PLANS`` plans or more; it advances as chunks finish.
         chunksize: Plans per task (consecutive plans, planned one after the other
-            on one worker). None: ``ceil(n / (CHUNKS_PER_WORKER * workers))``, the
-            workers being the pool's, the Dask cluster's threads, or the machine's
-            cores for an executor that does not say. 1 submits every plan alone.
+            on one worker). None: shrinking chunks (:func:`chunk_sizes`) for the
+            workers of the pool, the Dask cluster's threads, or the machine's cores
+            for an executor that does not say. 1 submits every plan alone.
         **plan_options: Passed to every :func:`boomplan.plan` call (method,
             formulation, solver, tolerance, method options…); they must pickle.
 
@@ -216,18 +220,30 @@ def plan_many(
             initializer=_install,
             initargs=(list({s.digest: s for s in specs.values()}.values()),),
         )
-    size = chunksize or chunk_size(len(paths), _executor_workers(executor))
+    n = len(paths)
+    sizes = (
+        [chunksize] * math.ceil(n / chunksize)
+        if chunksize
+        else chunk_sizes(n, _executor_workers(executor))
+    )
     jobs = _Jobs(booms, [specs[id(b)] for b in booms], starts_list, paths, plan_options, own)
     try:
-        return _run(executor, jobs, size, progress)
+        return _run(executor, jobs, _chunks(sizes, n), progress)
     finally:
         if own:
             executor.shutdown(wait=True, cancel_futures=True)
 
 
-def chunk_size(n_plans: int, workers: int) -> int:
-    """Plans per task by default: about ``CHUNKS_PER_WORKER`` tasks per worker, ≥ 1."""
-    return max(1, math.ceil(n_plans / (CHUNKS_PER_WORKER * max(workers, 1))))
+def chunk_sizes(n_plans: int, workers: int) -> list[int]:
+    """Plans per task by default, in submission order (guided self-scheduling): each
+    chunk ``ceil(remaining / (GUIDED_SHARE · workers))`` of the plans not yet handed out,
+    ≥ 1; they sum to ``n_plans``."""
+    share = GUIDED_SHARE * max(workers, 1)
+    sizes, remaining = [], n_plans
+    while remaining > 0:
+        sizes.append(max(1, math.ceil(remaining / share)))
+        remaining -= sizes[-1]
+    return sizes
 
 
 def _machine_cores() -> int:
@@ -285,15 +301,27 @@ class _Jobs:
             done[k] = result
 
 
-def _run(executor: cf.Executor, jobs: _Jobs, size: int, progress: bool) -> BatchResults:
+def _chunks(sizes: Sequence[int], n: int) -> list[range]:
+    """Consecutive ranges of those ``sizes`` over ``range(n)`` (the last one cut at n)."""
+    chunks, first = [], 0
+    for size in sizes:
+        if first >= n:
+            break
+        chunks.append(range(first, min(first + size, n)))
+        first += size
+    return chunks
+
+
+def _run(
+    executor: cf.Executor, jobs: _Jobs, chunks: Sequence[range], progress: bool
+) -> BatchResults:
     """Submit the chunks, gather the plans in order, stop cleanly on KeyboardInterrupt."""
     n = len(jobs.paths)
     futures: dict[cf.Future, range] = {}
     done: dict[int, PlanResult] = {}
     bar = _progress_bar(n) if progress else None
     try:
-        for first in range(0, n, size):
-            chunk = range(first, min(first + size, n))
+        for chunk in chunks:
             futures[jobs.submit(executor, chunk)] = chunk
         for future in cf.as_completed(futures):
             jobs.collect(future, futures[future], done)
