@@ -19,6 +19,11 @@
 // the rate box, its quick feasibility test (a box it cannot show feasible defers: Python's
 // widening LP decides) and the dense smoothness term H = λM + diag(w), f = −λM c.
 //
+// The baselines (boomplan.methods.baselines; the block "Baselines" in NewtonKernel): SNS's
+// step (kSNS, boomplan.solvers.sns; a target needing a scaled step defers) and MinKE's
+// W = M(θ)/max M_ii by CRBA at every iteration (the flag kMass; set_inertias gives the
+// model its bodies), with the closed form's dense-W step or the QP's dense H.
+//
 // NewtonKernel.run plans a run of sub-trajectories with the same loop, doing between
 // them what boomplan.methods.paper.WorkingSetPolicy does (eq. (18) weights and boxes in
 // begin_target, the test whether end_target would act), until the policy has a decision
@@ -37,6 +42,7 @@
 
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/multibody.hpp>
 
@@ -81,7 +87,16 @@ constexpr double kClosedFormBoundEdge = 1e-12;   // CLOSED_FORM_BOUND_EDGE, rad
 // The step formulation: the daqp-native QP, or the closed form's weighted least-norm step
 // (ClosedFormSolver("wln"), with its §4.2 saturation rule for steps that would leave the
 // bounds).
-enum Step { kQP = 0, kWLN = 1 };
+enum Step { kQP = 0, kWLN = 1, kSNS = 2 };
+
+// The baselines' additions (boomplan.methods.baselines; see the block "Baselines" below):
+// kSNS is SNSStepSolver's step (saturation in the null space, boomplan.solvers.sns); the
+// flag kMass, or-ed into the mode, makes W the scaled mass matrix M(θ)/max_i M_ii at every
+// Newton iteration (MinKEPolicy, boomplan.weights.mass.scaled_mass_matrix), with the closed
+// form (kWLN, dense W) or the QP (kQP, dense H).
+constexpr int kMass = 4;
+constexpr double kSnsInside = 1e-12;   // SNS_INSIDE, rad
+constexpr double kSnsNoTask = 1e-15;   // SNS_NO_TASK, rad
 
 Vector to_vector(const Array1& a, const char* what, long n) {
   if (static_cast<long>(a.shape(0)) != n)
@@ -112,7 +127,32 @@ std::vector<char> to_flags(const BoolArray& a, const char* what, long n) {
 struct KernelModel {
   pinocchio::Model model;
   pinocchio::FrameIndex tip = 0;
+  bool has_inertias = false;  // set_inertias was called: CRBA (kMass) can run
 };
+
+// The bodies' inertias and the joints' armature of the boom (boomplan.planning.kernel.
+// inertia_parts), for CRBA: per joint its mass, kg, lever (centre of mass in the joint frame),
+// m, and rotational inertia about the centre of mass (3 x 3 rows stacked), kg m^2. Called once,
+// right after build_model, before the model is shared.
+void set_inertias(KernelModel& km, const Array1& masses, const Array2& levers,
+                  const Array2& inertias, const Array1& armature) {
+  pinocchio::Model& model = km.model;
+  const long n = model.nv;
+  if (static_cast<long>(masses.shape(0)) != n || static_cast<long>(levers.shape(0)) != n ||
+      levers.shape(1) != 3 || static_cast<long>(inertias.shape(0)) != 3 * n ||
+      inertias.shape(1) != 3 || static_cast<long>(armature.shape(0)) != n)
+    throw std::invalid_argument("set_inertias: inconsistent shapes");
+  for (long i = 0; i < n; ++i) {
+    const Eigen::Vector3d lever(levers(i, 0), levers(i, 1), levers(i, 2));
+    Eigen::Matrix3d I;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) I(r, c) = inertias(3 * i + r, c);
+    model.inertias[static_cast<size_t>(i + 1)] =
+        pinocchio::Inertia(masses(i), lever, pinocchio::Symmetric3(I));
+    model.armature[i] = armature(i);
+  }
+  km.has_inertias = true;
+}
 
 // The boom's chain (chain_model.hpp), with its tip frame.
 std::shared_ptr<KernelModel> build_model(const std::vector<int>& parents,
@@ -363,7 +403,13 @@ class NewtonKernel {
                 const Box& box, const Vector& q_lower, const Vector& q_upper, double tolerance,
                 int max_iterations, double max_step, double max_condition, int mode,
                 const Smooth* smooth = nullptr) {
+    const bool mass = (mode & kMass) != 0;  // MinKE: W = M(θ)/max M_ii per iteration
+    mode &= ~kMass;
     Outcome out;
+    if (mass && (smooth != nullptr || mode == kSNS || !km_->has_inertias)) {
+      out.reason = "mass-matrix weights not available here";
+      return out;
+    }
     Vector q = q_start, lower(n_), upper(n_), step(n_), centre(n_);
     Eigen::Vector3d tip;
     Eigen::MatrixXd J(3, n_);
@@ -402,7 +448,9 @@ class NewtonKernel {
       }
       const auto started = std::chrono::steady_clock::now();
       const char* why =
-          mode == kWLN
+          mass ? mass_step(q, J, error, lower, upper, max_condition, mode, step, saturated)
+          : mode == kSNS ? sns_step(J, error, weights, lower, upper, max_condition, step, saturated)
+          : mode == kWLN
               ? wln_step(J, error, weights, lower, upper, max_condition, step, saturated)
               : solve_step(J, error, weights, lower, upper, max_condition, step,
                            smooth != nullptr && smooth->dense ? smooth : nullptr, centre);
@@ -416,7 +464,7 @@ class NewtonKernel {
         out.reason = "step above max_step";
         return out;
       }
-      if (mode == kWLN)
+      if (mode == kWLN || mode == kSNS)
         for (const int i : saturated) held[i] = 1;
       // The bounds keep q inside the limits; the clip only removes rounding.
       q = (q + step).cwiseMax(q_lower).cwiseMin(q_upper);
@@ -742,6 +790,232 @@ class NewtonKernel {
     return false;
   }
 
+  // ---------------------------------------------------------------------- Baselines
+  // The steps of boomplan.methods.baselines that the paper's methods do not use: MinKE's
+  // dense mass-matrix weights (mass_step, wln_dense_step) and SNS (sns_step, sns_critical).
+
+  // W = M(θ)/max_i M_ii (scaled_mass_matrix: CRBA's upper triangle mirrored), then MinKE's
+  // step: the closed form with a dense W (kWLN), or the QP with the dense H = W (kQP).
+  const char* mass_step(const Vector& q, const Eigen::MatrixXd& J, const Eigen::Vector3d& e,
+                        const Vector& lower, const Vector& upper, double max_condition,
+                        int mode, Vector& step, std::vector<int>& saturated) {
+    pinocchio::crba(km_->model, data_, q);
+    Eigen::MatrixXd& W = mass_;
+    W = data_.M;
+    for (int c = 0; c < n_; ++c)
+      for (int r = c + 1; r < n_; ++r) W(r, c) = W(c, r);  // the upper triangle, mirrored
+    const double largest = W.diagonal().maxCoeff();
+    if (!(largest > 0.0) || !std::isfinite(largest)) return "mass matrix not positive";
+    W /= largest;
+    if (mode == kWLN) return wln_dense_step(J, e, W, lower, upper, max_condition, step, saturated);
+    saturated.clear();
+    // DAQPBackend poses H = W with f = 0: reach_smooth's dense problem with λM = W, no
+    // diagonal and c = 0.
+    Smooth& dense = mass_qp_;
+    dense.inertia.assign(W.data(), W.data() + n_ * n_);  // symmetric: row or column major
+    dense.dense = true;
+    mass_zero_.setZero(n_);
+    return solve_step(J, e, mass_zero_, lower, upper, max_condition, step, &dense, mass_zero_);
+  }
+
+  // ClosedFormSolver("wln").solve for a dense W, pass by pass: fixed joints (lb = ub) on
+  // their bound; the free joints F take the minimiser of ½ΔθᵀWΔθ with the held joints H at
+  // their values v_H: with g = W_FH v_H (when some v_H ≠ 0) and r = e − J_H v_H,
+  // dθ_F = W_FF⁻¹(J_Fᵀ μ − g), μ = (J_F W_FF⁻¹ J_Fᵀ)⁻¹(r + J_F W_FF⁻¹ g)
+  // (weighted_least_norm_step with its linear term); then §4.2's saturation rule as in
+  // wln_step. Deferred: what wln_step defers, and a singular W_FF.
+  const char* wln_dense_step(const Eigen::MatrixXd& J, const Eigen::Vector3d& e,
+                             const Eigen::MatrixXd& W, const Vector& lower, const Vector& upper,
+                             double max_condition, Vector& step, std::vector<int>& saturated) {
+    saturated.clear();
+    free_.resize(n_);
+    bool nonzero_held = false;
+    for (int i = 0; i < n_; ++i) {
+      free_[i] = upper[i] - lower[i] > 0.0;
+      step[i] = free_[i] ? 0.0 : lower[i];  // fixed joints sit on their bound
+      nonzero_held = nonzero_held || step[i] != 0.0;
+    }
+    std::vector<int> in, out;
+    bool settled = false;
+    for (int pass = 0; pass <= n_ && !settled; ++pass) {
+      if (!well_conditioned(J, free_, max_condition)) return "possibly singular";
+      in.clear();
+      out.clear();
+      for (int i = 0; i < n_; ++i) (free_[i] ? in : out).push_back(i);
+      const long f = static_cast<long>(in.size());
+      Eigen::Vector3d remaining = e;
+      bool linear = false;
+      if (!saturated.empty() || nonzero_held) {
+        Eigen::Vector3d held = Eigen::Vector3d::Zero();
+        for (const int i : out) held += J.col(i) * step[i];
+        remaining -= held;
+      }
+      for (const int i : out) linear = linear || step[i] != 0.0;
+      Eigen::MatrixXd Wf(f, f), Jf(3, f), rhs(f, linear ? 4 : 3);
+      for (long a = 0; a < f; ++a) {
+        Jf.col(a) = J.col(in[a]);
+        rhs.row(a).head<3>() = J.col(in[a]).transpose();
+        for (long b = 0; b < f; ++b) Wf(a, b) = W(in[a], in[b]);
+        if (linear) {
+          double g = 0.0;
+          for (const int j : out) g += W(in[a], j) * step[j];
+          rhs(a, 3) = g;
+        }
+      }
+      const Eigen::PartialPivLU<Eigen::MatrixXd> wlu(Wf);
+      if (!(std::abs(wlu.determinant()) > 0.0)) return "W of the free joints singular";
+      const Eigen::MatrixXd solved = wlu.solve(rhs);
+      const Eigen::MatrixXd WiJt = solved.leftCols(3);
+      Eigen::Vector3d target = remaining;
+      if (linear) target += Jf * solved.col(3);
+      const Eigen::Matrix3d A = Jf * WiJt;
+      const Eigen::PartialPivLU<Eigen::Matrix3d> lu(A);
+      if (!(std::abs(lu.determinant()) > 0.0)) return "J W⁻¹ Jᵀ singular";
+      const Eigen::Vector3d multipliers = lu.solve(target);
+      Vector free_step = WiJt * multipliers;
+      if (linear) free_step -= solved.col(3);
+      for (long a = 0; a < f; ++a) {
+        step[in[a]] = free_step[a];
+        if (std::isnan(free_step[a])) return "a NaN step";
+      }
+      settled = true;
+      for (const int i : in) {
+        const bool too_low = step[i] < lower[i] - kClosedFormBoundEdge;
+        if (!too_low && !(step[i] > upper[i] + kClosedFormBoundEdge)) continue;
+        step[i] = too_low ? lower[i] : upper[i];  // §4.2: held at the bound, the rest re-solved
+        free_[i] = 0;
+        saturated.push_back(i);
+        settled = false;
+      }
+    }
+    return checked_step(J, e, lower, upper, step);
+  }
+
+  // check_solution without the stationarity test (the closed form's steps are optimal by
+  // construction): equality residual, bound violation, finiteness; then the clip.
+  const char* checked_step(const Eigen::MatrixXd& J, const Eigen::Vector3d& e,
+                           const Vector& lower, const Vector& upper, Vector& step) const {
+    const Eigen::Vector3d misfit = J * step - e;
+    double violation = 0.0;
+    for (int i = 0; i < n_; ++i)
+      violation = std::max({violation, lower[i] - step[i], step[i] - upper[i]});
+    if (!(misfit.norm() <= kEqualityTolerance && violation <= kBoundTolerance) || !step.allFinite())
+      return "step fails the checks";
+    step = step.cwiseMax(lower).cwiseMin(upper);
+    return nullptr;
+  }
+
+  // SNSStepSolver.solve (boomplan.solvers.sns), pass by pass: pinned joints at their bound
+  // (Δθ_N); the free joints F take a = W_F⁻¹J_Fᵀ(J_F W_F⁻¹ J_Fᵀ)⁻¹ e and
+  // b = Δθ_N + W_F⁻¹J_Fᵀ(J_F W_F⁻¹ J_Fᵀ)⁻¹(−J Δθ_N); a step a + b inside the bounds (within
+  // SNS_INSIDE) is the answer, checked as check_solution does (stationarity shown with the
+  // multipliers of the solve, else deferred); otherwise the most critical joint
+  // (sns_critical) is saturated at the bound it exceeds. Deferred: a free set the cheap
+  // certificate cannot show well conditioned (Python's SVD decides: singular, or out of
+  // joints with a scaled step, task scale s < 1, whose events stay Python's), a singular
+  // J_F W_F⁻¹ J_Fᵀ, a NaN, a failed check.
+  const char* sns_step(const Eigen::MatrixXd& J, const Eigen::Vector3d& e, const Vector& w,
+                       const Vector& lower, const Vector& upper, double max_condition,
+                       Vector& step, std::vector<int>& saturated) {
+    saturated.clear();
+    free_.resize(n_);
+    Vector& null_step = sns_null_;
+    Vector& a = sns_a_;
+    Vector& b = sns_b_;
+    null_step.resize(n_);
+    a.resize(n_);
+    b.resize(n_);
+    for (int i = 0; i < n_; ++i) {
+      free_[i] = upper[i] - lower[i] > 0.0;
+      null_step[i] = free_[i] ? 0.0 : lower[i];
+    }
+    for (int pass = 0; pass <= n_; ++pass) {
+      if (!well_conditioned(J, free_, max_condition)) return "possibly singular or out of joints";
+      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+      for (int i = 0; i < n_; ++i)
+        if (free_[i]) A += J.col(i) * (J.col(i).transpose() / w[i]);
+      const Eigen::PartialPivLU<Eigen::Matrix3d> lu(A);
+      if (!(std::abs(lu.determinant()) > 0.0)) return "J W⁻¹ Jᵀ singular";
+      const Eigen::Vector3d rest = -(J * null_step);
+      const Eigen::Vector3d ma = lu.solve(e), mb = lu.solve(rest);
+      for (int i = 0; i < n_; ++i) {
+        a[i] = free_[i] ? J.col(i).dot(ma) / w[i] : 0.0;
+        b[i] = free_[i] ? null_step[i] + J.col(i).dot(mb) / w[i] : null_step[i];
+        step[i] = a[i] + b[i];
+        if (std::isnan(step[i])) return "a NaN step";
+      }
+      bool inside = true;
+      for (int i = 0; i < n_; ++i)
+        inside = inside && step[i] >= lower[i] - kSnsInside && step[i] <= upper[i] + kSnsInside;
+      if (inside) {
+        const char* why = checked_step(J, e, lower, upper, step);
+        if (why != nullptr) return why;
+        return sns_stationary(J, w, lower, upper, step, ma + mb)
+                   ? nullptr
+                   : "stationarity not shown by the solve's multipliers";
+      }
+      const int critical = sns_critical(a, b, lower, upper);
+      if (critical < 0) return "no critical joint";
+      null_step[critical] = step[critical] > upper[critical] ? upper[critical] : lower[critical];
+      free_[critical] = 0;
+      saturated.push_back(critical);
+    }
+    return "SNS passes exhausted";
+  }
+
+  // task_scaling_factor's critical joint (boomplan.solvers.sns): per free joint the interval
+  // [s_low, s_high] of task scales s with lower <= b + s a <= upper; the joint of the
+  // smallest s_high if that is below 1, else the one of the largest s_low (first of equals,
+  // as numpy's argmin/argmax); -1 on a NaN.
+  int sns_critical(const Vector& a, const Vector& b, const Vector& lower,
+                   const Vector& upper) const {
+    int high_at = -1, low_at = -1;
+    double highest_low = 0.0, lowest_high = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      if (!free_[i]) continue;
+      double s_low = -INFINITY, s_high = INFINITY;
+      if (std::abs(a[i]) > kSnsNoTask) {
+        const double ends_lo = (lower[i] - b[i]) / a[i], ends_hi = (upper[i] - b[i]) / a[i];
+        if (std::isnan(ends_lo) || std::isnan(ends_hi)) return -1;
+        s_low = std::min(ends_lo, ends_hi);
+        s_high = std::max(ends_lo, ends_hi);
+      } else if (b[i] < lower[i] - kSnsInside || b[i] > upper[i] + kSnsInside) {
+        s_low = INFINITY;  // the task does not move it, and it is outside: feasible for none
+        s_high = -INFINITY;
+      }
+      if (high_at < 0 || s_high < lowest_high) {
+        lowest_high = s_high;
+        high_at = i;
+      }
+      if (low_at < 0 || s_low > highest_low) {
+        highest_low = s_low;
+        low_at = i;
+      }
+    }
+    return lowest_high < 1.0 ? high_at : low_at;
+  }
+
+  // check_solution's first stationarity test with the solve's multipliers λ = −μ, μ of
+  // J_F W_F⁻¹ J_Fᵀ μ = e − J Δθ_N: |(W dθ − Jᵀμ)_F| <= tol |W dθ| on the joints F strictly
+  // inside their bounds (an upper bound of Python's least-squares residual).
+  bool sns_stationary(const Eigen::MatrixXd& J, const Vector& w, const Vector& lower,
+                      const Vector& upper, const Vector& step, const Eigen::Vector3d& mu) const {
+    const Vector gradient = w.cwiseProduct(step);
+    const Vector remainder = gradient - J.transpose() * mu;
+    double inside = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      if (step[i] > lower[i] + kActiveBoundTolerance && step[i] < upper[i] - kActiveBoundTolerance)
+        inside += remainder[i] * remainder[i];
+    }
+    const double tol2 = kOptimalityTolerance * kOptimalityTolerance;
+    return inside <= tol2 * gradient.dot(gradient);  // NaN: false
+  }
+
+  Eigen::MatrixXd mass_;  // mass_step's W
+  Smooth mass_qp_;        // mass_step's dense QP data
+  Vector mass_zero_, sns_null_, sns_a_, sns_b_;
+  // ------------------------------------------------------------------ end of Baselines
+
   void fill_problem() {
     qp_.n = n_;
     qp_.m = n_ + 3;
@@ -840,6 +1114,8 @@ NB_MODULE(_newton_kernel, m) {
 
   nb::class_<KernelModel>(m, "KernelModel")
       .def_prop_ro("nq", [](const KernelModel& k) { return k.model.nq; });
+  m.def("set_inertias", &set_inertias, nb::arg("model"), nb::arg("masses"), nb::arg("levers"),
+        nb::arg("inertias"), nb::arg("armature"));
   m.def("build_model", &build_model, nb::arg("parents"), nb::arg("kinds"), nb::arg("axes"),
         nb::arg("placements"), nb::arg("lower"), nb::arg("upper"), nb::arg("tip_parent"),
         nb::arg("tip_placement"));
@@ -1019,4 +1295,6 @@ NB_MODULE(_newton_kernel, m) {
   m.attr("RUN_POLICY") = static_cast<int>(kRunPolicy);
   m.attr("STEP_QP") = static_cast<int>(kQP);
   m.attr("STEP_WLN") = static_cast<int>(kWLN);
+  m.attr("STEP_SNS") = static_cast<int>(kSNS);
+  m.attr("WEIGHTS_MASS") = kMass;
 }

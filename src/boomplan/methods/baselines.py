@@ -48,6 +48,12 @@ lb = θ_min − θ ≤ Δθ ≤ θ_max − θ = ub.
 
 A sub-trajectory's record holds the weights: WLN's w_i; SNS's ones; MinKE's
 diagonal of the scaled M at the start of the sub-trajectory.
+
+The compiled Newton kernel (:mod:`boomplan.planning.kernel`) plans their targets from
+:meth:`AllJointsPolicy.kernel_box` (WLN and SNS: the weights and the box of the
+sub-trajectory) and :meth:`MinKEPolicy.kernel_mass` (the box; the kernel evaluates M(θ) by
+CRBA at every Newton iteration); a hook overridden by a subclass or patched answers None,
+and the Python path plans.
 """
 
 from __future__ import annotations
@@ -62,11 +68,13 @@ import numpy as np
 from boomplan.errors import InvalidInputError
 from boomplan.limits import JointRoomLimit, Limit, StepLimit, WorkingMaskLimit, compose_bounds
 from boomplan.methods.alternative import Alternative
+from boomplan.methods.paper import KernelBox
 from boomplan.model.boom import BoomModel
 from boomplan.result import Event
 from boomplan.solvers.closed_form import weighted_least_norm_step
 from boomplan.step.problem import StepProblem
 from boomplan.validation import boolean
+from boomplan.weights import mass as _mass
 from boomplan.weights.constant import constant_weights, default_weights
 from boomplan.weights.mass import scaled_mass_matrix
 from boomplan.weights.wln import limit_criterion, limit_criterion_gradient, wln_weights
@@ -216,6 +224,39 @@ class AllJointsPolicy:
     ) -> list[Event]:
         return []
 
+    def kernel_box(self) -> KernelBox | None:
+        """What :meth:`build_problem` poses at this sub-trajectory, for the compiled kernel:
+        the weights and the box of :meth:`bounds`, lb = max(min(θ_min − θ, 0), mask_lower),
+        ub = min(max(θ_max − θ, 0), mask_upper) (JointRoomLimit, then WorkingMaskLimit of
+        the held joints), rad, which the kernel computes with these same operations.
+
+        None when it could not reproduce them: :meth:`build_problem` or :meth:`bounds`
+        overridden by a subclass or patched on the class or this policy, limits other than
+        the joint-limit room alone (SNS's ``step_limit``), weights that are not a vector.
+        """
+        if _overridden(self, _KERNEL_BOX_HOOKS):
+            return None
+        return self._kernel_box_parts()
+
+    def _kernel_box_parts(self) -> KernelBox | None:
+        """:meth:`kernel_box`'s answer whoever poses the problems (:meth:`MinKEPolicy.
+        kernel_mass`), or None where the limits are not the joint-limit room alone."""
+        weights = self.step_weights
+        if len(self.limits) != 1 or type(self.limits[0]) is not JointRoomLimit:
+            return None
+        if weights.ndim != 1 or weights.shape != (self.boom.nq,):
+            return None
+        room = self.limits[0]
+        held = bool(self._held.any())
+        # WorkingMaskLimit's box (only read when some joint is held).
+        mask_lower = np.where(self._held, 0.0, -np.inf) if held else _unbounded(-np.inf, weights)
+        mask_upper = np.where(self._held, 0.0, np.inf) if held else _unbounded(np.inf, weights)
+        free = _unbounded(0.0, weights)  # no direction bound: never read (locked False)
+        return KernelBox(
+            np.ascontiguousarray(weights, dtype=float), np.ascontiguousarray(room.lower),
+            np.ascontiguousarray(room.upper), free, free, mask_lower, mask_upper, False, held,
+        )  # fmt: skip
+
     def alternatives(self, k: int, q: np.ndarray, target: np.ndarray) -> Iterator[Alternative]:
         return iter(())  # all joints work: nothing to switch
 
@@ -297,3 +338,43 @@ class MinKEPolicy(AllJointsPolicy):
     def build_problem(self, q: np.ndarray, jacobian: np.ndarray, error: np.ndarray) -> StepProblem:
         lower, upper = self.bounds(q)
         return StepProblem(jacobian, error, scaled_mass_matrix(self.boom, q), lower, upper)
+
+    def kernel_box(self) -> KernelBox | None:
+        """None: W is not constant over the sub-trajectory (see :meth:`kernel_mass`)."""
+        return None
+
+    def kernel_mass(self) -> KernelBox | None:
+        """The box of :meth:`AllJointsPolicy.kernel_box` for the compiled kernel, which
+        evaluates W = M(θ)/max_i M_ii (:func:`~boomplan.weights.mass.scaled_mass_matrix`, by
+        CRBA) at every Newton iteration as :meth:`build_problem` does; its ``weights`` are
+        not read. None where a hook (build_problem, bounds, kernel_mass) is overridden or
+        patched, or ``scaled_mass_matrix`` replaced."""
+        if _overridden(self, _KERNEL_MASS_HOOKS) or scaled_mass_matrix is not _SCALED_MASS:
+            return None
+        return self._kernel_box_parts()
+
+
+def _overridden(policy: object, hooks: dict[str, Any]) -> bool:
+    """True when one of ``hooks`` (name: the original function) is not the original on
+    ``policy``'s class, or is set on ``policy`` itself."""
+    return any(
+        getattr(type(policy), name) is not original or name in vars(policy)
+        for name, original in hooks.items()
+    )
+
+
+def _unbounded(value: float, like: np.ndarray) -> np.ndarray:
+    return np.full(like.shape, value)
+
+
+#: The hooks whose problems :meth:`AllJointsPolicy.kernel_box` stands for.
+_KERNEL_BOX_HOOKS = {
+    name: getattr(AllJointsPolicy, name)
+    for name in ("build_problem", "bounds", "kernel_box", "_kernel_box_parts")
+}
+#: The hooks whose problems :meth:`MinKEPolicy.kernel_mass` stands for.
+_KERNEL_MASS_HOOKS = {
+    name: getattr(MinKEPolicy, name)
+    for name in ("build_problem", "bounds", "kernel_mass", "_kernel_box_parts")
+}
+_SCALED_MASS = _mass.scaled_mass_matrix

@@ -16,6 +16,16 @@ policy (weights, bounds, switching), events, diagnostics and callbacks;
 :mod:`boomplan.planning.kernel_run` also runs the policy's routine part in the kernel,
 planning runs of sub-trajectories with these same Newton loops.
 
+The baselines (:mod:`boomplan.methods.baselines`) are planned per target too: WLN and
+SNS from :meth:`~boomplan.methods.baselines.AllJointsPolicy.kernel_box` (a
+:class:`~boomplan.methods.paper.KernelBox`), SNS's step (:class:`~boomplan.solvers.sns.
+SNSStepSolver`, its passes and critical-joint rule) in C++ where no step needs a task
+scale s < 1 (a target that does is deferred: its ``task_scaling`` event and messages stay
+Python's); MinKE from :meth:`~boomplan.methods.baselines.MinKEPolicy.kernel_mass`, the
+kernel evaluating W = M(θ)/max M_ii by CRBA at every Newton iteration (the bodies'
+inertias are given to the kernel's model, :func:`inertia_parts`), with the closed form's
+dense-W step or the QP with a dense H.
+
 awni-smooth (:class:`~boomplan.methods.smooth.SmoothPolicy`, QP only) is planned per
 target (``NewtonKernel.reach_smooth``) from what
 :meth:`~boomplan.methods.smooth.SmoothPolicy.kernel_smooth` gives: AWNI's box, the rate
@@ -50,10 +60,12 @@ import numpy as np
 from boomplan.model.boom import BoomModel
 from boomplan.planning.newton import ProblemBuilder, TargetOutcome
 from boomplan.solvers.closed_form import ClosedFormSolver
+from boomplan.solvers.sns import SNSStepSolver
 from boomplan.step.problem import StepSolver, StepStatus
 
 __all__ = [
     "KERNEL_ENV",
+    "inertia_parts",
     "kernel_available",
     "kernel_model",
     "kernel_reach",
@@ -133,11 +145,31 @@ def model_parts(boom: BoomModel) -> tuple | None:
     )
 
 
+def inertia_parts(boom: BoomModel) -> tuple:
+    """The arguments of the kernel's ``set_inertias`` after the model: per joint the mass of
+    its body, kg, (n,), its lever (centre of mass in the joint frame), m, (n, 3), its rotational
+    inertia about the centre of mass, kg·m², 3 × 3 per joint stacked (3n, 3), and the
+    joints' armature (n,): what CRBA reads (:meth:`BoomModel.mass_matrix`)."""
+    model = boom.pinocchio_model
+    bodies = [model.inertias[i] for i in range(1, model.njoints)]
+    return (
+        np.array([body.mass for body in bodies], dtype=float),
+        np.array([body.lever for body in bodies], dtype=float).reshape(-1, 3),
+        np.ascontiguousarray(np.vstack([body.inertia for body in bodies]), dtype=float),
+        np.ascontiguousarray(model.armature, dtype=float),
+    )
+
+
 def _build(boom: BoomModel) -> Any:
     """The kernel's copy of ``boom``'s Pinocchio model, or None if it has other joint types."""
     assert _native is not None
     parts = model_parts(boom)
-    return None if parts is None else _native.build_model(*parts)
+    if parts is None:
+        return None
+    model = _native.build_model(*parts)
+    if hasattr(_native, "set_inertias"):  # an older extension: MinKE stays Python's
+        _native.set_inertias(model, *inertia_parts(boom))
+    return model
 
 
 def kernel_model(boom: BoomModel) -> Any:
@@ -173,13 +205,24 @@ def kernel_workspace(solver: object, boom: BoomModel) -> tuple[Any, int]:
     if kernel_of is not None:
         return kernel_of(boom), _native.STEP_QP if _native is not None else 0
     if type(solver) is ClosedFormSolver and solver.name == "wln" and kernel_available(True):
-        kernels = getattr(_per_thread, "kernels", None)
-        if kernels is None:
-            kernels = _per_thread.kernels = weakref.WeakKeyDictionary()
-        if boom not in kernels:
-            kernels[boom] = new_kernel(boom)
-        return kernels[boom], _native.STEP_WLN  # type: ignore[union-attr]
+        return _thread_kernel(boom), _native.STEP_WLN  # type: ignore[union-attr]
+    if (
+        type(solver) is SNSStepSolver
+        and hasattr(_native, "STEP_SNS")  # an extension built before it had SNS's step
+        and kernel_available(True)
+    ):
+        return _thread_kernel(boom), _native.STEP_SNS  # type: ignore[union-attr]
     return None, 0
+
+
+def _thread_kernel(boom: BoomModel) -> Any:
+    """This thread's kernel workspace for ``boom`` (for the steps that keep no state)."""
+    kernels = getattr(_per_thread, "kernels", None)
+    if kernels is None:
+        kernels = _per_thread.kernels = weakref.WeakKeyDictionary()
+    if boom not in kernels:
+        kernels[boom] = new_kernel(boom)
+    return kernels[boom]
 
 
 @contextlib.contextmanager
@@ -224,12 +267,19 @@ def kernel_reach(
             boom, kernel_smooth, solver, q, target, tolerance, max_iterations, max_step
         )
     kernel_box = getattr(policy, "kernel_box", None)
-    if kernel_box is None:
+    kernel_mass = getattr(policy, "kernel_mass", None)
+    if kernel_box is None and kernel_mass is None:
         return None
     kernel, mode = kernel_workspace(solver, boom)
     if kernel is None:
         return None
-    box = kernel_box()
+    box = kernel_box() if kernel_box is not None else None
+    if box is None and kernel_mass is not None:
+        # MinKE: W = M(θ) at every iteration (closed form "wln" or QP; not SNS's step).
+        if not hasattr(_native, "WEIGHTS_MASS") or mode == getattr(_native, "STEP_SNS", -1):
+            return None
+        box = kernel_mass()
+        mode |= _native.WEIGHTS_MASS  # type: ignore[union-attr]
     if box is None:
         return None
     with claimed(solver):

@@ -158,7 +158,7 @@ def kernel_runner(
     if constants is None:
         return None
     kernel, mode = kernel_workspace(solver, boom)
-    if kernel is None:
-        return None
+    if kernel is None or mode == getattr(_native, "STEP_SNS", -1):
+        return None  # SNS's step: per target only (kernel_reach), its scaled steps Python's
     native = _native.RunPolicy(*constants)
     return KernelRunner(boom, policy, solver, kernel, mode, native)
