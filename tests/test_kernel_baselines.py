@@ -141,6 +141,7 @@ def test_wln_kernel_box_is_the_policys_bounds():
     boom = boomplan.paper_boom()
     rng = np.random.default_rng(4)
     policy = WLNPolicy(boom, WLNSettings())
+    held = 0
     for trial in range(20):
         q = rng.uniform(boom.lower, boom.upper)
         if trial % 2:  # some joints on a limit: WLN holds those it pushes further
@@ -150,6 +151,7 @@ def test_wln_kernel_box_is_the_policys_bounds():
         policy.begin_target(1, q)
         box = policy.kernel_box()
         assert box is not None and box.held == bool(policy._held.any())
+        held += box.held
         for x in (q, rng.uniform(boom.lower, boom.upper)):
             lower = np.minimum(box.room_lower - x, 0.0)
             upper = np.maximum(box.room_upper - x, 0.0)
@@ -159,6 +161,7 @@ def test_wln_kernel_box_is_the_policys_bounds():
             assert lower.tobytes() == expected[0].tobytes()
             assert upper.tobytes() == expected[1].tobytes()
         assert np.array_equal(box.weights, policy.step_weights)
+    assert 0 < held < 20  # both kinds of box were compared
 
 
 @pytest.mark.parametrize("formulation", ["closed-form", "qp"])

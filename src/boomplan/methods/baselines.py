@@ -59,6 +59,7 @@ and the Python path plans.
 from __future__ import annotations
 
 import contextlib
+import functools
 from collections.abc import Iterator
 from dataclasses import dataclass, fields, replace
 from typing import Any
@@ -249,9 +250,9 @@ class AllJointsPolicy:
         room = self.limits[0]
         held = bool(self._held.any())
         # WorkingMaskLimit's box (only read when some joint is held).
-        mask_lower = np.where(self._held, 0.0, -np.inf) if held else _unbounded(-np.inf, weights)
-        mask_upper = np.where(self._held, 0.0, np.inf) if held else _unbounded(np.inf, weights)
-        free = _unbounded(0.0, weights)  # no direction bound: never read (locked False)
+        below, above, free = _unbounded(self.boom.nq)
+        mask_lower = np.where(self._held, 0.0, -np.inf) if held else below
+        mask_upper = np.where(self._held, 0.0, np.inf) if held else above
         return KernelBox(
             np.ascontiguousarray(weights, dtype=float), np.ascontiguousarray(room.lower),
             np.ascontiguousarray(room.upper), free, free, mask_lower, mask_upper, False, held,
@@ -363,8 +364,14 @@ def _overridden(policy: object, hooks: dict[str, Any]) -> bool:
     )
 
 
-def _unbounded(value: float, like: np.ndarray) -> np.ndarray:
-    return np.full(like.shape, value)
+@functools.cache
+def _unbounded(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """−∞, +∞ and 0 per joint, read only (the kernel copies what it is given): the mask of
+    no held joint, and the direction box a baseline never has (KernelBox.locked False)."""
+    out = (np.full(n, -np.inf), np.full(n, np.inf), np.zeros(n))
+    for array in out:
+        array.flags.writeable = False
+    return out
 
 
 #: The hooks whose problems :meth:`AllJointsPolicy.kernel_box` stands for.
