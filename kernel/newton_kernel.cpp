@@ -354,6 +354,69 @@ OutRows to_numpy_rows(const RunRows::Rows& rows) {
   return OutRows(data, 2, shape, owner);
 }
 
+// ------------------------------------------------------------------ awni-smooth runs
+// SmoothPolicy (boomplan.methods.smooth) between sub-trajectories, for NewtonKernel::
+// run_smooth: begin_target is AWNI's (above) plus, from k >= 2, the rate box and λM(θ)
+// (CRBA at the sub-trajectory's start); end_target is quiet when AWNI's would be, with
+// SmoothPolicy._stopped (|motion| <= rate_i) and the stall rule (_stalled), and then
+// carries the motion over: previous = (q_after − q_before)·(Δt_k+1/Δt_k) and
+// rate = ā·Δt_k+1² (the ratio and Δt_k+1² computed by Python, per row, as end_target
+// computes them). Physical weights, the widening LP and every decision stay Python's.
+
+constexpr double kStalledMotion = 1e-9;  // STALLED_MOTION, rad
+
+// The constant part of a SmoothPolicy (SmoothPolicy.kernel_smooth_run).
+struct SmoothRunPolicy {
+  RunPolicy base;
+  Vector acceleration;   // ā_i, rad/s²
+  double scale = 0.0;    // λ of the smoothness term, 1/(kg·m²); 0: off
+  long stall_steps = -1; // the stall rule's count (-1: none)
+};
+
+// SmoothPolicy.end_target after sub-trajectory k is quiet (only records the motion and
+// carries it over): no free direction to lock, no working boom joint past its threshold,
+// none decelerating that has ramped down (|motion| <= rate_i) or stands on its limit, none
+// stalled. `still_for` is updated as _stalled updates it (the caller keeps it only when
+// the end is quiet).
+bool smooth_quiet_end(long k, const Vector& q_before, const Vector& q_after,
+                      const SmoothRunPolicy& sp, const RunState& s, const Vector& rate,
+                      std::vector<long>& still_for, const Vector& q_lower,
+                      const Vector& q_upper) {
+  const RunPolicy& p = sp.base;
+  const long n = q_before.size();
+  for (long i = 0; i < n; ++i) {
+    const double motion = q_after[i] - q_before[i];
+    if (p.lock_directions && s.direction[i] == 0 && std::abs(motion) > kLockEpsilon) return false;
+  }
+  if (!p.switching) return true;
+  for (long i = 0; i < n; ++i) {
+    if (!(s.working[i] && p.boom[i])) continue;
+    const double motion = q_after[i] - q_before[i];
+    if (s.crossing_motion[i] > 0.0) {
+      const bool stopped = std::abs(motion) <= rate[i];  // SmoothPolicy._stopped
+      const bool on_limit = std::min(q_after[i] - q_lower[i], q_upper[i] - q_after[i]) <= kOnBoundary;
+      if (stopped || on_limit) return false;
+      continue;
+    }
+    const int direction = s.direction[i] != 0 ? s.direction[i] : (motion > 0.0) - (motion < 0.0);
+    if (direction != 0) {
+      const double boundary = direction > 0 ? q_upper[i] : q_lower[i];
+      const double threshold = boundary + (boundary == q_upper[i] ? -1.0 : 1.0) * p.threshold;
+      if (direction > 0 ? q_after[i] >= threshold : q_after[i] <= threshold) return false;
+    }
+    if (sp.stall_steps < 0) continue;  // _stalled without the rule: never
+    const bool ramping = k - s.activated_at[i] <= p.ramp_steps;
+    if (std::abs(motion) > kStalledMotion || ramping) {
+      still_for[i] = 0;
+      continue;
+    }
+    still_for[i] += 1;
+    if (still_for[i] >= sp.stall_steps) return false;
+  }
+  return true;
+}
+// ------------------------------------------------------------ end of awni-smooth runs
+
 class NewtonKernel {
  public:
   explicit NewtonKernel(std::shared_ptr<KernelModel> model)
@@ -518,6 +581,92 @@ class NewtonKernel {
     rows.weights.conservativeResize(rows.count, n_);
     return rows;
   }
+
+
+  // ---------------------------------------------------------------- awni-smooth runs
+  // run() for awni-smooth (SmoothPolicy, the QP step only): per row begin_target's weights
+  // and box (AWNI's), from k >= 2 the rate box previous ± rate and, with λ > 0, λM(θ) by
+  // CRBA at the row's start (BoomModel.mass_matrix: the upper triangle mirrored, times λ);
+  // the Newton loop of reach_smooth (reach() at k = 1); then smooth_quiet_end, and the
+  // motion carried over with `ratio[row]` = Δt_k+1/Δt_k and `time2[row]` = Δt_k+1².
+  // Ends as run() does; `still_for` holds the stall counts after the last quiet row.
+  RunRows run_smooth(const Vector& q0, const RunRows::Rows& targets, long k0, long policy_row,
+                     const SmoothRunPolicy& policy, const RunState& state,
+                     std::vector<long>& still_for, const Vector& previous0,
+                     const Vector& rate0, const Vector& ratio, const Vector& time2,
+                     const Vector& q_lower, const Vector& q_upper, double tolerance,
+                     int max_iterations, double max_step, double max_condition) {
+    const long m = targets.rows();
+    RunRows rows;
+    rows.q.resize(m, n_);
+    rows.tip.resize(m, 3);
+    rows.weights.resize(m, n_);
+    Vector q = q0, weights(n_);
+    Box box;
+    Smooth smooth;
+    smooth.previous = previous0;
+    smooth.rate = rate0;
+    smooth.dense = policy.scale > 0.0;
+    std::vector<long> trial;
+    for (long row = 0; row < m; ++row) {
+      const long k = k0 + row;
+      begin_target(k, q, policy.base, state, q_lower, q_upper, weights, box);
+      if (k >= 2 && smooth.dense) smooth_inertia(q, policy.scale, smooth.inertia);
+      const Eigen::Vector3d target = targets.row(row).transpose();
+      const Outcome out = reach(q, target, weights, box, q_lower, q_upper, tolerance,
+                                max_iterations, max_step, max_condition, kQP,
+                                k >= 2 ? &smooth : nullptr);
+      if (out.code != kReached) {
+        rows.end = kRunDeferred;
+        break;
+      }
+      rows.q.row(row) = out.q.transpose();
+      rows.tip.row(row) = out.tip.transpose();
+      rows.weights.row(row) = weights.transpose();
+      rows.iterations.push_back(out.iterations);
+      rows.residual.push_back(out.residual);
+      rows.solve_time.push_back(out.solve_time);
+      rows.saturated.push_back(out.saturated);
+      rows.count = row + 1;
+      trial = still_for;
+      if (row == policy_row ||
+          !smooth_quiet_end(k, q, out.q, policy, state, smooth.rate, trial, q_lower, q_upper)) {
+        rows.end = kRunPolicy;
+        break;
+      }
+      still_for.swap(trial);
+      // SmoothPolicy.end_target's carry-over (its operations, elementwise).
+      for (int i = 0; i < n_; ++i) {
+        smooth.previous[i] = (out.q[i] - q[i]) * ratio[row];
+        smooth.rate[i] = policy.acceleration[i] * time2[row];
+      }
+      q = out.q;
+    }
+    rows.q.conservativeResize(rows.count, n_);
+    rows.tip.conservativeResize(rows.count, 3);
+    rows.weights.conservativeResize(rows.count, n_);
+    return rows;
+  }
+
+  // λ M(q) row-major, M by CRBA with its upper triangle mirrored (BoomModel.mass_matrix).
+  void smooth_inertia(const Vector& q, double scale, std::vector<double>& out) {
+    pinocchio::crba(km_->model, data_, q);
+    out.resize(static_cast<size_t>(n_ * n_));
+    for (int r = 0; r < n_; ++r)
+      for (int c = 0; c < n_; ++c)
+        out[static_cast<size_t>(r * n_ + c)] = scale * (r <= c ? data_.M(r, c) : data_.M(c, r));
+  }
+
+  // BoomModel.mass_matrix(q) as the kernel computes it (for the tests).
+  Eigen::MatrixXd mass_matrix(const Vector& q) {
+    std::vector<double> flat;
+    smooth_inertia(q, 1.0, flat);
+    Eigen::MatrixXd M(n_, n_);
+    for (int r = 0; r < n_; ++r)
+      for (int c = 0; c < n_; ++c) M(r, c) = flat[static_cast<size_t>(r * n_ + c)];
+    return M;
+  }
+  // ---------------------------------------------------------- end of awni-smooth runs
 
  private:
   void bounds(const Vector& q, const Vector& q_start, const Box& box, Vector& lower,
@@ -1313,6 +1462,67 @@ NB_MODULE(_newton_kernel, m) {
           nb::arg("activated_at"), nb::arg("crossing_motion"), nb::arg("q_lower"),
           nb::arg("q_upper"), nb::arg("tolerance"), nb::arg("max_iterations"),
           nb::arg("max_step"), nb::arg("max_condition"), nb::arg("mode"));
+  // awni-smooth runs (see the block of that name above).
+  nb::class_<SmoothRunPolicy>(m, "SmoothRunPolicy")
+      .def(
+          "__init__",
+          [](SmoothRunPolicy* p, const RunPolicy& base, const Array1& acceleration,
+             double scale, long stall_steps) {
+            new (p) SmoothRunPolicy();
+            p->base = base;
+            p->acceleration = to_vector(acceleration, "acceleration", base.T.size());
+            p->scale = scale;
+            p->stall_steps = stall_steps;
+          },
+          nb::arg("base"), nb::arg("acceleration"), nb::arg("scale"), nb::arg("stall_steps"));
+  m.def(
+      "run_smooth",
+      [](NewtonKernel& k, const SmoothRunPolicy& policy, const Array1& q0, const Array2& targets,
+         long k0, long policy_row, const BoolArray& working, const Int8Array& direction,
+         const Int64Array& activated_at, const Array1& crossing_motion,
+         const Int64Array& still_for, const Array1& previous, const Array1& rate,
+         const Array1& ratio, const Array1& time2, const Array1& q_lower, const Array1& q_upper,
+         double tolerance, int max_iterations, double max_step, double max_condition) {
+        const long n = k.nq();
+        if (policy.base.T.size() != n) throw std::invalid_argument("policy: wrong length");
+        if (targets.shape(1) != 3) throw std::invalid_argument("targets: 3 columns");
+        const long m = static_cast<long>(targets.shape(0));
+        const Vector q = to_vector(q0, "q0", n);
+        const RunRows::Rows goals = Eigen::Map<const RunRows::Rows>(targets.data(), m, 3);
+        const RunState state = to_state(working, direction, activated_at, crossing_motion, n);
+        if (static_cast<long>(still_for.shape(0)) != n)
+          throw std::invalid_argument("still_for: wrong length");
+        std::vector<long> stills(still_for.data(), still_for.data() + n);
+        const Vector prev = to_vector(previous, "previous", n);
+        const Vector r0 = to_vector(rate, "rate", n);
+        const Vector ratios = to_vector(ratio, "ratio", m);
+        const Vector times = to_vector(time2, "time2", m);
+        const Vector lo = to_vector(q_lower, "q_lower", n);
+        const Vector up = to_vector(q_upper, "q_upper", n);
+        RunRows rows;
+        {
+          nb::gil_scoped_release release;  // inputs copied: no Python object below
+          rows = k.run_smooth(q, goals, k0, policy_row, policy, state, stills, prev, r0, ratios,
+                              times, lo, up, tolerance, max_iterations, max_step, max_condition);
+        }
+        return nb::make_tuple(rows.end, to_numpy_rows(rows.q), to_numpy_rows(rows.tip),
+                              to_numpy_rows(rows.weights), rows.iterations, rows.residual,
+                              rows.solve_time, rows.saturated, stills);
+      },
+      nb::arg("kernel"), nb::arg("policy"), nb::arg("q0"), nb::arg("targets"), nb::arg("k0"),
+      nb::arg("policy_row"), nb::arg("working"), nb::arg("direction"), nb::arg("activated_at"),
+      nb::arg("crossing_motion"), nb::arg("still_for"), nb::arg("previous"), nb::arg("rate"),
+      nb::arg("ratio"), nb::arg("time2"), nb::arg("q_lower"), nb::arg("q_upper"),
+      nb::arg("tolerance"), nb::arg("max_iterations"), nb::arg("max_step"),
+      nb::arg("max_condition"));
+  m.def(
+      "smooth_mass_matrix",
+      [](NewtonKernel& k, const Array1& q) {
+        const Eigen::MatrixXd M = k.mass_matrix(to_vector(q, "q", k.nq()));
+        RunRows::Rows rows = M;
+        return to_numpy_rows(rows);
+      },
+      nb::arg("kernel"), nb::arg("q"));
   m.attr("RUN_DONE") = static_cast<int>(kRunDone);
   m.attr("RUN_DEFERRED") = static_cast<int>(kRunDeferred);
   m.attr("RUN_POLICY") = static_cast<int>(kRunPolicy);
