@@ -23,6 +23,7 @@ from boomplan.paper.cases import CASES
 from boomplan.paper.readings import SMOOTH_MOVES, limit_start_moves
 from boomplan.paths import line
 from boomplan.planning import kernel as kernel_module
+from boomplan.planning.kernel_run import RUNS_ENV
 
 if not kernel_module.kernel_available():
     if os.environ.get("CI"):
@@ -59,6 +60,8 @@ def _plan(boom, q0, path, kernel: bool, **options) -> boomplan.PlanResult:
     with pytest.MonkeyPatch.context() as patch:
         if kernel:
             patch.delenv(kernel_module.KERNEL_ENV, raising=False)
+            # The per-target kernel (kernel_reach); its runs: tests/test_kernel_smooth_runs.py.
+            patch.setenv(RUNS_ENV, "0")
         else:
             patch.setenv(kernel_module.KERNEL_ENV, "0")
         return boomplan.plan(boom, q0, path, method="awni-smooth", formulation="qp", **options)

@@ -52,14 +52,26 @@ import numpy as np
 
 from boomplan.errors import InvalidInputError
 from boomplan.limits import RateLimit, compose_bounds
-from boomplan.methods.paper import KernelBox, MethodSettings, WorkingSetPolicy, method_settings
+from boomplan.methods.paper import (
+    KernelBox,
+    KernelPolicy,
+    MethodSettings,
+    WorkingSetPolicy,
+    method_settings,
+)
 from boomplan.model.boom import BoomModel
 from boomplan.result import Event, EventKind
 from boomplan.solvers.closed_form import weighted_least_norm_step
 from boomplan.step.problem import StepProblem
 from boomplan.validation import positive_number
 
-__all__ = ["KernelSmooth", "SmoothPolicy", "SmoothSettings", "smooth_settings"]
+__all__ = [
+    "KernelSmooth",
+    "KernelSmoothRun",
+    "SmoothPolicy",
+    "SmoothSettings",
+    "smooth_settings",
+]
 
 #: Relative margin on the least widening β, so that the QP's box is not degenerate.
 _WIDEN_MARGIN = 1e-6
@@ -153,6 +165,22 @@ class KernelSmooth(NamedTuple):
     previous: np.ndarray
     rate: np.ndarray
     inertia: np.ndarray | None
+
+
+class KernelSmoothRun(NamedTuple):
+    """The constant part of a :class:`SmoothPolicy`, for the kernel's runs of awni-smooth
+    sub-trajectories (:class:`~boomplan.planning.kernel_run.SmoothKernelRunner`).
+
+    ``policy``: AWNI's constants (:class:`~boomplan.methods.paper.KernelPolicy`);
+    ``acceleration``: ā_i, rad/s²; ``scale``: λ of the smoothness term, 1/(kg·m²) (0: off);
+    ``stall_steps``: the stall rule's count (−1: none); ``tip_speed``: m/s.
+    """
+
+    policy: KernelPolicy
+    acceleration: np.ndarray
+    scale: float
+    stall_steps: int
+    tip_speed: float
 
 
 class SmoothPolicy(WorkingSetPolicy):
@@ -321,6 +349,58 @@ class SmoothPolicy(WorkingSetPolicy):
         """Ramped down: its motion is within one rate step of zero (the mask then holds it)."""
         return abs(motion) <= self.rate[i]
 
+    # ------------------------------------------------------- kernel runs (additive)
+    def kernel_smooth_run(self) -> KernelSmoothRun | None:
+        """The policy's constants for the kernel's runs of sub-trajectories, or None where a
+        run could not reproduce it: a hook overridden by a subclass or patched on a class
+        or the policy, or ``physical_weights`` (T_i and S_i change per sub-trajectory:
+        those plans stay per target).
+
+        A run does in C++ what :meth:`begin_target` does (AWNI's eq. (18) weights and box;
+        from k ≥ 2 the rate box and λM(θ) by CRBA) and plans on while :meth:`end_target`
+        would only record the motion and carry it over (:meth:`quiet_smooth_end`); it
+        hands back the rest (a lock, a threshold, a ramped-down or stalled joint, a corner,
+        a rate box ``_fits`` cannot show feasible, any other deferral).
+        """
+        s = self.settings
+        if s.physical_weights is not None or any(
+            getattr(cls, name) is not original or name in vars(self)
+            for cls, hooks in ((type(self), _SMOOTH_RUN_HOOKS), (WorkingSetPolicy, _PARENT_HOOKS))
+            for name, original in hooks.items()
+        ):
+            return None
+        return KernelSmoothRun(
+            KernelPolicy(
+                self.T, self.S, self.adaptive, self.is_boom, float(s.threshold),
+                int(s.ramp_steps), s.boundary_rule == "nearest", bool(s.lock_directions),
+                self.switching, float(s.stop_fraction),
+            ),
+            self.acceleration, float(self.smoothness_scale),
+            -1 if s.stall_steps is None else int(s.stall_steps), float(s.tip_speed),
+        )  # fmt: skip
+
+    def quiet_smooth_end(
+        self,
+        q_before: np.ndarray,
+        q_after: np.ndarray,
+        still_for: np.ndarray,
+        target: np.ndarray,
+        step_time: float,
+        next_target: np.ndarray | None,
+    ) -> None:
+        """What :meth:`end_target` did after the last quiet sub-trajectory of a kernel run
+        (towards ``target``, m, lasting ``step_time``, s): record the motion, rad, and the
+        stall counts, and carry the motion over to the next sub-trajectory (its own
+        operations, so the state is bitwise the one the per-target path leaves)."""
+        self.quiet_end_target(q_before, q_after)
+        self.state.still_for[:] = still_for
+        if next_target is not None:
+            next_time = self._time_to(target, next_target)
+            self._previous = (q_after - q_before) * (next_time / step_time)
+            self.rate = self.acceleration * next_time**2
+            self._target = np.array(next_target, dtype=float)
+            self._step_time = next_time
+
 
 #: The hooks :meth:`SmoothPolicy.kernel_smooth`'s data stand for (None if one is overridden).
 _KERNEL_HOOKS = {
@@ -330,6 +410,22 @@ _KERNEL_HOOKS = {
         "_physical_weights", "_box_limits",
     )
 }  # fmt: skip
+
+
+#: The hooks a kernel run of awni-smooth reproduces (kernel_smooth_run: None if one is
+#: overridden), and those of WorkingSetPolicy that SmoothPolicy's call through super().
+_SMOOTH_RUN_HOOKS = {
+    name: getattr(SmoothPolicy, name)
+    for name in (
+        *_KERNEL_HOOKS, "start", "end_target", "_stopped", "_stalled", "_past_threshold",
+        "_time_to", "quiet_end_target", "quiet_smooth_end", "kernel_smooth_run", "new_move",
+        "acts_at_corner",
+    )
+}  # fmt: skip
+_PARENT_HOOKS = {
+    name: getattr(WorkingSetPolicy, name)
+    for name in ("start", "begin_target", "end_target", "quiet_end_target")
+}
 
 
 def _default_max(n_boom: int) -> float:
