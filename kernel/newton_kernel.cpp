@@ -28,6 +28,8 @@
 // them what boomplan.methods.paper.WorkingSetPolicy does (eq. (18) weights and boxes in
 // begin_target, the test whether end_target would act), until the policy has a decision
 // to take or a loop defers: boomplan.planning.kernel_run hands those back to Python.
+// run_smooth does the same for awni-smooth (the block "awni-smooth runs"): SmoothPolicy's
+// begin_target (the rate box, λM(θ) by CRBA) and its quiet end_target (ramp-down, stalls).
 //
 // Threads: a KernelModel (a pinocchio::Model) is read only and shared; each
 // NewtonKernel owns its pinocchio::Data and DAQP workspace and is used by one plan

@@ -33,18 +33,28 @@ if not kernel_module.kernel_available() or not hasattr(kernel_module._native, "r
 
 @pytest.fixture
 def run_rows(monkeypatch):
-    """[sub-trajectories planned in awni-smooth runs, run calls]."""
-    counts = [0, 0]
+    """[sub-trajectories planned in awni-smooth runs, run calls]; ``last`` (an attribute of
+    the answer) holds the rows of the last plan's runs (a pre-plan reading plans twice)."""
+    counts = _Counts([0, 0])
     original = kernel_run.SmoothKernelRunner.run
 
     def counted(self, *args, **kwargs):
         run = original(self, *args, **kwargs)
         counts[0] += len(run.q)
         counts[1] += 1
+        if self is not counts.runner:
+            counts.runner, counts.last = self, 0
+        counts.last += len(run.q)
         return run
 
     monkeypatch.setattr(kernel_run.SmoothKernelRunner, "run", counted)
     return counts
+
+
+class _Counts(list):
+    runner: object = None
+    last: int = 0
+    missed: int = 0
 
 
 def _plan(boom, q0, path, mode: str, **options) -> boomplan.PlanResult:
@@ -79,9 +89,14 @@ def _close(runs: boomplan.PlanResult, python: boomplan.PlanResult) -> None:
     assert [s.solver_status for s in runs.steps] == [s.solver_status for s in python.steps]
 
 
-def _check(boom, q0, path, **options) -> int:
-    """Compare the three modes; the number of sub-trajectories planned."""
+def _check(boom, q0, path, counts=None, **options) -> int:
+    """Compare the three modes; the number of sub-trajectories planned (with ``counts``,
+    the run_rows fixture: those the runs did not plan)."""
+    if counts is not None:
+        counts.runner, counts.last = None, 0
     runs = _plan(boom, q0, path, "runs", **options)
+    if counts is not None:
+        counts.missed += len(runs.steps) - counts.last
     _bitwise(runs, _plan(boom, q0, path, "per-target", **options))
     _close(runs, _plan(boom, q0, path, "python", **options))
     return len(runs.steps)
@@ -98,14 +113,16 @@ def _moves(boom):
 @pytest.mark.parametrize("reading", READINGS, ids=["-".join(r) for r in READINGS])
 def test_cases_and_unseen_moves(boom, run_rows, reading):
     options = {"direction_rule": reading[0], "boundary_rule": reading[1]}
-    total = sum(_check(boom, q0, path, **options) for q0, path in _moves(boom))
-    # Most sub-trajectories are quiet: the runs plan them (here 94-97 %).
-    assert run_rows[0] >= 0.85 * total, (run_rows, total)
+    total = sum(_check(boom, q0, path, run_rows, **options) for q0, path in _moves(boom))
+    # Every Newton loop of these 525 sub-trajectories ran in a run (2026-12-16); the
+    # threshold leaves room for a few deferrals.
+    assert run_rows.missed <= 0.05 * total, (run_rows.missed, total)
 
 
 def test_limit_start_moves(boom, run_rows):
-    total = sum(_check(boom, q0, path) for q0, path in limit_start_moves(boom)[:10])
-    assert run_rows[1] > 0 and run_rows[0] >= 0.5 * total, (run_rows, total)
+    moves = limit_start_moves(boom)[:10]
+    total = sum(_check(boom, q0, path, run_rows) for q0, path in moves)
+    assert run_rows.missed <= 0.05 * total, (run_rows.missed, total)  # here 0 of 176
 
 
 def test_smoothness_zero_and_a_path_with_corners(boom, run_rows):
@@ -114,8 +131,9 @@ def test_smoothness_zero_and_a_path_with_corners(boom, run_rows):
     offsets = np.array([[0.0, 0.0, 0.0], [-3.0, 0.0, 2.0], [-3.0, 0.0, 4.0], [1.0, 0.0, 4.0]])
     corners = polyline(tip + offsets)
     assert len([c for c in corners.corners if 0 < c < corners.n_steps]) == 2
-    total = _check(boom, q0, corners) + _check(boom, q0, CASES[3].path(boom), smoothness=0.0)
-    assert run_rows[0] >= 0.8 * total, (run_rows, total)
+    total = _check(boom, q0, corners, run_rows)
+    total += _check(boom, q0, CASES[3].path(boom), run_rows, smoothness=0.0)
+    assert run_rows.missed <= 0.05 * total, (run_rows.missed, total)  # here 2 of 197
 
 
 @pytest.mark.parametrize("weights", ["inertia", "gravity"])
@@ -162,3 +180,15 @@ def test_the_kernels_crba_is_boom_mass_matrix(boom):
         M = kernel_module._native.smooth_mass_matrix(kernel, q)
         assert np.array_equal(M, boom.mass_matrix(q))
         assert np.array_equal(M, M.T)
+
+
+@pytest.mark.parametrize(("case", "acceleration"), [(3, 0.002), (4, 0.004)])
+def test_rate_boxes_that_need_widening_go_back_to_python(boom, run_rows, case, acceleration):
+    """Low acceleration limits: some rate boxes _fits cannot show feasible (here 23 and 2
+    task_scaling events), so runs end deferred and Python's widening LP plans those
+    targets from the state the run left (the carried-over motion and rate)."""
+    q0, path = CASES[case].start(boom), CASES[case].path(boom)
+    _check(boom, q0, path, run_rows, acceleration=acceleration)
+    reference = _plan(boom, q0, path, "python", acceleration=acceleration)
+    assert any(e.kind == "task_scaling" for e in reference.events)
+    assert 0 < run_rows.last < len(reference.steps)

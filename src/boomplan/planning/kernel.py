@@ -30,7 +30,8 @@ awni-smooth (:class:`~boomplan.methods.smooth.SmoothPolicy`, QP only) is planned
 target (``NewtonKernel.reach_smooth``) from what
 :meth:`~boomplan.methods.smooth.SmoothPolicy.kernel_smooth` gives: AWNI's box, the rate
 box and the dense smoothness term; a rate box its quick test (``_fits``) cannot show
-feasible is deferred, so the widening LP and its events stay Python's.
+feasible is deferred, so the widening LP and its events stay Python's. Its runs of
+sub-trajectories: :class:`~boomplan.planning.kernel_run.SmoothKernelRunner`.
 
 The kernel only handles the plain case: whenever anything is doubtful (a
 Jacobian that may be singular, DAQP finding nothing, a failed check, a step
