@@ -282,8 +282,8 @@ def reproduction_plans(boom: boomplan.BoomModel) -> list[tuple[np.ndarray, objec
     return plans
 
 
-def time_reproduction(repeats: int) -> tuple[str, float, float]:
-    """(what was timed, CPU s, wall s): medians over ``repeats``."""
+def time_reproduction(repeats: int) -> tuple[str, list[float], list[float]]:
+    """(what was timed, CPU s of each repeat, wall s of each repeat)."""
     try:
         experiments = importlib.import_module("boomplan.paper.experiments")
         reproduce = experiments.reproduce
@@ -306,7 +306,7 @@ def time_reproduction(repeats: int) -> tuple[str, float, float]:
         else "cases 3–6 × {NI, WNI, AWNI closed form, WNI-QP, AWNI-QP} + cases 1/2 AWNI "
         "threshold sweeps (1°…9°), default solvers"
     )
-    return what, median(cpu), median(wall)
+    return what, cpu, wall
 
 
 # ----------------------------------------------------------------------------- report
@@ -461,10 +461,12 @@ def main(argv: list[str] | None = None) -> int:
                 f"(target ≤ {target:g}×): {verdict}"
             )
     if not args.no_reproduction:
-        what, cpu, wall = time_reproduction(repeats=min(repeats, 3))
+        what, cpus, walls = time_reproduction(repeats=max(repeats, 3))
+        cpu, wall = median(cpus), median(walls)
         verdict = "met" if cpu < TARGETS["reproduction_s"] else "missed"
         lines.append(
-            f"* whole reproduction ({what}): {cpu:.2f} s CPU, {wall:.2f} s wall "
+            f"* whole reproduction ({what}): {cpu:.2f} s CPU, {wall:.2f} s wall, median of "
+            f"{len(cpus)} (CPU {min(cpus):.2f}–{max(cpus):.2f} s; the machine's speed drifts) "
             f"(target < {TARGETS['reproduction_s']:g} s): {verdict}"
         )
     text += [
