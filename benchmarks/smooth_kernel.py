@@ -5,8 +5,8 @@ each mode, interleaved: the kernel's runs of sub-trajectories (the default), the
 per-target kernel (BOOMPLAN_KERNEL_RUNS=0) and BOOMPLAN_KERNEL=0 (the Python Newton
 loop). Printed: the median CPU ms per plan of each case and mode, their ratios, and the
 share of targets the runs and the per-target kernel planned. With ``--reproduce N`` it
-also times N interleaved pairs of ``reproduce(figures=False)`` with the runs on and off
-(CPU seconds).
+also times N interleaved pairs of ``reproduce(figures=False)`` with awni-smooth's runs on
+and off (NI/WNI/AWNI in runs both times; CPU seconds).
 
     python benchmarks/smooth_kernel.py [--repeats 7] [--reproduce 3]
 
@@ -28,6 +28,7 @@ from common import load_now
 import boomplan
 import boomplan.planning.planner as planner_module
 from boomplan.paper.cases import CASES
+from boomplan.planning import kernel_run
 from boomplan.planning.kernel_run import SmoothKernelRunner
 
 _ENV = "BOOMPLAN_KERNEL"
@@ -80,6 +81,11 @@ def _kernel_share(boom: boomplan.BoomModel) -> tuple[int, int, int]:
     return counts[0], counts[1], counts[2]
 
 
+def _no_runner(*args: object) -> None:
+    """kernel_run._smooth_runner's stand-in: no runs for awni-smooth."""
+    return None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7, help="plans per case and mode")
@@ -108,12 +114,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.reproduce:
         from boomplan.paper.experiments import reproduce
 
-        for _ in range(args.reproduce):
-            for mode in ("runs", "per-target"):
-                _set_mode(mode)
+        _set_mode("runs")
+        original = kernel_run._smooth_runner
+        for pair in range(args.reproduce):
+            for smooth_runs in (True, False) if pair % 2 == 0 else (False, True):
+                # Off: awni-smooth per target, NI/WNI/AWNI still in runs (before the runs of
+                # awni-smooth existed).
+                kernel_run._smooth_runner = original if smooth_runs else _no_runner
                 start = time.process_time()
                 reproduce(figures=False)
-                print(f"reproduce(figures=False), {mode}: {time.process_time() - start:.2f} s CPU")
+                how = "in runs" if smooth_runs else "per target"
+                seconds = time.process_time() - start
+                print(f"reproduce(figures=False), awni-smooth {how}: {seconds:.2f} s CPU")
+        kernel_run._smooth_runner = original
         _set_mode("runs")
     return 0
 
