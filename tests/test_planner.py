@@ -182,3 +182,22 @@ def test_records_of_kernel_runs_are_columns_until_read(monkeypatch, caplog):
     # A completed plan's events: the start's (step 0), then each record's, in order.
     assert fast.ok
     assert [e for s in steps for e in s.events] == [e for e in fast.events if e.step >= 1]
+
+
+def test_assigned_steps_are_the_records(boom):
+    """``steps`` assigned to a plan whose records are still columns (unpickled, or planned
+    by the kernel's runs) replaces them: iterations and residuals read the new list, as
+    they do for any plan, not the columns left behind."""
+    import pickle
+
+    from boomplan.paper.cases import CASES
+
+    case = CASES[3]
+    plan = pickle.loads(pickle.dumps(boomplan.plan(boom, case.start(boom), case.path(boom))))
+    assert plan.iterations.shape == (100,)  # read from the columns
+    kept = plan.steps[:3]
+    plan = pickle.loads(pickle.dumps(plan))
+    plan.steps = kept  # not read first
+    assert plan.iterations.tolist() == [s.iterations for s in kept]
+    assert plan.residuals.tolist() == [s.residual for s in kept]
+    assert len(pickle.loads(pickle.dumps(plan)).steps) == 3

@@ -228,7 +228,10 @@ class PlanResult:
 
     def _column(self, name: str) -> np.ndarray | None:
         """A field of the records, while they are still columns (else None: read steps)."""
-        columns = self.__dict__.get(_COLUMNS)
+        attributes = self.__dict__
+        if "steps" in attributes:  # read, or assigned: the list is the records now
+            return None
+        columns = attributes.get(_COLUMNS)
         if columns is None:
             return None
         if not columns:  # no record
