@@ -188,6 +188,8 @@ struct Smooth {
 
 // SmoothPolicy's quick feasibility test (_FIT_SLACK of boomplan.methods.smooth), rad.
 constexpr double kFitSlack = 1e-12;
+// A fit of that test must reach e within this (INFEASIBLE_FIT_RESIDUAL), m.
+constexpr double kFitResidual = 1e-9;
 
 enum Code { kReached = 0, kDefer = 1 };
 
@@ -807,7 +809,9 @@ class NewtonKernel {
         step[i] = too_low ? lower[i] : upper[i];
         free[i] = 0;
       }
-      if (!outside) return true;
+      // A step inside the box must also reach e: a near-singular free set (the pitch
+      // joints alone, in one vertical plane) gives one that misses it (NaN: false).
+      if (!outside) return (J * step - e).norm() <= kFitResidual;
       slack = 0.0;  // a held joint sits on its bound: the rest must be inside, exactly
     }
     return false;

@@ -163,3 +163,27 @@ def test_options_match_python(boom, kernel_targets, options):
     # Inertia weights made the first candidate of _fits miss more often (the kernel
     # planned 78 of 101 targets before the second candidate, now 99).
     assert total > 0 and planned >= 0.9 * total, (planned, total)
+
+
+def test_a_singular_free_set_is_no_fit_in_either(kernel_targets):
+    """A fuzzed move of a generated 5-section boom (benchmarks' uniform sections) whose
+    rate box at target 29 holds the slew at a bound, leaving pitch joints whose columns
+    span one vertical plane: the quick test's near-singular solve found a step inside the
+    box that missed e by 3e-4 m. Python's test (and the kernel's, which must agree) called
+    that a fit, skipped the widening and stopped at target 29; the widening LP widens the
+    box x1.04 there and the plan goes on to target 31 (the boom runs out of reach then)."""
+    from boomplan.model.boom import load_boom_xml
+    from boomplan.model.urdf_builder import boom_urdf, uniform_boom_sections
+    from boomplan.result import EventKind
+
+    boom = load_boom_xml(boom_urdf("g5", uniform_boom_sections(5, 50.0)))
+    q0 = np.array([-0.8775784085211984, np.pi / 2, 3.2721562793165813, 0.08330026575385859,
+                   0.0, 0.8584122803168645])  # fmt: skip
+    move = [-3.4521685787350003, 2.136368720646076, -0.9711549845155574]
+    path = line(boom.tip_position(q0), move)
+    fast = _plan(boom, q0, path, True)
+    reference = _plan(boom, q0, path, False)
+    _same_plan(fast, reference)
+    assert kernel_targets[0] >= 20  # the kernel planned most of it
+    assert any(e.step == 29 and e.kind == EventKind.TASK_SCALING for e in reference.events)
+    assert reference.completed_steps >= 30

@@ -102,3 +102,51 @@ def test_the_saturation_passes_find_what_the_first_pass_misses():
     lower2[3] = upper2[3] = 0.0
     assert not _feasible(J, e, lower2, upper2)
     assert not _fits(J, e, w, lower2, upper2)
+
+
+def _planar_problems(seed: int, count: int):
+    """Boom-like step problems: a slew column and five pitch columns whose x and y rows
+    are proportional (a boom's pitch joints move the tip in one vertical plane), tight
+    boxes (some joints pinned). Once the slew is held at a bound, the free pitch joints
+    span only that plane: a 3 × 3 solve of theirs is singular up to rounding."""
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        phi = rng.uniform(0.0, 2.0 * np.pi)
+        u = np.array([np.cos(phi), np.sin(phi)])
+        J = np.zeros((3, 6))
+        J[:2, 0] = rng.uniform(2.0, 30.0) * np.array([-u[1], u[0]])
+        J[:2, 1:] = np.outer(u, rng.normal(size=5) * 10.0)
+        J[2, 1:] = rng.normal(size=5) * 5.0
+        centre = rng.normal(size=6) * 0.001
+        half = rng.uniform(0.0, 0.001, size=6) * (rng.random(6) > 0.2)
+        e = J @ (centre + rng.uniform(-1.5, 1.5, size=6) * half)
+        w = rng.choice([0.05, 0.4, 1.0, 3.0, 5.0], size=6)
+        yield J, e, w, centre - half, centre + half
+
+
+def test_no_fit_from_a_singular_free_set():
+    # Before the residual check, 57 of these 600 boxes (of the 293 with no step) got a
+    # True from a step inside the box that missed e by up to ~1e-3 m: awni-smooth then
+    # skipped the widening it needed (a fuzzed plan stopped 2 targets early).
+    found = feasible_boxes = 0
+    for J, e, w, lower, upper in _planar_problems(seed=1, count=600):
+        feasible = _feasible(J, e, lower, upper)
+        feasible_boxes += feasible
+        if _fits(J, e, w, lower, upper):
+            assert feasible
+            found += 1
+    assert feasible_boxes > 200 and found >= 0.8 * feasible_boxes
+
+
+def test_no_fit_from_an_infinite_box():
+    # An unbounded joint: the second candidate's midpoint and weight 1/half-width² are
+    # NaN and 0, its step NaN, which no comparison with the bounds ever rejected.
+    J = np.array([[1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])
+    e = np.array([0.0, 5.0, 0.0])  # joint 1 alone reaches y, and only to 0.01
+    w = np.ones(4)
+    lower, upper = np.full(4, -0.01), np.full(4, 0.01)
+    for lo, hi in ((-np.inf, np.inf), (-np.inf, 0.01), (-0.01, np.inf)):
+        lower[0], upper[0] = lo, hi
+        assert not _feasible(J, e, lower, upper)
+        with np.errstate(all="ignore"):
+            assert not _fits(J, e, w, lower, upper)

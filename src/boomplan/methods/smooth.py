@@ -57,6 +57,7 @@ from boomplan.model.boom import BoomModel
 from boomplan.result import Event, EventKind
 from boomplan.solvers.closed_form import weighted_least_norm_step
 from boomplan.step.problem import StepProblem
+from boomplan.tolerances import INFEASIBLE_FIT_RESIDUAL
 from boomplan.validation import positive_number
 
 __all__ = ["KernelSmooth", "SmoothPolicy", "SmoothSettings", "smooth_settings"]
@@ -395,7 +396,11 @@ def _saturated_fit(
             return False
         too_low, too_high = step < lower - slack, step > upper + slack
         if not (np.any(too_low) or np.any(too_high)):
-            return True
+            # The step must reach e: where the free joints' columns span less than the
+            # task (the pitch joints' columns of a boom, in one vertical plane, once the
+            # slew is held) the near-singular solve returns a step that misses it; a NaN
+            # step (an infinite box's midpoint or weight) fails here too.
+            return bool(np.linalg.norm(J @ step - e) <= INFEASIBLE_FIT_RESIDUAL)
         step = np.where(too_low, lower, np.where(too_high, upper, step))
         free &= ~(too_low | too_high)
         slack = 0.0  # a held joint sits on its bound: the rest must be inside, exactly
