@@ -108,3 +108,36 @@ def test_the_reproduction_needs_no_scipy_optimize():
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
+
+
+def test_reachable_boxes_of_mixed_scales_are_in_reach():
+    # Boxes with half-widths from 1e-6 to 1 rad, a sixth of the joints pinned, Jacobians
+    # up to 1e8 conditioned, targets with a point of the box (HiGHS's, clipped into it)
+    # within 1e-12 m: reachable. BVLS on the raw variables stopped above 1e-9 m on ~1.5 %
+    # of them, and out_of_reach, where its certificates leave it to the exact fit, called
+    # 4 of these 292 out of reach; the fit in the box's own scale finds them all.
+    from scipy.optimize import linprog
+
+    rng = np.random.default_rng(6)
+    reachable = 0
+    for _ in range(900):
+        n = int(rng.integers(3, 9))
+        U, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        V, _ = np.linalg.qr(rng.normal(size=(n, n)))
+        s = np.array([1.0, 10.0 ** -rng.uniform(0, 3), 10.0 ** -rng.uniform(0, 8)])
+        J = U @ np.diag(s * 10.0 ** rng.uniform(-1, 2)) @ V[:3]
+        half = 10.0 ** rng.uniform(-6, 0, size=n)
+        centre = rng.normal(size=n) * half * rng.uniform(0, 2)
+        lower, upper = centre - half, centre + half
+        pinned = rng.random(n) < 0.15
+        lower[pinned] = upper[pinned] = centre[pinned]
+        x = rng.uniform(lower, upper) * rng.uniform(0.5, 1.5)
+        e = J @ x + rng.normal(size=3) * 10.0 ** rng.uniform(-14, -6)
+        fit = linprog(np.zeros(n), A_eq=J, b_eq=e, bounds=list(zip(lower, upper, strict=True)))
+        if fit.status != 0 or np.linalg.norm(J @ np.clip(fit.x, lower, upper) - e) > 1e-12:
+            continue
+        reachable += 1
+        problem = StepProblem(J, e, np.ones(n), lower, upper)
+        assert bounded_fit_residual(problem) <= INFEASIBLE_FIT_RESIDUAL
+        assert not out_of_reach(problem)
+    assert reachable > 250

@@ -365,12 +365,20 @@ def bounded_fit_residual(problem: StepProblem) -> float:
     free = ~problem.fixed
     if not free.any():
         return float(np.linalg.norm(problem.error - problem.jacobian @ problem.lower))
-    held = ~free
-    rhs = problem.error - problem.jacobian[:, held] @ problem.lower[held]
+    lower, upper = problem.lower[free], problem.upper[free]
+    jacobian = problem.jacobian[:, free]
+    # Solved in the box's own scale (Δθ = c + h u, |u| ≤ 1): BVLS on the raw variables
+    # of a box with half-widths from 1e-6 to 1 rad stopped ~1e-9 m short of steps that
+    # exist (out_of_reach then called ~1.5 % of such reachable boxes out of reach).
+    scaled = bool(np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)))
+    centre = 0.5 * (lower + upper) if scaled else np.zeros(lower.size)
+    half = 0.5 * (upper - lower) if scaled else np.ones(lower.size)
+    fixed = problem.fixed
+    rhs = problem.error - problem.jacobian[:, fixed] @ problem.lower[fixed] - jacobian @ centre
     fit = lsq_linear(
-        problem.jacobian[:, free],
+        jacobian * half,
         rhs,
-        bounds=(problem.lower[free], problem.upper[free]),
+        bounds=(-1.0, 1.0) if scaled else (lower, upper),
         method="bvls",
         tol=BOUNDED_FIT_SOLVER_TOLERANCE,
     )
