@@ -7,6 +7,7 @@ scipy.optimize at all (its import costs ~0.6 s)."""
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
 
@@ -88,11 +89,8 @@ def test_a_failed_qp_step_needs_no_scipy_optimize():
         "p = StepProblem(J, np.array([0, 0, 5.0]), np.ones(4), -np.ones(4), np.ones(4))\n"
         "solution = make_step_solver('qp', 'daqp-native').solve(p)\n"
         "assert solution.status is StepStatus.INFEASIBLE, solution.status\n"
-        "print('scipy.optimize' in sys.modules)\n"
     )
-    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "False"
+    assert _optimize_modules_after(script) == []
 
 
 def test_the_reproduction_needs_no_scipy_optimize():
@@ -100,14 +98,17 @@ def test_the_reproduction_needs_no_scipy_optimize():
     E2 bound) runs without importing scipy.optimize, whose import costs ~0.6 s CPU:
     issue 14 counts it in the reproduction's 5 s."""
     script = (
-        "import sys\n"
-        "from boomplan.paper.experiments import reproduce\n"
-        "reproduce(figures=False)\n"
-        "print(sorted(m for m in sys.modules if m.startswith('scipy.optimize'))[:3])\n"
+        "import sys\nfrom boomplan.paper.experiments import reproduce\nreproduce(figures=False)\n"
     )
-    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert _optimize_modules_after(script) == []
+
+
+def _optimize_modules_after(script: str) -> list[str]:
+    """The scipy.optimize modules a fresh interpreter has imported after ``script``."""
+    report = "\nprint(sorted(m for m in sys.modules if m.startswith('scipy.optimize'))[:3])\n"
+    out = subprocess.run([sys.executable, "-c", script + report], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "[]"
+    return ast.literal_eval(out.stdout.strip())
 
 
 def test_reachable_boxes_of_mixed_scales_are_in_reach():
