@@ -764,6 +764,12 @@ class WorkingSetPolicy:
             for name, original in _RUN_HOOKS.items()
         ):  # a hook overridden by a subclass, patched on the class or wrapped on the policy
             return None
+        return self._kernel_constants()
+
+    def _kernel_constants(self) -> KernelPolicy:
+        """:meth:`kernel_policy`'s constants without its guards (a subclass's own runs,
+        :meth:`boomplan.methods.smooth.SmoothPolicy.kernel_smooth_run`, guard their hooks)."""
+        s = self.settings
         return KernelPolicy(
             self.T, self.S, self.adaptive, self.is_boom, float(s.threshold), int(s.ramp_steps),
             s.boundary_rule == "nearest", bool(s.lock_directions), self.switching,

@@ -371,12 +371,7 @@ class SmoothPolicy(WorkingSetPolicy):
         ):
             return None
         return KernelSmoothRun(
-            KernelPolicy(
-                self.T, self.S, self.adaptive, self.is_boom, float(s.threshold),
-                int(s.ramp_steps), s.boundary_rule == "nearest", bool(s.lock_directions),
-                self.switching, float(s.stop_fraction),
-            ),
-            self.acceleration, float(self.smoothness_scale),
+            self._kernel_constants(), self.acceleration, float(self.smoothness_scale),
             -1 if s.stall_steps is None else int(s.stall_steps), float(s.tip_speed),
         )  # fmt: skip
 
