@@ -287,6 +287,9 @@ class WLNPolicy(AllJointsPolicy):
             )
         #: Per joint: |∂H/∂θ| grew over the last sub-trajectory (towards a limit).
         self.growing = np.ones(boom.nq, dtype=bool)
+        #: (θ, |∂H/∂θ| there) of the last evaluation: each sub-trajectory's end pose is the
+        #: next one's start, where begin_target and end_target read the gradient again.
+        self._last_gradient: tuple[np.ndarray, np.ndarray] | None = None
 
     def start(self, q0: np.ndarray, first_target: np.ndarray) -> list[Event]:
         """Predict the first sub-trajectory's motion by the pseudo-inverse step."""
@@ -301,7 +304,7 @@ class WLNPolicy(AllJointsPolicy):
 
     def begin_target(self, k: int, q: np.ndarray) -> None:
         super().begin_target(k, q)
-        w = wln_weights(q, self.boom.lower, self.boom.upper, self.growing)
+        w = wln_weights(q, self.boom.lower, self.boom.upper, self.growing, self._magnitude(q))
         self._held = ~np.isfinite(w)  # on the limit it moves towards: cannot move on
         self.step_weights = np.where(self._held, 1.0, w) * self.T
 
@@ -309,12 +312,22 @@ class WLNPolicy(AllJointsPolicy):
         self, k: int, q_before: np.ndarray, q_after: np.ndarray, next_target: np.ndarray | None
     ) -> list[Event]:
         """Δ|∂H/∂θ| over sub-trajectory k decides the next weights."""
-        lower, upper = self.boom.lower, self.boom.upper
-        before = np.abs(limit_criterion_gradient(q_before, lower, upper))
-        after = np.abs(limit_criterion_gradient(q_after, lower, upper))
+        before = self._magnitude(q_before)
+        after = self._magnitude(q_after)
         with np.errstate(invalid="ignore"):  # inf − inf: still on the limit
             self.growing = ~(after - before < 0.0)
         return []
+
+    def _magnitude(self, q: np.ndarray) -> np.ndarray:
+        """|∂H/∂θ| at ``q``, 1/rad: the last one again when ``q`` is the last pose asked
+        (read only: it is shared between the calls)."""
+        last = self._last_gradient
+        if last is not None and np.array_equal(last[0], q):
+            return last[1]
+        magnitude = np.abs(limit_criterion_gradient(q, self.boom.lower, self.boom.upper))
+        magnitude.flags.writeable = False
+        self._last_gradient = (q.copy(), magnitude)
+        return magnitude
 
 
 class SNSPolicy(AllJointsPolicy):

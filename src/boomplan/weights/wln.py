@@ -41,14 +41,20 @@ def limit_criterion_gradient(q: np.ndarray, lower: np.ndarray, upper: np.ndarray
 
 
 def wln_weights(
-    q: np.ndarray, lower: np.ndarray, upper: np.ndarray, growing: np.ndarray
+    q: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    growing: np.ndarray,
+    magnitude: np.ndarray | None = None,
 ) -> np.ndarray:
     """Chan & Dubey's weights: 1 + |∂H/∂θ_i| where ``growing``, else 1.
 
     A growing joint is moving towards the nearer limit (H is convex in each θ_i,
     smallest at mid-range); it is held (+inf) by the shared boundary rule.
+    ``magnitude``: |∂H/∂θ| at ``q`` if the caller has it (1/rad), else computed here.
     """
-    magnitude = np.abs(limit_criterion_gradient(q, lower, upper))
+    if magnitude is None:
+        magnitude = np.abs(limit_criterion_gradient(q, lower, upper))
     distance = np.minimum(upper - q, q - lower)
     held = hold_near_boundary(1.0 + magnitude, distance, growing)
     return np.where(growing, held, 1.0)
