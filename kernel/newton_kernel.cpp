@@ -832,14 +832,7 @@ class NewtonKernel {
         settled = false;
       }
     }
-    const Eigen::Vector3d misfit = J * step - e;
-    double violation = 0.0;
-    for (int i = 0; i < n_; ++i)
-      violation = std::max({violation, lower[i] - step[i], step[i] - upper[i]});
-    if (!(misfit.norm() <= kEqualityTolerance && violation <= kBoundTolerance) || !step.allFinite())
-      return "step fails the checks";
-    step = step.cwiseMax(lower).cwiseMin(upper);
-    return nullptr;
+    return checked_step(J, e, lower, upper, step);
   }
 
   // check_solution's first stationarity test (_stationary_with): DAQP's λ of J dθ = e
