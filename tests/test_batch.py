@@ -348,3 +348,24 @@ def test_each_boom_is_packed_once_per_batch(boom, batch, monkeypatch):
     with cf.ThreadPoolExecutor(2) as pool:
         boomplan.plan_many([boom, other] * 3, starts, paths, executor=pool, method="awni")
     assert len(packed) == 2 and packed[0] is boom and packed[1] is other
+
+
+def test_a_boom_is_packed_once_and_travels_with_its_section_radii(tmp_path):
+    """A boom's spec is kept for its next batches; the worker's boom gets the caller's
+    section radii (obstacle clearance), also where its URDF file is not there (a
+    cluster's other machine): rebuilt from the file's path they came out as the default."""
+    from boomplan.model.urdf_builder import Section, boom_urdf
+    from boomplan.planning.batch import _BoomSpec
+
+    sections = [Section(10.0, 1000, 0, 90, radius=0.45), Section(8.0, 500, 0, 180, radius=0.2)]
+    path = tmp_path / "two.urdf"
+    path.write_text(boom_urdf("two", sections))
+    boom = boomplan.load_boom(path)
+    spec = _BoomSpec.of(boom)
+    assert _BoomSpec.of(boom) is spec
+    path.unlink()
+    rebuilt = spec.build()
+    np.testing.assert_array_equal(rebuilt.section_radii, [0.45, 0.2])
+    assert not rebuilt.section_radii.flags.writeable
+    other = boomplan.load_boom_xml(boom_urdf("two", [*sections[:1], Section(8.0, 500, 0, 180)]))
+    assert _BoomSpec.of(other).digest != spec.digest  # the radii are part of the boom

@@ -96,6 +96,10 @@ def test_radius_from_collision_cylinder_else_default(tmp_path):
     path = tmp_path / "two.urdf"
     path.write_text(boom_urdf("two", sections))
     np.testing.assert_allclose(load_boom(path).section_radii, [0.45, 0.3])
+    # URDF text has no file to read them from again: they came out as the default.
+    text = boom_urdf("two", sections)
+    np.testing.assert_allclose(boomplan.load_boom_xml(text).section_radii, [0.45, 0.3])
+    assert not boomplan.load_boom_xml(text).section_radii.flags.writeable
 
 
 def test_bundled_urdfs_are_what_the_builder_writes():

@@ -25,7 +25,11 @@ import pinocchio as pin
 
 from boomplan.errors import InvalidInputError, UnknownJointError
 from boomplan.model.locking import LockedJoints, check_locked_joints, lock_joints
-from boomplan.model.sections import SectionFrames, section_radii_from_urdf
+from boomplan.model.sections import (
+    SectionFrames,
+    section_radii_from_text,
+    section_radii_from_urdf,
+)
 from boomplan.model.urdf_check import (
     build_pinocchio_model_from_text,
     check_model,
@@ -115,8 +119,18 @@ class BoomModel:
         )
         self._axis_inertia = _inertia_about_own_axes(model)
         self._sections = SectionFrames(model, self.boom_indices, tip)
-        self._section_radii = section_radii_from_urdf(source, self.boom_joint_names)
-        self._section_radii.flags.writeable = False
+        self._set_section_radii(section_radii_from_urdf(source, self.boom_joint_names))
+
+    def _set_section_radii(self, radii: np.ndarray) -> None:
+        """The sections' radii, m, one per boom joint (read only once set)."""
+        radii = np.array(radii, dtype=float)
+        if radii.shape != (len(self.boom_indices),):
+            raise InvalidInputError(
+                f"section radii: one per boom joint ({len(self.boom_indices)}), "
+                f"got shape {radii.shape}"
+            )
+        radii.flags.writeable = False
+        self._section_radii = radii
 
     @classmethod
     def from_pinocchio(
@@ -163,6 +177,8 @@ class BoomModel:
         boom = cls(lock_joints(model, locked, where), tip=tip, slew=slew, source=source)
         boom.locked_joints = MappingProxyType(locked)
         boom.urdf_text = text
+        if text is not None:  # the text the model was built from (no file for load_boom_xml)
+            boom._set_section_radii(section_radii_from_text(text, boom.boom_joint_names))
         return boom
 
     # ------------------------------------------------------- thread workspaces
@@ -291,6 +307,10 @@ class BoomModel:
                 f"{what} must have {self.nq} joint angles ({', '.join(self.joint_names)}), "
                 f"got shape {arr.shape}"
             )
+        # The common case in one pass; else the loop below names the first joint at fault.
+        inside = (arr >= self.lower - LIMIT_TOLERANCE) & (arr <= self.upper + LIMIT_TOLERANCE)
+        if inside.all() and np.isfinite(arr).all():
+            return np.clip(arr, self.lower, self.upper)  # a copy, inside the limits exactly
         for i, value in enumerate(arr):
             name = self.joint_names[i]
             if not np.isfinite(value):

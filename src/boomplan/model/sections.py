@@ -16,7 +16,12 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["DEFAULT_SECTION_RADIUS", "SectionFrames", "section_radii_from_urdf"]
+__all__ = [
+    "DEFAULT_SECTION_RADIUS",
+    "SectionFrames",
+    "section_radii_from_text",
+    "section_radii_from_urdf",
+]
 
 #: Radius of a section whose URDF link has no collision cylinder, m (that of the
 #: bundled booms' cylinders: a 60 m class boom's box sections are ~0.5 m across).
@@ -30,13 +35,26 @@ def section_radii_from_urdf(path: Path | None, joint_names: Sequence[str]) -> np
         path: The URDF file (None, or unreadable: every section gets the default).
         joint_names: The boom joints, base to tip.
     """
-    radii = np.full(len(joint_names), DEFAULT_SECTION_RADIUS)
     if path is None:
-        return radii
+        return np.full(len(joint_names), DEFAULT_SECTION_RADIUS)
     try:
         root = ET.parse(path).getroot()
     except (OSError, ET.ParseError):  # the model was already loaded from it; be lenient
-        return radii
+        return np.full(len(joint_names), DEFAULT_SECTION_RADIUS)
+    return _radii(root, joint_names)
+
+
+def section_radii_from_text(text: str, joint_names: Sequence[str]) -> np.ndarray:
+    """:func:`section_radii_from_urdf` of URDF text (the text a boom was built from)."""
+    try:
+        root = ET.fromstring(text)
+    except (ET.ParseError, ValueError):  # the model was already built from it; be lenient
+        return np.full(len(joint_names), DEFAULT_SECTION_RADIUS)
+    return _radii(root, joint_names)
+
+
+def _radii(root: ET.Element, joint_names: Sequence[str]) -> np.ndarray:
+    radii = np.full(len(joint_names), DEFAULT_SECTION_RADIUS)
     children = {
         joint.get("name"): child.get("link")
         for joint in root.iter("joint")

@@ -37,6 +37,7 @@ import os
 import pickle
 import signal
 import threading
+import weakref
 import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -88,17 +89,35 @@ class _BoomSpec:
     tip: str
     slew: str | None
     source: Any
+    section_radii: tuple[float, ...]  # the caller's: a cluster's worker may not have its file
 
     @classmethod
     def of(cls, boom: BoomModel) -> _BoomSpec:
-        blob = zlib.compress(pickle.dumps(boom.pinocchio_model, protocol=pickle.HIGHEST_PROTOCOL))
-        slew = None if boom.slew_index is None else boom.joint_names[boom.slew_index]
-        key = hashlib.sha256(blob + repr((boom.tip_frame, slew)).encode()).hexdigest()
-        return cls(key, blob, boom.tip_frame, slew, boom.source)
+        """The boom's spec, made once per boom (a BoomModel is read only) and kept."""
+        with _SPECS_LOCK:
+            spec = _SPECS.get(boom)
+        if spec is None:  # pickling and compressing a model takes ~1.5 ms
+            blob = zlib.compress(
+                pickle.dumps(boom.pinocchio_model, protocol=pickle.HIGHEST_PROTOCOL)
+            )
+            slew = None if boom.slew_index is None else boom.joint_names[boom.slew_index]
+            radii = tuple(boom.section_radii.tolist())
+            key = hashlib.sha256(blob + repr((boom.tip_frame, slew, radii)).encode()).hexdigest()
+            spec = cls(key, blob, boom.tip_frame, slew, boom.source, radii)
+            with _SPECS_LOCK:
+                _SPECS[boom] = spec
+        return spec
 
     def build(self) -> BoomModel:
         model = pickle.loads(zlib.decompress(self.model_bytes))
-        return BoomModel(model, tip=self.tip, slew=self.slew, source=self.source)
+        boom = BoomModel(model, tip=self.tip, slew=self.slew, source=self.source)
+        boom._set_section_radii(np.array(self.section_radii))
+        return boom
+
+
+# Each boom's spec, while the boom lives (BoomModel is hashed by identity).
+_SPECS: weakref.WeakKeyDictionary[BoomModel, _BoomSpec] = weakref.WeakKeyDictionary()
+_SPECS_LOCK = threading.Lock()
 
 
 # Built booms, by digest, per thread: a worker serves many tasks, and a Dask worker runs
@@ -210,7 +229,7 @@ def plan_many(
     ):
         raise InvalidInputError(f"chunksize must be a whole number ≥ 1 or None, got {chunksize!r}")
     specs: dict[int, _BoomSpec] = {}
-    for b in booms:  # once per boom: pickling and compressing a model takes ~1.5 ms
+    for b in booms:
         if id(b) not in specs:
             specs[id(b)] = _BoomSpec.of(b)
     own = executor is None
