@@ -277,14 +277,20 @@ _WORKER_BOOM: boomplan.BoomModel | None = None
 
 
 def batch_runs(
-    pool: cf.ProcessPoolExecutor, boom: boomplan.BoomModel, starts: list, paths: list, side: int
+    pool: cf.ProcessPoolExecutor,
+    plain: cf.ProcessPoolExecutor,
+    boom: boomplan.BoomModel,
+    starts: list,
+    paths: list,
+    side: int,
 ) -> dict:
     """The timed runs of one batch, each returning its time, s: serial plans in this
     process (after an untimed serial quarter, so that they never follow a pooled batch:
     right after one the same plans ran ~8-25 % slower here, which would flatter the
-    pool), plan_many on the warm pool and on its own pool, and the two parts of the
-    ceiling, inside the workers: one worker planning the batch alone, and both planning
-    it at once (the slower of the two)."""
+    pool), plan_many on the warm pool (``boomplan.process_pool``), on a plain warm
+    ``ProcessPoolExecutor`` and on its own pool, and the two parts of the ceiling,
+    inside the workers: one worker planning the batch alone, and both planning it at
+    once (the slower of the two)."""
 
     def serial() -> float:
         [boomplan.plan(boom, q, p) for q, p in zip(starts[::4], paths[::4], strict=True)]
@@ -297,6 +303,9 @@ def batch_runs(
         "warm": lambda: timed(
             boomplan.plan_many, boom, starts, paths, executor=pool, progress=False
         ),
+        "plain": lambda: timed(
+            boomplan.plan_many, boom, starts, paths, executor=plain, progress=False
+        ),
         "cold": lambda: timed(boomplan.plan_many, boom, starts, paths, progress=False),
         "alone": lambda: pool.submit(plan_batch_alone, side).result(),
         "both": lambda: max(pool.map(plan_batch_alone, [side, side])),
@@ -304,8 +313,9 @@ def batch_runs(
 
 
 def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> str:
-    """plan_many on 2 processes (a warm pool, and its own pool) against serial plans,
-    and the machine's ceiling for the same work.
+    """plan_many on 2 processes (a warm ``boomplan.process_pool(2)``, a plain warm
+    ``ProcessPoolExecutor(2)``, and its own pool) against serial plans, and the
+    machine's ceiling for the same work.
 
     The ceiling: two pool workers each plan the whole batch on their own, at once (no
     task traffic, no results to send), against one worker planning it alone:
@@ -318,31 +328,32 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
     medians are quoted."""
     boom = boomplan.paper_boom()
     rows = [
-        "| batch | plans | serial, s | warm pool, s | throughput | own pool (incl. "
-        "start-up), s | throughput | ceiling: 2 × alone / both (in the workers) | "
-        "warm pool / ceiling |",
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| batch | plans | serial, s | warm pool, s | throughput | plain pool, s | "
+        "throughput | own pool (incl. start-up), s | throughput | ceiling: 2 × alone / "
+        "both (in the workers) | warm pool / ceiling |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     found = []
-    with cf.ProcessPoolExecutor(2) as pool:
+    with boomplan.process_pool(2) as pool, cf.ProcessPoolExecutor(2) as plain:
         for side in sides:
             starts, paths = sweep_batch(boom, side)
             if not all(boomplan.plan(boom, q, p).ok for q, p in zip(starts, paths, strict=True)):
                 raise SystemExit(f"speed.py: the {side}×{side} sweep batch has a failed plan")
-            runs = batch_runs(pool, boom, starts, paths, side)
-            runs["warm"]()  # the pool's workers build the boom
+            runs = batch_runs(pool, plain, boom, starts, paths, side)
+            runs["warm"]()  # the pools' workers build the boom
+            runs["plain"]()
             runs["both"]()
             times: dict[str, list[float]] = {kind: [] for kind in runs}
             for r in range(max(1, rounds)):
                 order = list(runs) if r % 2 == 0 else list(reversed(runs))
                 for kind in order:
                     times[kind].append(runs[kind]())
-            s, w, c, alone, both = (statistics.median(times[k]) for k in runs)
+            s, w, p, c, alone, both = (statistics.median(times[k]) for k in runs)
             ceiling = 2 * alone / both
             rows.append(
                 f"| {side}×{side} starts × 4 moves | {len(paths)} | {s:.3f} | {w:.3f} | "
-                f"{s / w:.2f}× | {c:.3f} | {s / c:.2f}× | {ceiling:.2f}× | "
-                f"{(s / w) / ceiling:.0%} |"
+                f"{s / w:.2f}× | {p:.3f} | {s / p:.2f}× | {c:.3f} | {s / c:.2f}× | "
+                f"{ceiling:.2f}× | {(s / w) / ceiling:.0%} |"
             )
             found.append((len(paths), s / w, ceiling))
     verdict = ""

@@ -77,3 +77,29 @@ def test_a_start_just_outside_a_limit_is_put_on_it(boom, side, excess):
     with pytest.raises(InvalidInputError, match="outside its limits"):
         q0[i] += 2e-9 if side == "upper" else -2e-9
         boom.check_configuration(q0)
+
+
+def test_configurations_are_checked_as_each_row_would_be(boom):
+    """check_configurations (plan_many's starts, in one pass) gives what check_configuration
+    gives row by row: the same rows bit for bit (a row within LIMIT_TOLERANCE of a limit
+    put on it), and for a bad row the error check_configuration raises, naming the row."""
+    rng = np.random.default_rng(7)
+    rows = rng.uniform(boom.lower, boom.upper, size=(20, boom.nq))
+    i = boom.index("boom2")
+    rows[3, i] = boom.upper[i] + 5e-10
+    rows[5, i] = boom.lower[i] - 1e-12
+    checked = boom.check_configurations(rows)
+    expected = np.array([boom.check_configuration(q) for q in rows])
+    assert checked.tobytes() == expected.tobytes() and checked[3, i] == boom.upper[i]
+    for k, value, fault in ((4, boom.upper[i] + 2e-9, "outside its limits"), (9, np.nan, "nan")):
+        bad = rows.copy()
+        bad[k, i] = value
+        with pytest.raises(InvalidInputError, match=rf"starts\[{k}\]: joint boom2 .*{fault}"):
+            boom.check_configurations(bad)
+    bad = rows.copy()
+    bad[2, 0] = np.inf  # the slew's limits may be wide; inf is never a configuration
+    with pytest.raises(InvalidInputError, match=r"starts\[2\]: joint slew is inf"):
+        boom.check_configurations(bad)
+    for shape in ((boom.nq,), (3, boom.nq + 1)):
+        with pytest.raises(InvalidInputError, match="got shape"):
+            boom.check_configurations(np.zeros(shape))

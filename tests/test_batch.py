@@ -8,12 +8,19 @@ import os
 import pickle
 import signal
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import boomplan
 from boomplan.paper.cases import CASES
+from boomplan.planning.batch import PIPE_BYTES
+
+try:
+    import fcntl
+except ImportError:  # not a POSIX system
+    fcntl = None
 
 MOVES = ([1.0, 0, 0], [-1.0, 0, 0], [0, 0, 1.0], [0, 0, -1.0], [0.6, 0, 0.8])
 
@@ -369,3 +376,27 @@ def test_a_boom_is_packed_once_and_travels_with_its_section_radii(tmp_path):
     assert not rebuilt.section_radii.flags.writeable
     other = boomplan.load_boom_xml(boom_urdf("two", [*sections[:1], Section(8.0, 500, 0, 180)]))
     assert _BoomSpec.of(other).digest != spec.digest  # the radii are part of the boom
+
+
+def test_a_kept_process_pool_plans_batch_after_batch(boom, batch, serial):
+    """boomplan.process_pool: the default pool to keep; its pipes hold a chunk's plans
+    (Linux: 64 kB, about three plans, made a worker wait for the parent to read)."""
+    with boomplan.process_pool(2) as pool:
+        assert isinstance(pool, cf.ProcessPoolExecutor) and pool._max_workers == 2
+        if hasattr(fcntl, "F_GETPIPE_SZ"):  # Linux
+            for queue in (pool._call_queue, pool._result_queue):
+                size = fcntl.fcntl(queue._reader.fileno(), fcntl.F_GETPIPE_SZ)
+                assert size == min(PIPE_BYTES, _pipe_max())
+        for _ in range(2):
+            results = boomplan.plan_many(boom, *batch, executor=pool, method="awni", progress=False)
+            assert_same(results, serial, boom)
+    for bad in (0, -1, 1.5, True, "2"):
+        with pytest.raises(boomplan.InvalidInputError, match="max_workers"):
+            boomplan.process_pool(bad)
+
+
+def _pipe_max() -> int:
+    try:
+        return int(Path("/proc/sys/fs/pipe-max-size").read_text())
+    except OSError:
+        return PIPE_BYTES

@@ -220,6 +220,12 @@ def valid_calls(
         ),
         "BoomModel.gravity_torques": (boom.gravity_torques, [q_paper], {}),
         "BoomModel.check_configuration": (boom.check_configuration, [q_paper], {}),
+        "BoomModel.check_configurations": (
+            boom.check_configurations,
+            [np.tile(q_paper, (3, 1))],
+            {},
+        ),
+        "process_pool": (boomplan.process_pool, [2], {}),
         "BoomModel.within_limits": (boom.within_limits, [q_paper], {}),
         "BoomModel.index": (boom.index, ["boom1"], {}),
         "BoomModel.q_from_degrees": (boom.q_from_degrees, [0.0, [75, 140, 150, 150, 130, 90]], {}),

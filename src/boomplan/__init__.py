@@ -41,7 +41,7 @@ from boomplan.model.boom import (
 )
 from boomplan.obstacles import Box, Capsule, Ground, HalfSpace, Obstacle, load_obstacles
 from boomplan.paths import TipPath, line, polyline
-from boomplan.planning.batch import BatchResults, plan_many
+from boomplan.planning.batch import BatchResults, plan_many, process_pool
 from boomplan.planning.planner import PlanProgress, plan, plan_target
 from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
 from boomplan.solvers.registry import make_step_solver, register_solver
@@ -107,6 +107,7 @@ __all__ = [
     "plan_target",
     "plot_plan",
     "polyline",
+    "process_pool",
     "register_method",
     "register_solver",
     "second_boom",

@@ -322,6 +322,29 @@ class BoomModel:
                 )
         return np.clip(arr, self.lower, self.upper)  # a copy, inside the limits exactly
 
+    def check_configurations(self, qs: np.ndarray, what: str = "starts") -> np.ndarray:
+        """:meth:`check_configuration` of each row of ``qs`` (shape (n, nq), rad) at once:
+        the rows inside the limits, a copy.
+
+        Raises:
+            InvalidInputError: naming the first row (``what[k]``), joint and value at fault.
+        """
+        try:
+            array = None if np.iscomplexobj(qs) else np.asarray(qs, dtype=float)
+        except (TypeError, ValueError):
+            array = None
+        if array is not None and array.ndim == 2 and array.shape[1] == self.nq:
+            low, high = self.lower - LIMIT_TOLERANCE, self.upper + LIMIT_TOLERANCE
+            if ((array >= low) & (array <= high)).all() and np.isfinite(array).all():
+                return np.clip(array, self.lower, self.upper)
+        if array is None or array.ndim != 2:
+            got = f"{qs!r:.80}" if array is None else f"shape {array.shape}"
+            raise InvalidInputError(
+                f"{what} must be configurations of {self.nq} joint angles in rad, one per "
+                f"row, got {got}"
+            )
+        return np.array([self.check_configuration(q, f"{what}[{k}]") for k, q in enumerate(array)])
+
     def _joint_vector(self, value: Any, what: str = "q") -> np.ndarray:
         """``value`` as a float vector of nq entries (one per joint); no limit check.
 

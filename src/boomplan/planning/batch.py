@@ -31,6 +31,7 @@ What travels:
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import hashlib
 import math
 import os
@@ -52,7 +53,7 @@ from boomplan.planning.planner import plan
 from boomplan.result import PlanResult
 from boomplan.validation import boolean
 
-__all__ = ["BatchResults", "plan_many"]
+__all__ = ["PIPE_BYTES", "BatchResults", "plan_many", "process_pool"]
 
 #: Batches of at least this many plans show a progress bar (when tqdm is installed).
 PROGRESS_MIN_PLANS = 8
@@ -215,10 +216,7 @@ def plan_many(
             f"executor must be a concurrent.futures.Executor or None, got {type(executor).__name__}"
         )
     booms = _per_plan("boom", boom, len(paths), BoomModel)
-    starts_list = [
-        b.check_configuration(q, f"starts[{k}]")
-        for k, (b, q) in enumerate(zip(booms, _starts(starts, len(paths)), strict=True))
-    ]
+    starts_list = _checked_starts(booms, _starts(starts, len(paths)))
     for k, path in enumerate(paths):
         if not isinstance(path, TipPath):
             raise InvalidInputError(
@@ -234,10 +232,9 @@ def plan_many(
             specs[id(b)] = _BoomSpec.of(b)
     own = executor is None
     if executor is None:
-        executor = cf.ProcessPoolExecutor(
-            max_workers=min(_machine_cores(), max(len(paths), 1)),
-            initializer=_install,
-            initargs=(list({s.digest: s for s in specs.values()}.values()),),
+        executor = _process_pool(
+            min(_machine_cores(), max(len(paths), 1)),
+            list({s.digest: s for s in specs.values()}.values()),
         )
     n = len(paths)
     sizes = (
@@ -251,6 +248,59 @@ def plan_many(
     finally:
         if own:
             executor.shutdown(wait=True, cancel_futures=True)
+
+
+def process_pool(max_workers: int | None = None) -> cf.ProcessPoolExecutor:
+    """A process pool to keep for several :func:`plan_many` batches (``executor=``).
+
+    The pool plan_many makes when given no executor, without its start-up cost per
+    batch: a ``concurrent.futures.ProcessPoolExecutor`` whose workers leave Ctrl-C to
+    the caller (a cancelled batch returns what finished, the workers stay usable) and
+    whose pipes are widened (:data:`PIPE_BYTES`, Linux): a chunk's plans, ~20 kB each,
+    then pass to the caller without the worker waiting until it has read the previous
+    chunk's. Each worker builds a boom the first time one of its tasks carries it.
+
+    Args:
+        max_workers: Worker processes; None: the cores this process may run on.
+
+    Returns:
+        The pool; shut it down (``with boomplan.process_pool() as pool: ...``).
+    """
+    if max_workers is not None and (
+        isinstance(max_workers, bool) or not isinstance(max_workers, int) or max_workers < 1
+    ):
+        raise InvalidInputError(f"max_workers must be a whole number ≥ 1, got {max_workers!r}")
+    return _process_pool(max_workers or _machine_cores(), [])
+
+
+#: Capacity asked for a process pool's pipes, bytes: Linux's default of 64 kB holds
+#: about three plans, so a worker sending a chunk waited for the parent to read it,
+#: while the parent was unpickling the other worker's (the default maximum,
+#: /proc/sys/fs/pipe-max-size, is 1 MiB).
+PIPE_BYTES = 1 << 20
+
+
+def _process_pool(workers: int, specs: list[_BoomSpec]) -> cf.ProcessPoolExecutor:
+    """A process pool whose workers build ``specs`` at start-up (see process_pool)."""
+    pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_install, initargs=(specs,))
+    _widen_pipes(pool)
+    return pool
+
+
+def _widen_pipes(pool: cf.ProcessPoolExecutor) -> None:
+    """Ask for :data:`PIPE_BYTES` on the pool's task and result pipes (CPython's
+    ``_call_queue`` and ``_result_queue``, made by its constructor, before any worker
+    starts); where the system or the executor does not allow it, they stay as they are."""
+    try:
+        import fcntl
+
+        set_size = fcntl.F_SETPIPE_SZ  # Linux only
+    except (ImportError, AttributeError):  # pragma: no cover - other systems
+        return
+    for queue in (getattr(pool, "_call_queue", None), getattr(pool, "_result_queue", None)):
+        # AttributeError: another executor's layout; OSError: over the system's limit.
+        with contextlib.suppress(AttributeError, OSError, ValueError):
+            fcntl.fcntl(queue._reader.fileno(), set_size, PIPE_BYTES)  # type: ignore[union-attr]
 
 
 def chunk_sizes(n_plans: int, workers: int) -> list[int]:
@@ -383,6 +433,21 @@ def _per_plan(name: str, value: Any, n: int, kind: type) -> list[Any]:
                 f"{name}[{k}] must be a {kind.__name__}, got {type(item).__name__}"
             )
     return items
+
+
+def _checked_starts(booms: Sequence[BoomModel], starts: list[np.ndarray]) -> list[np.ndarray]:
+    """Each start checked against its boom (the errors name ``starts[k]``): for one
+    boom, all in one vectorised pass (the workers wait for it before their first plan)."""
+    if (
+        starts
+        and all(b is booms[0] for b in booms)
+        and {q.shape for q in starts} == {(booms[0].nq,)}
+    ):
+        return list(booms[0].check_configurations(np.array(starts), "starts"))
+    return [
+        b.check_configuration(q, f"starts[{k}]")
+        for k, (b, q) in enumerate(zip(booms, starts, strict=True))
+    ]
 
 
 def _starts(starts: Any, n: int) -> list[np.ndarray]:
