@@ -400,3 +400,57 @@ def _pipe_max() -> int:
         return int(Path("/proc/sys/fs/pipe-max-size").read_text())
     except OSError:
         return PIPE_BYTES
+
+
+def test_a_copied_or_unpickled_boom_keeps_its_section_radii_read_only(tmp_path):
+    """A boom is read only, so plan_many keeps its spec (radii included): a copy's or an
+    unpickled boom's radii were writable, and an edit went unseen by the kept spec."""
+    import copy
+
+    from boomplan.model.urdf_builder import Section, boom_urdf
+
+    sections = [Section(10.0, 1000, 0, 90, radius=0.45), Section(8.0, 500, 0, 180, radius=0.2)]
+    boom = boomplan.load_boom_xml(boom_urdf("two", sections))
+    for other in (pickle.loads(pickle.dumps(boom)), copy.deepcopy(boom), copy.copy(boom)):
+        np.testing.assert_array_equal(other.section_radii, [0.45, 0.2])
+        with pytest.raises(ValueError, match="read-only"):
+            other.section_radii[0] = 0.9
+
+
+def test_a_boom_spec_is_made_once_when_threads_plan_at_once():
+    """Threads calling plan_many on one new boom at once: one spec for all, the kept one
+    (each thread made and stored its own)."""
+    from boomplan.planning.batch import _BoomSpec
+
+    boom = boomplan.paper_boom()
+    barrier, specs = threading.Barrier(8), []
+
+    def pack():
+        barrier.wait()
+        specs.append(_BoomSpec.of(boom))
+
+    threads = [threading.Thread(target=pack) for _ in range(8)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(specs) == 8 and all(spec is _BoomSpec.of(boom) for spec in specs)
+
+
+def test_complex_starts_are_refused_as_by_plan(boom, batch):
+    """plan refuses complex joint angles; plan_many cast them to real, dropping the
+    imaginary part with only a ComplexWarning, and planned."""
+    starts, paths = batch
+    cases = [
+        (starts[0] + 1e-3j, paths[:1]),
+        (np.array(starts) + 1e-3j, paths),
+        ([q + 0j for q in starts], paths),
+    ]
+    for bad, some in cases:
+        with (
+            cf.ThreadPoolExecutor(1) as pool,
+            pytest.raises(boomplan.InvalidInputError, match="real"),
+        ):
+            boomplan.plan_many(boom, bad, some, executor=pool, progress=False)
+    with pytest.raises(boomplan.InvalidInputError, match="real"):
+        boomplan.plan(boom, starts[0] + 1e-3j, paths[0])

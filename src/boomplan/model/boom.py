@@ -206,11 +206,12 @@ class BoomModel:
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         # Used by copy.copy, copy.deepcopy and pickle: a fresh set of workspaces, and
-        # limits as read-only as the original's (pickle restores arrays writable).
+        # limits and section radii as read-only as the original's (pickle and deepcopy
+        # restore arrays writable; plan_many keeps a boom's spec, radii included).
         self.__dict__.update(state)
         self.locked_joints = MappingProxyType(dict(state.get("locked_joints", {})))
         self._workspaces = threading.local()
-        for name in ("lower", "upper"):
+        for name in ("lower", "upper", "_section_radii"):
             limits = getattr(self, name)
             if limits.flags.writeable:
                 limits = limits.copy()

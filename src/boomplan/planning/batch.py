@@ -105,8 +105,8 @@ class _BoomSpec:
             radii = tuple(boom.section_radii.tolist())
             key = hashlib.sha256(blob + repr((boom.tip_frame, slew, radii)).encode()).hexdigest()
             spec = cls(key, blob, boom.tip_frame, slew, boom.source, radii)
-            with _SPECS_LOCK:
-                _SPECS[boom] = spec
+            with _SPECS_LOCK:  # a thread that packed it meanwhile: keep the first
+                spec = _SPECS.setdefault(boom, spec)
         return spec
 
     def build(self) -> BoomModel:
@@ -452,9 +452,12 @@ def _checked_starts(booms: Sequence[BoomModel], starts: list[np.ndarray]) -> lis
 
 def _starts(starts: Any, n: int) -> list[np.ndarray]:
     try:
-        array = np.asarray(starts, dtype=float)
+        # Complex angles refused, as by plan (a cast to float drops the imaginary part).
+        array = None if np.iscomplexobj(starts) else np.asarray(starts, dtype=float)
     except (TypeError, ValueError):
-        raise InvalidInputError(f"starts must be joint angles in rad, got {starts!r:.80}") from None
+        array = None
+    if array is None:
+        raise InvalidInputError(f"starts must be real joint angles in rad, got {starts!r:.80}")
     if array.ndim == 1:
         return [array] * n
     if array.ndim != 2 or len(array) != n:
