@@ -102,6 +102,19 @@ def test_radius_from_collision_cylinder_else_default(tmp_path):
     assert not boomplan.load_boom_xml(text).section_radii.flags.writeable
 
 
+def test_a_collision_radius_that_is_no_number_is_named(tmp_path):
+    """A cylinder radius float() cannot read escaped as a bare ValueError (load_boom, and
+    load_boom_xml since it reads radii from its text): a BoomFileError names link and value."""
+    sections = [Section(10.0, 1000, 0, 90, radius=0.45), Section(8.0, 500, 0, 180)]
+    text = boom_urdf("two", sections).replace('radius="0.45"', 'radius="0,45"')
+    path = tmp_path / "two.urdf"
+    path.write_text(text)
+    for load, source, where in ((load_boom, path, path), (boomplan.load_boom_xml, text, None)):
+        with pytest.raises(boomplan.BoomFileError, match=r"link1.*radius.*'0,45'") as caught:
+            load(source)
+        assert caught.value.path == where
+
+
 def test_bundled_urdfs_are_what_the_builder_writes():
     for name in bundled_booms.BUNDLED:
         text = (ROOT / "urdf" / f"{name}.urdf").read_text()

@@ -178,7 +178,7 @@ class BoomModel:
         boom.locked_joints = MappingProxyType(locked)
         boom.urdf_text = text
         if text is not None:  # the text the model was built from (no file for load_boom_xml)
-            boom._set_section_radii(section_radii_from_text(text, boom.boom_joint_names))
+            boom._set_section_radii(section_radii_from_text(text, boom.boom_joint_names, source))
         return boom
 
     # ------------------------------------------------------- thread workspaces

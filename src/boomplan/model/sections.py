@@ -16,6 +16,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from boomplan.errors import BoomFileError
+
 __all__ = [
     "DEFAULT_SECTION_RADIUS",
     "SectionFrames",
@@ -34,6 +36,9 @@ def section_radii_from_urdf(path: Path | None, joint_names: Sequence[str]) -> np
     Args:
         path: The URDF file (None, or unreadable: every section gets the default).
         joint_names: The boom joints, base to tip.
+
+    Raises:
+        BoomFileError: a collision cylinder's radius is not a number.
     """
     if path is None:
         return np.full(len(joint_names), DEFAULT_SECTION_RADIUS)
@@ -41,19 +46,22 @@ def section_radii_from_urdf(path: Path | None, joint_names: Sequence[str]) -> np
         root = ET.parse(path).getroot()
     except (OSError, ET.ParseError):  # the model was already loaded from it; be lenient
         return np.full(len(joint_names), DEFAULT_SECTION_RADIUS)
-    return _radii(root, joint_names)
+    return _radii(root, joint_names, path)
 
 
-def section_radii_from_text(text: str, joint_names: Sequence[str]) -> np.ndarray:
-    """:func:`section_radii_from_urdf` of URDF text (the text a boom was built from)."""
+def section_radii_from_text(
+    text: str, joint_names: Sequence[str], source: Path | None = None
+) -> np.ndarray:
+    """:func:`section_radii_from_urdf` of URDF text (the text a boom was built from;
+    ``source``, its file if any, for the errors)."""
     try:
         root = ET.fromstring(text)
     except (ET.ParseError, ValueError):  # the model was already built from it; be lenient
         return np.full(len(joint_names), DEFAULT_SECTION_RADIUS)
-    return _radii(root, joint_names)
+    return _radii(root, joint_names, source)
 
 
-def _radii(root: ET.Element, joint_names: Sequence[str]) -> np.ndarray:
+def _radii(root: ET.Element, joint_names: Sequence[str], source: Path | None) -> np.ndarray:
     radii = np.full(len(joint_names), DEFAULT_SECTION_RADIUS)
     children = {
         joint.get("name"): child.get("link")
@@ -66,7 +74,7 @@ def _radii(root: ET.Element, joint_names: Sequence[str]) -> np.ndarray:
         if link is None:
             continue
         found = [
-            float(cylinder.get("radius", "nan"))
+            _radius(cylinder.get("radius", "nan"), link.get("name"), source)
             for collision in link.iter("collision")
             for cylinder in collision.iter("cylinder")
         ]
@@ -74,6 +82,16 @@ def _radii(root: ET.Element, joint_names: Sequence[str]) -> np.ndarray:
         if found:
             radii[i] = max(found)
     return radii
+
+
+def _radius(text: str, link: str | None, source: Path | None) -> float:
+    """A collision cylinder's ``radius``, m (the check of the URDF does not read them)."""
+    try:
+        return float(text)
+    except ValueError:
+        raise BoomFileError(
+            f"link {link!r}: <collision><cylinder radius={text!r}>: not a number", source
+        ) from None
 
 
 class SectionFrames:
