@@ -454,3 +454,19 @@ def test_complex_starts_are_refused_as_by_plan(boom, batch):
             boomplan.plan_many(boom, bad, some, executor=pool, progress=False)
     with pytest.raises(boomplan.InvalidInputError, match="real"):
         boomplan.plan(boom, starts[0] + 1e-3j, paths[0])
+
+
+def test_a_worker_builds_the_boom_from_its_spec_not_its_file(tmp_path):
+    """The spec carries the radii; a worker read the boom's file again all the same (a
+    wasted parse per build) and failed where that path now holds something else."""
+    from boomplan.model.urdf_builder import Section, boom_urdf
+    from boomplan.planning.batch import _BoomSpec
+
+    sections = [Section(10.0, 1000, 0, 90, radius=0.45), Section(8.0, 500, 0, 180, radius=0.2)]
+    path = tmp_path / "two.urdf"
+    path.write_text(boom_urdf("two", sections))
+    spec = _BoomSpec.of(boomplan.load_boom(path))
+    path.write_text(boom_urdf("two", sections).replace('radius="0.45"', 'radius="0,45"'))
+    rebuilt = spec.build()
+    np.testing.assert_array_equal(rebuilt.section_radii, [0.45, 0.2])
+    assert rebuilt.source == path

@@ -111,8 +111,11 @@ class _BoomSpec:
 
     def build(self) -> BoomModel:
         model = pickle.loads(zlib.decompress(self.model_bytes))
-        boom = BoomModel(model, tip=self.tip, slew=self.slew, source=self.source)
+        # No source: the radii come with the spec, not from a file this machine may not
+        # have (or have changed); the source is only named.
+        boom = BoomModel(model, tip=self.tip, slew=self.slew)
         boom._set_section_radii(np.array(self.section_radii))
+        boom.source = self.source
         return boom
 
 
