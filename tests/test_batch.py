@@ -470,3 +470,87 @@ def test_a_worker_builds_the_boom_from_its_spec_not_its_file(tmp_path):
     rebuilt = spec.build()
     np.testing.assert_array_equal(rebuilt.section_radii, [0.45, 0.2])
     assert rebuilt.source == path
+
+
+def test_fat_sections_and_obstacles_plan_as_serially_everywhere():
+    """A boom whose URDF cylinders are not the default radius, near obstacles: plan_many
+    gives the serial plans bit for bit on a kept process pool, on threads, with mixed booms
+    and one start for all (the radii change the plans, so a worker using the default shows)."""
+    import re
+
+    base = boomplan.paper_boom()
+    text = re.sub(r'(<cylinder[^>]*radius=")[0-9.]+', r"\g<1>0.7", base.urdf_text)
+    fat = boomplan.load_boom_xml(text)
+    assert np.all(fat.section_radii == 0.7) and np.all(base.section_radii != 0.7)
+    q0 = CASES[3].start(base)
+    paths = [boomplan.line(base.tip_position(q0), d, step=0.1) for d in ([10, 0, 0], [0, 0, 4])]
+    options = {
+        "method": "wni",
+        "obstacles": [
+            boomplan.Box([40, -15, 0], [60, 15, 30]),
+            boomplan.Capsule([21, -40, 20.5], [21, 40, 20.5], 0.05),
+        ],
+        "clearance": 0.5,
+    }
+    thin = [boomplan.plan(base, q0, p, **options) for p in paths]
+    wide = [boomplan.plan(fat, q0, p, **options) for p in paths]
+    assert all(a.q.tobytes() != b.q.tobytes() for a, b in zip(thin, wide, strict=True))
+    mixed = [fat, base]
+    with boomplan.process_pool(2) as pool:
+        assert_same(boomplan.plan_many(fat, q0, paths, executor=pool, **options), wide, fat)
+        results = boomplan.plan_many(mixed, q0, paths, executor=pool, chunksize=1, **options)
+    with cf.ThreadPoolExecutor(2) as pool:
+        threads = boomplan.plan_many(mixed, [q0, q0], paths, executor=pool, **options)
+    for got in (results, threads):
+        for k, (result, want) in enumerate(zip(got, [wide[0], thin[1]], strict=True)):
+            assert_same([result], [want], mixed[k])
+
+
+def test_a_pool_whose_pipes_cannot_be_widened_still_plans(boom, batch, serial, monkeypatch):
+    """F_SETPIPE_SZ refused (over /proc/sys/fs/pipe-max-size, a container's limits): the
+    pipes keep their size and the pool works."""
+    if fcntl is None or not hasattr(fcntl, "F_SETPIPE_SZ"):
+        pytest.skip("no F_SETPIPE_SZ on this system")
+    asked = []
+
+    def refuse(fd, command, *args):
+        if command == fcntl.F_SETPIPE_SZ:
+            asked.append(fd)
+            raise PermissionError(1, "Operation not permitted")
+        return real(fd, command, *args)
+
+    real = fcntl.fcntl
+    monkeypatch.setattr(fcntl, "fcntl", refuse)
+    with boomplan.process_pool(2) as pool:
+        monkeypatch.undo()
+        assert len(asked) == 2
+        results = boomplan.plan_many(boom, *batch, executor=pool, method="awni", progress=False)
+    assert_same(results, serial, boom)
+
+
+def test_ctrl_c_on_a_kept_process_pool_leaves_it_usable(boom, batch, serial):
+    """Ctrl-C reaches the caller and (from a terminal) the workers too: the batch returns
+    what finished and the pool's workers, which leave SIGINT to the caller, plan on."""
+    starts, paths = batch
+    many = len(paths) * 40
+    with boomplan.process_pool(2) as pool:
+        assert_same(boomplan.plan_many(boom, *batch, executor=pool, method="awni"), serial, boom)
+        workers = list(pool._processes)
+
+        def ctrl_c():
+            for pid in [*workers, os.getpid()]:
+                os.kill(pid, signal.SIGINT)
+
+        timer = threading.Timer(0.3, ctrl_c)
+        timer.start()
+        try:
+            results = boomplan.plan_many(
+                boom, starts * 40, paths * 40, executor=pool, chunksize=1, method="awni"
+            )
+        finally:
+            timer.cancel()
+        assert results.interrupted and len(results) < many
+        assert_same(results, [serial[k % len(serial)] for k in results.indices], boom)
+        after = boomplan.plan_many(boom, *batch, executor=pool, method="awni")
+        assert_same(after, serial, boom)
+        assert list(pool._processes) == workers

@@ -16,10 +16,12 @@ What travels:
   for the others (with Pool.map's four equal chunks per worker that wait cost ~10 % of
   a 64-plan batch on 2 processes);
 * the boom: its Pinocchio model pickled and compressed (about 1 kB for the bundled
-  boom), rebuilt into a :class:`BoomModel` on the worker and cached there under a
-  digest of those bytes, so each worker (thread) builds it once. The default process
-  pool installs it once per worker with an initializer and its tasks carry only the
-  digest; with any other executor (Dask ``client.get_executor()``, Ray's, a user's
+  boom) with its tip, slew and section radii (a cluster's worker may not have its URDF
+  file), packed once per boom and kept while the boom lives; rebuilt into a
+  :class:`BoomModel` on the worker and cached there under a digest of all that, so
+  each worker (thread) builds it once. The pool plan_many makes installs it once per
+  worker with an initializer and its tasks carry only the digest; with any other
+  executor (:func:`process_pool`'s, Dask ``client.get_executor()``, Ray's, a user's
   pool), which says nothing of which worker runs a task, each chunk carries the
   compressed bytes of its booms;
 * per chunk, its starts and paths and the plan options;
