@@ -554,3 +554,26 @@ def test_ctrl_c_on_a_kept_process_pool_leaves_it_usable(boom, batch, serial):
         after = boomplan.plan_many(boom, *batch, executor=pool, method="awni")
         assert_same(after, serial, boom)
         assert list(pool._processes) == workers
+
+
+def test_pipes_widen_to_the_systems_maximum_where_it_is_lower(tmp_path, monkeypatch):
+    """Linux refuses a user more than /proc/sys/fs/pipe-max-size: the pool asked for
+    PIPE_BYTES only, and where the maximum is lower its pipes kept 64 kB."""
+    if fcntl is None or not hasattr(fcntl, "F_GETPIPE_SZ"):
+        pytest.skip("no F_SETPIPE_SZ on this system")
+    from boomplan.planning import batch as module
+
+    limit = 1 << 18  # 256 kB, above the 64 kB default and below PIPE_BYTES
+    (tmp_path / "pipe-max-size").write_text(f"{limit}\n")
+    monkeypatch.setattr(module, "_PIPE_MAX_SIZE_FILE", tmp_path / "pipe-max-size")
+    real = fcntl.fcntl
+
+    def kernel(fd, command, *args):
+        if command == fcntl.F_SETPIPE_SZ and args[0] > limit:
+            raise PermissionError(1, "Operation not permitted")  # as for a user
+        return real(fd, command, *args)
+
+    monkeypatch.setattr(fcntl, "fcntl", kernel)
+    with boomplan.process_pool(1) as pool:
+        for queue in (pool._call_queue, pool._result_queue):
+            assert real(queue._reader.fileno(), fcntl.F_GETPIPE_SZ) == limit

@@ -44,6 +44,7 @@ import weakref
 import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -284,6 +285,9 @@ def process_pool(max_workers: int | None = None) -> cf.ProcessPoolExecutor:
 #: /proc/sys/fs/pipe-max-size, is 1 MiB).
 PIPE_BYTES = 1 << 20
 
+#: Where Linux says the most a user may ask for a pipe, bytes.
+_PIPE_MAX_SIZE_FILE = Path("/proc/sys/fs/pipe-max-size")
+
 
 def _process_pool(workers: int, specs: list[_BoomSpec]) -> cf.ProcessPoolExecutor:
     """A process pool whose workers build ``specs`` at start-up (see process_pool)."""
@@ -295,17 +299,22 @@ def _process_pool(workers: int, specs: list[_BoomSpec]) -> cf.ProcessPoolExecuto
 def _widen_pipes(pool: cf.ProcessPoolExecutor) -> None:
     """Ask for :data:`PIPE_BYTES` on the pool's task and result pipes (CPython's
     ``_call_queue`` and ``_result_queue``, made by its constructor, before any worker
-    starts); where the system or the executor does not allow it, they stay as they are."""
+    starts), or the system's maximum where it is lower (Linux refuses a user more);
+    where the system or the executor does not allow it, they stay as they are."""
     try:
         import fcntl
 
         set_size = fcntl.F_SETPIPE_SZ  # Linux only
     except (ImportError, AttributeError):  # pragma: no cover - other systems
         return
+    try:
+        size = min(PIPE_BYTES, int(_PIPE_MAX_SIZE_FILE.read_text()))
+    except (OSError, ValueError):
+        size = PIPE_BYTES
     for queue in (getattr(pool, "_call_queue", None), getattr(pool, "_result_queue", None)):
         # AttributeError: another executor's layout; OSError: over the system's limit.
         with contextlib.suppress(AttributeError, OSError, ValueError):
-            fcntl.fcntl(queue._reader.fileno(), set_size, PIPE_BYTES)  # type: ignore[union-attr]
+            fcntl.fcntl(queue._reader.fileno(), set_size, size)  # type: ignore[union-attr]
 
 
 def chunk_sizes(n_plans: int, workers: int) -> list[int]:
