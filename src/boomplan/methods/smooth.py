@@ -213,6 +213,17 @@ class SmoothPolicy(WorkingSetPolicy):
         self.smoothness_scale = 0.0  # λ, 1/(kg·m²), set by start()
         self._inertia: np.ndarray | None = None  # λ M(θ) of this sub-trajectory
 
+    @property
+    def step_time(self) -> float:
+        """Δt of the current sub-trajectory, s (its length over the tip speed)."""
+        return self._step_time
+
+    @property
+    def previous_motion(self) -> np.ndarray:
+        """The last sub-trajectory's joint motion carried over to the current one's
+        duration, rad: the centre of its rate box (read it, do not modify it)."""
+        return self._previous
+
     def start(self, q0: np.ndarray, first_target: np.ndarray) -> list[Event]:
         """AWNI's start; Δt of the first sub-trajectory from its length."""
         self._target = np.array(first_target, dtype=float)

@@ -156,7 +156,7 @@ class SmoothKernelRunner(KernelRunner):
     def _step_times(self, k0: int, targets: np.ndarray) -> list[float]:
         """Δt of each row's sub-trajectory, s, as SmoothPolicy.end_target computes them
         (``_time_to`` between consecutive path points; the first row's the policy's)."""
-        times, tip_speed = [float(self.policy._step_time)], self._tip_speed
+        times, tip_speed = [float(self.policy.step_time)], self._tip_speed
         for j in range(1, len(targets)):
             t = self._times.get(k0 + j)
             if t is None:
@@ -189,7 +189,7 @@ class SmoothKernelRunner(KernelRunner):
                 np.ascontiguousarray(state.activated_at, dtype=np.int64),
                 _floats(state.crossing_motion),
                 np.ascontiguousarray(state.still_for, dtype=np.int64),
-                _floats(policy._previous), _floats(policy.rate), np.array(ratio),
+                _floats(policy.previous_motion), _floats(policy.rate), np.array(ratio),
                 np.array(time2), _floats(self.boom.lower), _floats(self.boom.upper),
                 tolerance, max_iterations, max_step, self._max_condition,
             )  # fmt: skip
