@@ -532,7 +532,7 @@ def test_ctrl_c_on_a_kept_process_pool_leaves_it_usable(boom, batch, serial):
     """Ctrl-C reaches the caller and (from a terminal) the workers too: the batch returns
     what finished and the pool's workers, which leave SIGINT to the caller, plan on."""
     starts, paths = batch
-    many = len(paths) * 40
+    many = len(paths) * 200
     with boomplan.process_pool(2) as pool:
         assert_same(boomplan.plan_many(boom, *batch, executor=pool, method="awni"), serial, boom)
         workers = list(pool._processes)
@@ -545,7 +545,7 @@ def test_ctrl_c_on_a_kept_process_pool_leaves_it_usable(boom, batch, serial):
         timer.start()
         try:
             results = boomplan.plan_many(
-                boom, starts * 40, paths * 40, executor=pool, chunksize=1, method="awni"
+                boom, starts * 200, paths * 200, executor=pool, chunksize=1, method="awni"
             )
         finally:
             timer.cancel()
