@@ -288,7 +288,8 @@ def batch_runs(
     process (after an untimed serial quarter, so that they never follow a pooled batch:
     right after one the same plans ran ~8-25 % slower here, which would flatter the
     pool), plan_many on the warm pool (``boomplan.process_pool``), on a plain warm
-    ``ProcessPoolExecutor`` and on its own pool, and the two parts of the ceiling,
+    ``ProcessPoolExecutor`` and with no executor (the default: the caller plans beside
+    a pool of one worker it starts and shuts down), and the two parts of the ceiling,
     inside the workers: one worker planning the batch alone, and both planning it at
     once (the slower of the two)."""
 
@@ -314,8 +315,8 @@ def batch_runs(
 
 def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> str:
     """plan_many on 2 processes (a warm ``boomplan.process_pool(2)``, a plain warm
-    ``ProcessPoolExecutor(2)``, and its own pool) against serial plans, and the
-    machine's ceiling for the same work.
+    ``ProcessPoolExecutor(2)``, and the default: the caller and one worker of its own
+    pool) against serial plans, and the machine's ceiling for the same work.
 
     The ceiling: two pool workers each plan the whole batch on their own, at once (no
     task traffic, no results to send), against one worker planning it alone:
@@ -329,7 +330,8 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
     boom = boomplan.paper_boom()
     rows = [
         "| batch | plans | serial, s | warm pool, s | throughput | plain pool, s | "
-        "throughput | own pool (incl. start-up), s | throughput | ceiling: 2 × alone / "
+        "throughput | default: the caller + 1 worker (incl. start-up), s | throughput | "
+        "ceiling: 2 × alone / "
         "both (in the workers) | warm pool / ceiling |",
         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]

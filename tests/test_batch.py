@@ -577,3 +577,82 @@ def test_pipes_widen_to_the_systems_maximum_where_it_is_lower(tmp_path, monkeypa
     with boomplan.process_pool(1) as pool:
         for queue in (pool._call_queue, pool._result_queue):
             assert real(queue._reader.fileno(), fcntl.F_GETPIPE_SZ) == limit
+
+
+def _cancel_at_once(progress, partial):
+    """A plan callback that stops every plan after its first sub-trajectory."""
+    return False
+
+
+def test_the_default_plans_in_the_caller_too(boom, batch, serial, monkeypatch):
+    """No executor: the caller plans chunks beside cores - 1 workers (their plans need
+    no pickling), or every plan alone on one core, with no pool at all."""
+    from boomplan.planning import batch as module
+
+    planned_here = []
+    original = module._Jobs.plan_here
+    monkeypatch.setattr(
+        module._Jobs, "plan_here", lambda jobs, k: planned_here.append(k) or original(jobs, k)
+    )
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+    starts, paths = batch
+    results = boomplan.plan_many(boom, starts * 4, paths * 4, method="awni", progress=False)
+    assert_same(results, serial * 4, boom)
+    assert 0 < len(planned_here) < len(results)  # shared with the worker
+
+    def no_pool(*args, **kwargs):
+        raise AssertionError("a pool was started for one core")
+
+    planned_here.clear()
+    monkeypatch.setattr(module, "_process_pool", no_pool)
+    monkeypatch.setattr(module, "_machine_cores", lambda: 1)
+    assert_same(boomplan.plan_many(boom, *batch, method="awni"), serial, boom)
+    assert planned_here == list(range(len(serial)))
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)  # one plan: no pool either
+    (alone,) = boomplan.plan_many(boom, starts[:1], paths[:1], method="awni")
+    assert_same([alone], serial[:1], boom)
+
+
+def test_a_plan_its_callback_cancels_is_a_result_not_a_ctrl_c(boom, batch, monkeypatch):
+    """Planning in the caller, a plan that plan() turned into a cancelled plan because of
+    a KeyboardInterrupt stops the batch; one its callback cancelled is just a result."""
+    from boomplan.planning import batch as module
+
+    monkeypatch.setattr(module, "_machine_cores", lambda: 1)
+    results = boomplan.plan_many(boom, *batch, method="awni", callback=_cancel_at_once)
+    assert not results.interrupted and len(results) == len(batch[1])
+    assert all(r.status is boomplan.PlanStatus.CANCELLED for r in results)
+    assert not any(r.message.startswith(module.INTERRUPTED) for r in results)
+
+
+#: The caller's process id and how many of its plans the Ctrl-C callback has seen.
+_CALLER = {"pid": None, "plans": 0}
+
+
+def _ctrl_c_in_the_caller(progress, partial):
+    """A plan callback: Ctrl-C in the caller's process, halfway through its 4th plan."""
+    if os.getpid() == _CALLER["pid"] and progress.k == 1:
+        _CALLER["plans"] += 1
+    if os.getpid() == _CALLER["pid"] and _CALLER["plans"] == 4 and progress.k == 5:
+        os.kill(os.getpid(), signal.SIGINT)
+    return True
+
+
+def test_ctrl_c_while_the_caller_plans_returns_what_finished(boom, batch, serial, monkeypatch):
+    """Ctrl-C while the caller plans (the default batch, the caller beside a worker):
+    plan() turns it into a cancelled plan; the batch stops and returns the plans that
+    had finished, in input order, not the one being planned."""
+    from boomplan.planning import batch as module
+
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+    monkeypatch.setitem(_CALLER, "pid", os.getpid())
+    monkeypatch.setitem(_CALLER, "plans", 0)
+    starts, paths = batch
+    results = boomplan.plan_many(
+        boom, starts * 20, paths * 20, method="awni", callback=_ctrl_c_in_the_caller
+    )
+    assert results.interrupted and _CALLER["plans"] == 4
+    assert 3 <= len(results) < len(paths) * 20  # the caller's first three at least
+    assert list(results.indices) == sorted(results.indices)
+    assert all(r.status is boomplan.PlanStatus.COMPLETED for r in results)
+    assert_same(results, [serial[k % len(serial)] for k in results.indices], boom)

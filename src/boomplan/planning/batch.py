@@ -5,6 +5,13 @@ Liu et al. (2023), Algorithm 1), so a batch parallelises by plan. The results ar
 of serial ``plan`` calls, in input order: same joint trajectories bit for bit, statuses
 and events; only ``planning_time`` differs.
 
+Given no executor, plan_many makes a process pool of one worker fewer than the cores
+and plans in the caller too: the caller would otherwise only wait, and its own plans
+need no pickling either way (a result costs ~0.2 ms to pickle in a worker and as much
+to unpickle in the caller, on the cores the workers plan on); on one core, or for one
+plan, no pool is started at all. With an executor given, the caller only hands out and
+gathers (a Dask cluster's client may be a laptop).
+
 What travels:
 
 * the plans in chunks: a task plans several consecutive plans, so that a plan of
@@ -38,10 +45,12 @@ import hashlib
 import math
 import os
 import pickle
+import queue
 import signal
 import threading
 import weakref
 import zlib
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,8 +61,8 @@ import numpy as np
 from boomplan.errors import InvalidInputError
 from boomplan.model.boom import BoomModel
 from boomplan.paths import TipPath
-from boomplan.planning.planner import plan
-from boomplan.result import PlanResult
+from boomplan.planning.planner import INTERRUPTED, plan
+from boomplan.result import PlanResult, PlanStatus
 from boomplan.validation import boolean
 
 __all__ = ["PIPE_BYTES", "BatchResults", "plan_many", "process_pool"]
@@ -190,8 +199,10 @@ def plan_many(
         starts: Start configurations, rad: one per path (shape (n, nq)), or one for all.
         paths: Tip paths, each starting at the tip of its start.
         executor: Where the plans run: any :class:`concurrent.futures.Executor`
-            (a ``ProcessPoolExecutor``, Dask's ``client.get_executor()``, Ray's).
-            None: a process pool over the machine's cores, shut down on return.
+            (:func:`process_pool`'s, a ``ProcessPoolExecutor``, Dask's
+            ``client.get_executor()``, Ray's). None: the caller and a process pool of
+            the machine's cores but one (shut down on return), or the caller alone on
+            one core or for one plan.
         progress: Show a progress bar (tqdm, if installed) for batches of
             ``PROGRESS_MIN_PLANS`` plans or more; it advances as chunks finish.
         chunksize: Plans per task (consecutive plans, planned one after the other
@@ -232,39 +243,39 @@ def plan_many(
         isinstance(chunksize, bool) or not isinstance(chunksize, int) or chunksize < 1
     ):
         raise InvalidInputError(f"chunksize must be a whole number ≥ 1 or None, got {chunksize!r}")
-    specs: dict[int, _BoomSpec] = {}
-    for b in booms:
-        if id(b) not in specs:
-            specs[id(b)] = _BoomSpec.of(b)
-    own = executor is None
-    if executor is None:
-        executor = _process_pool(
-            min(_machine_cores(), max(len(paths), 1)),
-            list({s.digest: s for s in specs.values()}.values()),
-        )
     n = len(paths)
-    sizes = (
-        [chunksize] * math.ceil(n / chunksize)
-        if chunksize
-        else chunk_sizes(n, _executor_workers(executor))
-    )
-    jobs = _Jobs(booms, [specs[id(b)] for b in booms], starts_list, paths, plan_options, own)
+    own = executor is None
+    # The default: the caller plans beside cores - 1 worker processes (its own plans
+    # need no pickling, and it would otherwise only wait), or alone on one core.
+    workers = min(_machine_cores(), max(n, 1)) - 1 if own else 0
+    specs: dict[int, _BoomSpec] = {}
+    if not own or workers > 0:
+        for b in booms:
+            if id(b) not in specs:
+                specs[id(b)] = _BoomSpec.of(b)
+    if own and workers > 0:
+        executor = _process_pool(workers, list({s.digest: s for s in specs.values()}.values()))
+    participants = workers + 1 if own else _executor_workers(executor)
+    sizes = [chunksize] * math.ceil(n / chunksize) if chunksize else chunk_sizes(n, participants)
+    jobs = _Jobs(booms, [specs.get(id(b)) for b in booms], starts_list, paths, plan_options, own)
     try:
-        return _run(executor, jobs, _chunks(sizes, n), progress)
+        return _run(executor, jobs, _chunks(sizes, n), progress, 2 * workers if own else None)
     finally:
-        if own:
+        if executor is not None and own:
             executor.shutdown(wait=True, cancel_futures=True)
 
 
 def process_pool(max_workers: int | None = None) -> cf.ProcessPoolExecutor:
     """A process pool to keep for several :func:`plan_many` batches (``executor=``).
 
-    The pool plan_many makes when given no executor, without its start-up cost per
-    batch: a ``concurrent.futures.ProcessPoolExecutor`` whose workers leave Ctrl-C to
-    the caller (a cancelled batch returns what finished, the workers stay usable) and
-    whose pipes are widened (:data:`PIPE_BYTES`, Linux): a chunk's plans, ~20 kB each,
-    then pass to the caller without the worker waiting until it has read the previous
-    chunk's. Each worker builds a boom the first time one of its tasks carries it.
+    A pool of the kind plan_many starts when given no executor, without its start-up
+    cost per batch: a ``concurrent.futures.ProcessPoolExecutor`` whose workers leave
+    Ctrl-C to the caller (a cancelled batch returns what finished, the workers stay
+    usable) and whose pipes are widened (:data:`PIPE_BYTES`, Linux): a chunk's plans,
+    ~20 kB each, then pass to the caller without the worker waiting until it has read
+    the previous chunk's. Each worker builds a boom the first time one of its tasks
+    carries it. With an executor given, plan_many does not plan in the caller: all the
+    cores can be workers.
 
     Args:
         max_workers: Worker processes; None: the cores this process may run on.
@@ -311,10 +322,10 @@ def _widen_pipes(pool: cf.ProcessPoolExecutor) -> None:
         size = min(PIPE_BYTES, int(_PIPE_MAX_SIZE_FILE.read_text()))
     except (OSError, ValueError):
         size = PIPE_BYTES
-    for queue in (getattr(pool, "_call_queue", None), getattr(pool, "_result_queue", None)):
+    for channel in (getattr(pool, "_call_queue", None), getattr(pool, "_result_queue", None)):
         # AttributeError: another executor's layout; OSError: over the system's limit.
         with contextlib.suppress(AttributeError, OSError, ValueError):
-            fcntl.fcntl(queue._reader.fileno(), set_size, size)  # type: ignore[union-attr]
+            fcntl.fcntl(channel._reader.fileno(), set_size, size)  # type: ignore[union-attr]
 
 
 def chunk_sizes(n_plans: int, workers: int) -> list[int]:
@@ -355,7 +366,7 @@ class _Jobs:
     """A batch's plans, per plan (the caller's booms and their travelling specs)."""
 
     booms: Sequence[BoomModel]
-    specs: Sequence[_BoomSpec]
+    specs: Sequence[_BoomSpec | None]  # None: planned by the caller only
     starts: Sequence[np.ndarray]
     paths: Sequence[TipPath]
     options: dict[str, Any]
@@ -375,6 +386,14 @@ class _Jobs:
             [self.paths[k] for k in chunk],
             self.options,
         )
+
+    def plan_here(self, k: int) -> PlanResult:
+        """Plan k in the caller, as a serial ``plan`` (a Ctrl-C while it plans, which
+        plan turns into a cancelled plan, stops the batch as anywhere else)."""
+        result = plan(self.booms[k], self.starts[k], self.paths[k], **self.options)
+        if result.status is PlanStatus.CANCELLED and result.message.startswith(INTERRUPTED):
+            raise KeyboardInterrupt
+        return result
 
     def collect(self, future: cf.Future, chunk: range, done: dict[int, PlanResult]) -> None:
         """The chunk's plans, with the caller's boom and path put back (a plan's error
@@ -396,20 +415,61 @@ def _chunks(sizes: Sequence[int], n: int) -> list[range]:
 
 
 def _run(
-    executor: cf.Executor, jobs: _Jobs, chunks: Sequence[range], progress: bool
+    executor: cf.Executor | None,
+    jobs: _Jobs,
+    chunks: Sequence[range],
+    progress: bool,
+    in_flight: int | None,
 ) -> BatchResults:
-    """Submit the chunks, gather the plans in order, stop cleanly on KeyboardInterrupt."""
+    """Submit the chunks, gather the plans in order, stop cleanly on KeyboardInterrupt.
+
+    ``in_flight`` None: every chunk is submitted at once. A number: the caller plans
+    too: at most that many chunks are out with the executor (None when it plans
+    alone), and the caller takes the next chunk in turn, between whose plans it
+    collects what came back and hands out more, so that no worker waits for it."""
     n = len(jobs.paths)
     futures: dict[cf.Future, range] = {}
     done: dict[int, PlanResult] = {}
+    pending = deque(chunks)
+    limit = len(pending) if in_flight is None else in_flight
+    # Finished futures arrive here from their done callbacks (the executor's thread).
+    # Waiting on this queue, not polling futures or cf.wait, keeps the caller out of the
+    # futures' locks: a Ctrl-C that lands just after one is taken leaves it held (the
+    # signal is raised before ``with`` can release it) and the executor, which sets
+    # results under it, then hangs (1 batch in 8 in the kept-pool Ctrl-C test).
+    finished: queue.SimpleQueue[cf.Future] = queue.SimpleQueue()
     bar = _progress_bar(n) if progress else None
+
+    def collect(future: cf.Future) -> None:
+        chunk = futures.pop(future)
+        jobs.collect(future, chunk, done)
+        if bar is not None:
+            bar.update(len(chunk))
+
+    def hand_out() -> None:
+        while True:  # what came back since
+            try:
+                collect(finished.get_nowait())
+            except queue.Empty:
+                break
+        while pending and len(futures) < limit and executor is not None:
+            chunk = pending.popleft()
+            future = jobs.submit(executor, chunk)
+            futures[future] = chunk
+            future.add_done_callback(finished.put)
+
     try:
-        for chunk in chunks:
-            futures[jobs.submit(executor, chunk)] = chunk
-        for future in cf.as_completed(futures):
-            jobs.collect(future, futures[future], done)
-            if bar is not None:
-                bar.update(len(futures[future]))
+        hand_out()
+        while pending or futures:
+            if pending and in_flight is not None:  # the caller's turn: the next chunk
+                for k in pending.popleft():
+                    done[k] = jobs.plan_here(k)
+                    if bar is not None:
+                        bar.update(1)
+                    hand_out()
+            else:
+                collect(finished.get())
+                hand_out()
     except KeyboardInterrupt:
         for future, chunk in futures.items():
             if chunk[0] not in done and not future.cancel() and _succeeded(future):

@@ -60,6 +60,7 @@ from boomplan.tolerances import START_TOLERANCE
 from boomplan.validation import finite_array, integer, optional_name, positive_number
 
 __all__ = [
+    "INTERRUPTED",
     "MAX_ITERATIONS_CAP",
     "NewtonSettings",
     "PlanCallback",
@@ -81,6 +82,10 @@ _STATUS_OF_STEP = {
 
 #: Most Newton iterations allowed per sub-trajectory (bounds the time of a failing plan).
 MAX_ITERATIONS_CAP = 1000
+
+#: How the message of a plan stopped by a KeyboardInterrupt begins (plan_many, planning
+#: in the caller, tells such a plan from one its callback cancelled).
+INTERRUPTED = "cancelled by a KeyboardInterrupt"
 
 
 @dataclass(frozen=True)
@@ -648,7 +653,7 @@ class _PlanRun:
         if callable(reset):  # a persistent solver may have been stopped mid-solve
             reset()
         k = min(n + 1, self.path.n_steps)
-        self.cancel(f"cancelled by a KeyboardInterrupt during {self.where(k)}", k)
+        self.cancel(f"{INTERRUPTED} during {self.where(k)}", k)
 
     def result(
         self, status: PlanStatus | None = None, message: str | None = None, partial: bool = False
