@@ -84,7 +84,11 @@ def register(commands: argparse._SubParsersAction) -> None:
     p.add_argument("--tolerance-mm", type=float, default=0.1, help="Newton tolerance, mm")
     p.add_argument("--tip-speed", type=float, default=1.0, help="tip speed for E1/E2, m/s")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    where.add_argument(
+        "--workers",
+        type=int,
+        help="worker processes (default: this process and one worker per other core)",
+    )
     where.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address")
     p.add_argument("--out", type=Path, default=Path("sweep"), help="output folder")
     p.add_argument("--no-figure", action="store_true", help="do not draw the heat map")
@@ -143,10 +147,12 @@ def _executor(args: argparse.Namespace) -> tuple[Any, Callable[[], None]]:
     if args.workers is not None:
         import concurrent.futures as cf
 
+        from boomplan.planning.batch import process_pool
+
         if args.workers == 1:
             pool: Any = cf.ThreadPoolExecutor(1)  # in this process, one plan at a time
-        else:
-            pool = cf.ProcessPoolExecutor(args.workers)
+        else:  # its workers leave Ctrl-C to this process (no traceback from each)
+            pool = process_pool(args.workers)
         return pool, pool.shutdown
     return None, lambda: None
 
