@@ -656,3 +656,23 @@ def test_ctrl_c_while_the_caller_plans_returns_what_finished(boom, batch, serial
     assert list(results.indices) == sorted(results.indices)
     assert all(r.status is boomplan.PlanStatus.COMPLETED for r in results)
     assert_same(results, [serial[k % len(serial)] for k in results.indices], boom)
+
+
+@pytest.mark.parametrize("cores", [2, 3])
+def test_a_batch_of_as_many_plans_as_cores_plans_one_in_the_caller(
+    boom, batch, serial, monkeypatch, cores
+):
+    """One plan per core: each worker takes one and the caller the last, not a worker
+    two while the caller waits (all the chunks in flight went to the pool)."""
+    from boomplan.planning import batch as module
+
+    planned_here = []
+    original = module._Jobs.plan_here
+    monkeypatch.setattr(
+        module._Jobs, "plan_here", lambda jobs, k: planned_here.append(k) or original(jobs, k)
+    )
+    monkeypatch.setattr(module, "_machine_cores", lambda: cores)
+    starts, paths = batch
+    results = boomplan.plan_many(boom, starts[:cores], paths[:cores], method="awni")
+    assert_same(results, serial[:cores], boom)
+    assert planned_here == [cores - 1]

@@ -446,20 +446,23 @@ def _run(
         if bar is not None:
             bar.update(len(chunk))
 
-    def hand_out() -> None:
+    def hand_out(most: int = limit) -> None:
         while True:  # what came back since
             try:
                 collect(finished.get_nowait())
             except queue.Empty:
                 break
-        while pending and len(futures) < limit and executor is not None:
+        while pending and len(futures) < most and executor is not None:
             chunk = pending.popleft()
             future = jobs.submit(executor, chunk)
             futures[future] = chunk
             future.add_done_callback(finished.put)
 
     try:
-        hand_out()
+        # The caller plans too: first one chunk per worker, then the caller's own (with
+        # all in_flight out at once, a batch of few chunks went to the pool alone, a
+        # worker planning two while the caller waited); the rest once it has planned one.
+        hand_out(limit if in_flight is None else in_flight // 2)
         while pending or futures:
             if pending and in_flight is not None:  # the caller's turn: the next chunk
                 for k in pending.popleft():
