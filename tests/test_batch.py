@@ -676,3 +676,34 @@ def test_a_batch_of_as_many_plans_as_cores_plans_one_in_the_caller(
     results = boomplan.plan_many(boom, starts[:cores], paths[:cores], method="awni")
     assert_same(results, serial[:cores], boom)
     assert planned_here == [cores - 1]
+
+
+def test_ctrl_c_while_the_default_pool_shuts_down_keeps_the_plans(boom, batch, serial, monkeypatch):
+    """A Ctrl-C while plan_many's own pool shuts down (the batch planned) does not drop the
+    plans: they are returned, marked interrupted, and the pool's workers have exited."""
+    import multiprocessing
+
+    from boomplan.planning import batch as module
+
+    made = module._process_pool
+
+    def pool_interrupted_at_shutdown(workers, specs):
+        pool = made(workers, specs)
+        shutdown = pool.shutdown
+
+        def ctrl_c_then_shutdown(*args, **kwargs):
+            if not calls:
+                calls.append(1)
+                os.kill(os.getpid(), signal.SIGINT)  # raised here, before the real one
+            return shutdown(*args, **kwargs)
+
+        pool.shutdown = ctrl_c_then_shutdown
+        return pool
+
+    calls: list[int] = []
+    monkeypatch.setattr(module, "_process_pool", pool_interrupted_at_shutdown)
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+    results = boomplan.plan_many(boom, *batch, method="awni", progress=False)
+    assert calls and results.interrupted and results.indices == tuple(range(len(serial)))
+    assert_same(results, serial, boom)
+    assert multiprocessing.active_children() == []

@@ -259,10 +259,27 @@ def plan_many(
     sizes = [chunksize] * math.ceil(n / chunksize) if chunksize else chunk_sizes(n, participants)
     jobs = _Jobs(booms, [specs.get(id(b)) for b in booms], starts_list, paths, plan_options, own)
     try:
-        return _run(executor, jobs, _chunks(sizes, n), progress, 2 * workers if own else None)
-    finally:
-        if executor is not None and own:
-            executor.shutdown(wait=True, cancel_futures=True)
+        results = _run(executor, jobs, _chunks(sizes, n), progress, 2 * workers if own else None)
+    except BaseException:
+        if own and executor is not None:
+            _shut_down(executor)
+        raise
+    if own and executor is not None and _shut_down(executor):
+        results.interrupted = True  # Ctrl-C came as the pool shut down: say so, keep the plans
+    return results
+
+
+def _shut_down(pool: cf.Executor) -> bool:
+    """Shut plan_many's own pool down, waiting for its workers to exit; True if a Ctrl-C
+    came meanwhile. A KeyboardInterrupt would otherwise drop the batch's plans, and the
+    workers left behind then held up the interpreter's exit."""
+    interrupted = False
+    while True:
+        try:
+            pool.shutdown(wait=True, cancel_futures=True)
+            return interrupted
+        except KeyboardInterrupt:
+            interrupted = True
 
 
 def process_pool(max_workers: int | None = None) -> cf.ProcessPoolExecutor:
