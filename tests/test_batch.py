@@ -692,9 +692,10 @@ def test_ctrl_c_while_the_default_pool_shuts_down_keeps_the_plans(boom, batch, s
         shutdown = pool.shutdown
 
         def ctrl_c_then_shutdown(*args, **kwargs):
-            if not calls:
+            if not calls:  # as a Ctrl-C in the wait: the shutdown begun, not waited for
                 calls.append(1)
-                os.kill(os.getpid(), signal.SIGINT)  # raised here, before the real one
+                shutdown(wait=False, cancel_futures=True)
+                os.kill(os.getpid(), signal.SIGINT)
             return shutdown(*args, **kwargs)
 
         pool.shutdown = ctrl_c_then_shutdown

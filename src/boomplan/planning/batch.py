@@ -273,10 +273,15 @@ def _shut_down(pool: cf.Executor) -> bool:
     """Shut plan_many's own pool down, waiting for its workers to exit; True if a Ctrl-C
     came meanwhile. A KeyboardInterrupt would otherwise drop the batch's plans, and the
     workers left behind then held up the interpreter's exit."""
+    # A join that a Ctrl-C interrupted counts the joined thread as ended (CPython 3.11,
+    # bpo-45274), so a second shutdown returns at once: join the workers themselves.
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # CPython's
     interrupted = False
     while True:
         try:
             pool.shutdown(wait=True, cancel_futures=True)
+            for process in processes:
+                process.join()
             return interrupted
         except KeyboardInterrupt:
             interrupted = True
