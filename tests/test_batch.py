@@ -708,3 +708,37 @@ def test_ctrl_c_while_the_default_pool_shuts_down_keeps_the_plans(boom, batch, s
     assert calls and results.interrupted and results.indices == tuple(range(len(serial)))
     assert_same(results, serial, boom)
     assert multiprocessing.active_children() == []
+
+
+def test_ctrl_c_as_the_default_pool_starts_leaves_no_worker_behind(boom, batch, monkeypatch):
+    """A Ctrl-C just as a worker of plan_many's own pool has forked (before the pool has
+    recorded it): the batch returns, interrupted, and no worker is left (one left unknown
+    to the pool was never stopped, and the interpreter's exit waited for it forever)."""
+    import multiprocessing
+
+    from boomplan.planning import batch as module
+
+    made = module._process_pool
+
+    def pool_interrupted_at_start(workers, specs):
+        pool = made(workers, specs)
+        context = pool._mp_context
+
+        class Process(context.Process):
+            def start(self):
+                super().start()
+                os.kill(os.getpid(), signal.SIGINT)  # raised as start returns
+
+        class Context:
+            def __getattr__(self, name):
+                return getattr(context, name)
+
+        Context.Process = Process
+        pool._mp_context = Context()
+        return pool
+
+    monkeypatch.setattr(module, "_process_pool", pool_interrupted_at_start)
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+    results = boomplan.plan_many(boom, *batch, method="awni", progress=False)
+    assert results.interrupted and len(results) == 0
+    assert multiprocessing.active_children() == []

@@ -39,6 +39,7 @@ What travels:
 
 from __future__ import annotations
 
+import _thread
 import concurrent.futures as cf
 import contextlib
 import hashlib
@@ -253,13 +254,18 @@ def plan_many(
         for b in booms:
             if id(b) not in specs:
                 specs[id(b)] = _BoomSpec.of(b)
-    if own and workers > 0:
-        executor = _process_pool(workers, list({s.digest: s for s in specs.values()}.values()))
     participants = workers + 1 if own else _executor_workers(executor)
     sizes = [chunksize] * math.ceil(n / chunksize) if chunksize else chunk_sizes(n, participants)
     jobs = _Jobs(booms, [specs.get(id(b)) for b in booms], starts_list, paths, plan_options, own)
     try:
+        if own and workers > 0:
+            executor = _process_pool(workers, list({s.digest: s for s in specs.values()}.values()))
+            _start_workers(executor)
         results = _run(executor, jobs, _chunks(sizes, n), progress, 2 * workers if own else None)
+    except KeyboardInterrupt:  # as the pool started (_run returns what finished itself)
+        if executor is not None:
+            _shut_down(executor)
+        return BatchResults([], [], interrupted=True)
     except BaseException:
         if own and executor is not None:
             _shut_down(executor)
@@ -267,6 +273,42 @@ def plan_many(
     if own and executor is not None and _shut_down(executor):
         results.interrupted = True  # Ctrl-C came as the pool shut down: say so, keep the plans
     return results
+
+
+def _start_workers(pool: cf.ProcessPoolExecutor) -> None:
+    """Start the pool's workers from a thread of their own, where no Ctrl-C is raised
+    (Python runs signal handlers in the main thread only): one raised in the caller just
+    after a worker forked, before the pool recorded it, left that worker unknown to the
+    pool, never stopped, and the interpreter's exit then waited for it forever. Its first
+    task starts them all (the fork start method; others start one per task as needed).
+
+    Raises:
+        KeyboardInterrupt: a Ctrl-C came meanwhile (once the workers are started).
+    """
+    started: queue.SimpleQueue[BaseException | None] = queue.SimpleQueue()
+
+    def start() -> None:
+        try:
+            pool.submit(int)
+        except BaseException as error:  # handed to the caller
+            started.put(error)
+        else:
+            started.put(None)
+
+    # _thread, not threading: Thread.start waits on an Event, whose lock a Ctrl-C could
+    # leave held, and the thread would then never run.
+    _thread.start_new_thread(start, ())
+    interrupted = False
+    while True:
+        try:
+            error = started.get()
+            break
+        except KeyboardInterrupt:
+            interrupted = True
+    if error is not None:
+        raise error
+    if interrupted:
+        raise KeyboardInterrupt
 
 
 def _shut_down(pool: cf.Executor) -> bool:
