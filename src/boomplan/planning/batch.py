@@ -254,7 +254,7 @@ def plan_many(
         for b in booms:
             if id(b) not in specs:
                 specs[id(b)] = _BoomSpec.of(b)
-    participants = workers + 1 if own else _executor_workers(executor)
+    participants = workers + 1 if executor is None else _executor_workers(executor)
     sizes = [chunksize] * math.ceil(n / chunksize) if chunksize else chunk_sizes(n, participants)
     jobs = _Jobs(booms, [specs.get(id(b)) for b in booms], starts_list, paths, plan_options, own)
     try:
@@ -437,15 +437,13 @@ class _Jobs:
     installed: bool  # the default pool built the booms at start-up: carry digests only
 
     def submit(self, executor: cf.Executor, chunk: range) -> cf.Future:
-        specs = (
-            []
-            if self.installed
-            else list({self.specs[k].digest: self.specs[k] for k in chunk}.values())
-        )
+        specs = [spec for spec in (self.specs[k] for k in chunk) if spec is not None]
+        if len(specs) != len(chunk):  # pragma: no cover - packed for every executor
+            raise RuntimeError("a boom of the batch was not packed for its executor")
         return executor.submit(
             _plan_chunk,
-            [self.specs[k].digest for k in chunk],
-            specs,
+            [spec.digest for spec in specs],
+            [] if self.installed else list({spec.digest: spec for spec in specs}.values()),
             [self.starts[k] for k in chunk],
             [self.paths[k] for k in chunk],
             self.options,
