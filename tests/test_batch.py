@@ -695,7 +695,7 @@ def test_ctrl_c_while_the_default_pool_shuts_down_keeps_the_plans(boom, batch, s
             if not calls:  # as a Ctrl-C in the wait: the shutdown begun, not waited for
                 calls.append(1)
                 shutdown(wait=False, cancel_futures=True)
-                os.kill(os.getpid(), signal.SIGINT)
+                raise KeyboardInterrupt
             return shutdown(*args, **kwargs)
 
         pool.shutdown = ctrl_c_then_shutdown
@@ -710,7 +710,9 @@ def test_ctrl_c_while_the_default_pool_shuts_down_keeps_the_plans(boom, batch, s
     assert multiprocessing.active_children() == []
 
 
-def test_ctrl_c_as_the_default_pool_starts_leaves_no_worker_behind(boom, batch, monkeypatch):
+def test_ctrl_c_as_the_default_pool_starts_leaves_no_worker_behind(
+    boom, batch, serial, monkeypatch
+):
     """A Ctrl-C just as a worker of plan_many's own pool has forked (before the pool has
     recorded it): the batch returns, interrupted, and no worker is left (one left unknown
     to the pool was never stopped, and the interpreter's exit waited for it forever)."""
@@ -739,6 +741,8 @@ def test_ctrl_c_as_the_default_pool_starts_leaves_no_worker_behind(boom, batch, 
 
     monkeypatch.setattr(module, "_process_pool", pool_interrupted_at_start)
     monkeypatch.setattr(module, "_machine_cores", lambda: 2)
-    results = boomplan.plan_many(boom, *batch, method="awni", progress=False)
-    assert results.interrupted and len(results) == 0
+    starts, paths = batch
+    results = boomplan.plan_many(boom, starts * 4, paths * 4, method="awni", progress=False)
+    assert results.interrupted  # raised as the pool started, or soon after in the batch
+    assert_same(results, [serial[k % len(serial)] for k in results.indices], boom)
     assert multiprocessing.active_children() == []

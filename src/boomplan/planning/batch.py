@@ -285,26 +285,28 @@ def _start_workers(pool: cf.ProcessPoolExecutor) -> None:
     Raises:
         KeyboardInterrupt: a Ctrl-C came meanwhile (once the workers are started).
     """
-    started: queue.SimpleQueue[BaseException | None] = queue.SimpleQueue()
+    outcome: list[BaseException | None] = []  # set before ready is: a Ctrl-C raised
+    ready: queue.SimpleQueue[bool] = queue.SimpleQueue()  # just after get took it is no loss
 
     def start() -> None:
         try:
             pool.submit(int)
         except BaseException as error:  # handed to the caller
-            started.put(error)
+            outcome.append(error)
         else:
-            started.put(None)
+            outcome.append(None)
+        ready.put(True)
 
     # _thread, not threading: Thread.start waits on an Event, whose lock a Ctrl-C could
     # leave held, and the thread would then never run.
     _thread.start_new_thread(start, ())
     interrupted = False
-    while True:
+    while not outcome:
         try:
-            error = started.get()
-            break
+            ready.get()
         except KeyboardInterrupt:
             interrupted = True
+    (error,) = outcome
     if error is not None:
         raise error
     if interrupted:
