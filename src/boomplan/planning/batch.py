@@ -204,7 +204,8 @@ def plan_many(
             the machine's cores but one (shut down on return), or the caller alone on
             one core or for one plan.
         progress: Show a progress bar (tqdm, if installed) for batches of
-            ``PROGRESS_MIN_PLANS`` plans or more; it advances as chunks finish.
+            ``PROGRESS_MIN_PLANS`` plans or more; it advances as chunks finish (plan by
+            plan in the caller).
         chunksize: Plans per task (consecutive plans, planned one after the other
             on one worker). None: shrinking chunks (:func:`chunk_sizes`) for the
             workers of the pool, the Dask cluster's threads, or the machine's cores
@@ -215,8 +216,10 @@ def plan_many(
     Returns:
         The plans in input order (a list). If the batch is cancelled (Ctrl-C,
         KeyboardInterrupt), the chunks not yet started are cancelled and the list holds
-        the plans of the chunks that had finished, with ``interrupted`` True and their
-        input positions in ``indices`` (a chunk still running is not waited for).
+        the plans that had finished (whole chunks of the workers, single plans of the
+        caller), with ``interrupted`` True and their input positions in ``indices`` (a
+        chunk still running is not waited for; the plan the caller was planning is
+        left out).
 
     Raises:
         InvalidInputError: mismatched lengths or wrong types; the first plan to raise
