@@ -218,9 +218,10 @@ def plan_many(
         The plans in input order (a list). If the batch is cancelled (Ctrl-C,
         KeyboardInterrupt), the chunks not yet started are cancelled and the list holds
         the plans that had finished (whole chunks of the workers, single plans of the
-        caller), with ``interrupted`` True and their input positions in ``indices`` (a
-        chunk still running is not waited for; the plan the caller was planning is
-        left out).
+        caller), with ``interrupted`` True and their input positions in ``indices`` (the
+        plans of a chunk still running are left out, and so is the plan the caller was
+        planning; with no executor given, the call returns once its own pool's workers
+        have ended, i.e. after the chunks they were planning).
 
     Raises:
         InvalidInputError: mismatched lengths or wrong types; the first plan to raise
