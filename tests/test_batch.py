@@ -746,3 +746,34 @@ def test_ctrl_c_as_the_default_pool_starts_leaves_no_worker_behind(
     assert results.interrupted  # raised as the pool started, or soon after in the batch
     assert_same(results, [serial[k % len(serial)] for k in results.indices], boom)
     assert multiprocessing.active_children() == []
+
+
+class _CtrlCTwiceExecutor(cf.Executor):
+    """Ctrl-C at the second submit, and again when the batch cancels the first task."""
+
+    def __init__(self):
+        self.shut = False
+        self.submitted = 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        self.submitted += 1
+        if self.submitted == 2:
+            raise KeyboardInterrupt
+        return _CancelRaises()
+
+    def shutdown(self, wait=True, *, cancel_futures=False):
+        self.shut = True
+
+
+class _CancelRaises(cf.Future):
+    def cancel(self):
+        raise KeyboardInterrupt
+
+
+def test_a_second_ctrl_c_never_shuts_the_callers_executor_down(boom, batch):
+    """A Ctrl-C in the batch's own Ctrl-C handling ends the batch (interrupted) but leaves
+    an executor the caller gave alone: only plan_many's own pool is shut down."""
+    executor = _CtrlCTwiceExecutor()
+    results = boomplan.plan_many(boom, *batch, executor=executor, chunksize=1, method="awni")
+    assert results.interrupted and len(results) == 0
+    assert not executor.shut

@@ -266,8 +266,8 @@ def plan_many(
             executor = _process_pool(workers, list({s.digest: s for s in specs.values()}.values()))
             _start_workers(executor)
         results = _run(executor, jobs, _chunks(sizes, n), progress, 2 * workers if own else None)
-    except KeyboardInterrupt:  # as the pool started (_run returns what finished itself)
-        if executor is not None:
+    except KeyboardInterrupt:  # as the pool started, or a second one in _run's handler
+        if own and executor is not None:  # never the caller's executor
             _shut_down(executor)
         return BatchResults([], [], interrupted=True)
     except BaseException:
