@@ -309,8 +309,7 @@ class BoomModel:
                 f"got shape {arr.shape}"
             )
         # The common case in one pass; else the loop below names the first joint at fault.
-        inside = (arr >= self.lower - LIMIT_TOLERANCE) & (arr <= self.upper + LIMIT_TOLERANCE)
-        if inside.all() and np.isfinite(arr).all():
+        if self._all_inside(arr):
             return np.clip(arr, self.lower, self.upper)  # a copy, inside the limits exactly
         for i, value in enumerate(arr):
             name = self.joint_names[i]
@@ -323,6 +322,12 @@ class BoomModel:
                 )
         return np.clip(arr, self.lower, self.upper)  # a copy, inside the limits exactly
 
+    def _all_inside(self, array: np.ndarray) -> bool:
+        """Every value of ``array`` (rows of joint angles, rad) finite and within
+        :data:`LIMIT_TOLERANCE` of its joint's limits (the checks' one-pass common case)."""
+        inside = (array >= self.lower - LIMIT_TOLERANCE) & (array <= self.upper + LIMIT_TOLERANCE)
+        return bool(inside.all() and np.isfinite(array).all())
+
     def check_configurations(self, qs: np.ndarray, what: str = "starts") -> np.ndarray:
         """:meth:`check_configuration` of each row of ``qs`` (shape (n, nq), rad) at once:
         the rows inside the limits, a copy.
@@ -334,10 +339,9 @@ class BoomModel:
             array = None if np.iscomplexobj(qs) else np.asarray(qs, dtype=float)
         except (TypeError, ValueError):
             array = None
-        if array is not None and array.ndim == 2 and array.shape[1] == self.nq:
-            low, high = self.lower - LIMIT_TOLERANCE, self.upper + LIMIT_TOLERANCE
-            if ((array >= low) & (array <= high)).all() and np.isfinite(array).all():
-                return np.clip(array, self.lower, self.upper)
+        shaped = array is not None and array.ndim == 2 and array.shape[1] == self.nq
+        if shaped and self._all_inside(array):
+            return np.clip(array, self.lower, self.upper)
         if array is None or array.ndim != 2:
             got = f"{qs!r:.80}" if array is None else f"shape {array.shape}"
             raise InvalidInputError(
