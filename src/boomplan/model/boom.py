@@ -339,8 +339,12 @@ class BoomModel:
             array = None if np.iscomplexobj(qs) else np.asarray(qs, dtype=float)
         except (TypeError, ValueError):
             array = None
-        shaped = array is not None and array.ndim == 2 and array.shape[1] == self.nq
-        if shaped and self._all_inside(array):
+        if (
+            array is not None
+            and array.ndim == 2
+            and array.shape[1] == self.nq
+            and self._all_inside(array)
+        ):
             return np.clip(array, self.lower, self.upper)
         if array is None or array.ndim != 2:
             got = f"{qs!r:.80}" if array is None else f"shape {array.shape}"
