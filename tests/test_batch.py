@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import logging
 import os
 import pickle
@@ -211,6 +212,37 @@ def test_keyboard_interrupt_returns_what_finished(boom, batch, serial):
     assert results.indices == (0, 1)
     assert_same(results, serial[:2], boom)
     assert executor.pending and all(f.cancelled() for f in executor.pending)
+
+
+def _mid_range(boom):
+    return (boom.lower + boom.upper) / 2
+
+
+@pytest.mark.parametrize("where", ["thread pool", "default"])
+def test_booms_of_different_joint_counts_share_one_batch(boom, where):
+    """A 7-joint and a 6-joint boom (6 and 5 sections) in one batch, each plan with a
+    start of its own length (a sweep over booms): plan_many refused such ragged starts
+    as "not real joint angles", so ``boomplan sweep`` over the two booms failed."""
+    other = boomplan.second_boom()
+    assert other.nq != boom.nq
+    booms, starts, paths = [], [], []
+    for b, q0 in [(boom, CASES[3].start(boom)), (other, _mid_range(other))] * 2:
+        booms.append(b)
+        starts.append(q0)
+        paths.append(boomplan.line(b.tip_position(q0), [0.5, 0, 0], step=0.1))
+    expected = [boomplan.plan(b, q, p) for b, q, p in zip(booms, starts, paths, strict=True)]
+    assert all(r.ok for r in expected)
+    with contextlib.ExitStack() as stack:
+        pool = stack.enter_context(cf.ThreadPoolExecutor(2)) if where == "thread pool" else None
+        results = boomplan.plan_many(booms, starts, paths, executor=pool, progress=False)
+    for got, want, b in zip(results, expected, booms, strict=True):
+        assert got.boom is b and got.q.shape == (len(want.q), b.nq)
+        assert got.q.tobytes() == want.q.tobytes()
+    # A start of the other boom's length is named, with its boom's joints.
+    with pytest.raises(boomplan.InvalidInputError, match=r"starts\[1\] must have 6 joint"):
+        boomplan.plan_many(booms[:2], [starts[0], starts[0]], paths[:2], progress=False)
+    with pytest.raises(boomplan.InvalidInputError, match="3 configurations given for 4"):
+        boomplan.plan_many(booms, starts[:3], paths, progress=False)
 
 
 def test_bad_input_is_named(boom, batch):

@@ -68,3 +68,24 @@ def test_bad_input_is_one_line(tmp_path, capsys, args, expected):
     err = capsys.readouterr().err
     assert code == 2
     assert err.startswith("boomplan: error:") and expected in err and err.count("\n") == 1
+
+
+def test_a_grid_over_booms_of_different_section_counts(tmp_path, capsys):
+    """--urdf of the 6- and the 5-section boom in one sweep (one plan_many batch with
+    starts of 7 and 6 joint angles): the batch refused the unequal starts, exit 2."""
+    out = tmp_path / "out"
+    code = main(
+        ["sweep", "--urdf", str(boomplan.bundled_urdf("pump_boom_6")),
+         "--urdf", str(boomplan.bundled_urdf("pump_boom_5")), "--grid-deg", "boom1=60:70:2",
+         "--move", "0.5,0,0", "--workers", "1", "--out", str(out), "--quiet", "--no-figure"]
+    )  # fmt: skip
+    assert code == 0, capsys.readouterr()
+    rows = _rows(out / "sweep.csv")
+    assert [r["boom"] for r in rows] == ["pump_boom_6"] * 2 + ["pump_boom_5"] * 2
+    five = boomplan.second_boom()
+    for row in rows[2:]:  # the 5-section boom's rows: its own joints, as plan() plans them
+        assert row["boom6_start_deg"] == ""
+        q0 = np.radians([float(row[f"{n}_start_deg"]) for n in five.joint_names])
+        result = boomplan.plan(five, q0, boomplan.line(five.tip_position(q0), [0.5, 0, 0]))
+        assert row["status"] == str(result.status) == "completed"
+        assert int(row["completed_steps"]) == result.completed_steps

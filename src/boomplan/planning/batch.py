@@ -197,7 +197,9 @@ def plan_many(
 
     Args:
         boom: The boom, or one boom per plan.
-        starts: Start configurations, rad: one per path (shape (n, nq)), or one for all.
+        starts: Start configurations, rad: one for all, or one per path (an (n, nq)
+            array, or a sequence whose configurations may differ in length when the
+            booms do: each is checked against its own boom).
         paths: Tip paths, each starting at the tip of its start.
         executor: Where the plans run: any :class:`concurrent.futures.Executor`
             (:func:`process_pool`'s, a ``ProcessPoolExecutor``, Dask's
@@ -580,13 +582,13 @@ def _per_plan(name: str, value: Any, n: int, kind: type) -> list[Any]:
     return items
 
 
-def _checked_starts(booms: Sequence[BoomModel], starts: list[np.ndarray]) -> list[np.ndarray]:
+def _checked_starts(booms: Sequence[BoomModel], starts: list[Any]) -> list[np.ndarray]:
     """Each start checked against its boom (the errors name ``starts[k]``): for one
     boom, all in one vectorised pass (the workers wait for it before their first plan)."""
     if (
         starts
         and all(b is booms[0] for b in booms)
-        and {q.shape for q in starts} == {(booms[0].nq,)}
+        and all(isinstance(q, np.ndarray) and q.shape == (booms[0].nq,) for q in starts)
     ):
         return list(booms[0].check_configurations(np.array(starts), "starts"))
     return [
@@ -595,14 +597,28 @@ def _checked_starts(booms: Sequence[BoomModel], starts: list[np.ndarray]) -> lis
     ]
 
 
-def _starts(starts: Any, n: int) -> list[np.ndarray]:
+def _starts(starts: Any, n: int) -> list[Any]:
+    """One start per plan: one configuration for all, an (n, nq) array, or a sequence of
+    n configurations, which may differ in length (booms of different joint counts, e.g.
+    a sweep over 5- and 6-section booms). Each is checked against its own boom later
+    (:func:`_checked_starts`: shape, limits, real angles, named ``starts[k]``)."""
     try:
         # Complex angles refused, as by plan (a cast to float drops the imaginary part).
-        array = None if np.iscomplexobj(starts) else np.asarray(starts, dtype=float)
-    except (TypeError, ValueError):
-        array = None
-    if array is None:
+        complex_angles = bool(np.iscomplexobj(starts))
+        array = None if complex_angles else np.asarray(starts, dtype=float)
+    except (TypeError, ValueError):  # not numbers, or ragged: one per plan, unequal lengths
+        complex_angles, array = False, None
+    if complex_angles:
         raise InvalidInputError(f"starts must be real joint angles in rad, got {starts!r:.80}")
+    if array is None:
+        if not isinstance(starts, Sequence) or isinstance(starts, str | bytes):
+            raise InvalidInputError(f"starts must be real joint angles in rad, got {starts!r:.80}")
+        if len(starts) != n:
+            raise InvalidInputError(
+                f"starts: {len(starts)} configurations given for {n} paths (one per path, "
+                "or one configuration for all)"
+            )
+        return list(starts)
     if array.ndim == 1:
         return [array] * n
     if array.ndim != 2 or len(array) != n:
