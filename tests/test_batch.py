@@ -9,6 +9,7 @@ import os
 import pickle
 import signal
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -688,6 +689,85 @@ def test_ctrl_c_while_the_caller_plans_returns_what_finished(boom, batch, serial
     assert list(results.indices) == sorted(results.indices)
     assert all(r.status is boomplan.PlanStatus.COMPLETED for r in results)
     assert_same(results, [serial[k % len(serial)] for k in results.indices], boom)
+
+
+_SLOW_WORKERS: dict[str, int] = {}
+
+
+def _slow_in_workers(boom, q0, path, **options):
+    """plan, 50 ms slower in any process but the test's (the pool's workers)."""
+    if os.getpid() != _SLOW_WORKERS["caller"]:
+        time.sleep(0.05)  # a Ctrl-C raises KeyboardInterrupt here, as inside a plan
+    return boomplan.plan(boom, q0, path, **options)
+
+
+@pytest.mark.parametrize("pool", ["default", "kept"])
+def test_ctrl_c_stops_the_running_chunks_of_our_pools_and_keeps_their_plans(
+    boom, batch, serial, monkeypatch, pool
+):
+    """A KeyboardInterrupt in the caller alone (not from a terminal: e.g. a notebook's
+    interrupt) while a pool worker is in the middle of a chunk, on plan_many's own pool
+    and on process_pool's: plan_many sends the workers a Ctrl-C, their chunks end at
+    once with the plans they had finished, and those are returned. The batch waited for
+    the whole chunk (here ten 50 ms plans, and thousands of plans in a big sweep's first
+    chunks) and then dropped it; the chunks queued behind, handed out before the
+    Ctrl-C, stop too. A kept pool then plans the next batch whole."""
+    from boomplan.planning import batch as module
+
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+    monkeypatch.setattr(module, "plan", _slow_in_workers)  # the workers fork with it
+    monkeypatch.setitem(_SLOW_WORKERS, "caller", os.getpid())
+    starts, paths = batch
+    n = 10 * len(paths)
+    with contextlib.ExitStack() as stack:
+        executor = stack.enter_context(boomplan.process_pool(2)) if pool == "kept" else None
+        # The first chunk, plans 0 … first-1, goes to a worker in both.
+        first = module.chunk_sizes(n, 2)[0]
+        timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
+        timer.start()
+        try:
+            results = boomplan.plan_many(
+                boom, starts * 10, paths * 10, executor=executor, method="awni", progress=False
+            )
+        finally:
+            timer.cancel()
+        assert results.interrupted and first >= 10
+        from_the_worker = [k for k in results.indices if k < first]
+        assert 1 <= len(from_the_worker) < first  # the running chunk, cut short
+        assert from_the_worker == list(range(len(from_the_worker)))  # its first plans
+        assert_same(results, [serial[k % len(serial)] for k in results.indices], boom)
+        if executor is not None:
+            after = boomplan.plan_many(boom, *batch, executor=executor, method="awni")
+            assert not after.interrupted
+            assert_same(after, serial, boom)
+
+
+def test_workers_of_a_caller_that_ignores_ctrl_c_ignore_it_too(boom, batch, serial, monkeypatch):
+    """A caller that ignores SIGINT (a background job inherits it ignored): a SIGINT to
+    its pool's workers (the whole process group, say) stops nothing; the batch is whole."""
+    import multiprocessing
+
+    from boomplan.planning import batch as module
+
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+    monkeypatch.setattr(module, "plan", _slow_in_workers)
+    monkeypatch.setitem(_SLOW_WORKERS, "caller", os.getpid())
+
+    def ctrl_c_to_the_workers():
+        for child in multiprocessing.active_children():
+            os.kill(child.pid, signal.SIGINT)
+
+    starts, paths = batch
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    timer = threading.Timer(0.3, ctrl_c_to_the_workers)
+    try:
+        timer.start()
+        results = boomplan.plan_many(boom, starts * 10, paths * 10, method="awni", progress=False)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
+    assert not results.interrupted
+    assert_same(results, serial * 10, boom)
 
 
 @pytest.mark.parametrize("cores", [2, 3])

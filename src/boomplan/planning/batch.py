@@ -49,10 +49,11 @@ import pickle
 import queue
 import signal
 import threading
+import time
 import weakref
 import zlib
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -156,10 +157,39 @@ def _worker_boom(digest: str, spec: _BoomSpec | None) -> BoomModel:
 
 
 def _install(specs: Sequence[_BoomSpec]) -> None:
-    """Initializer of the default pool: build the booms once; leave Ctrl-C to the parent."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    """Initializer of plan_many's pools: build the booms once; a Ctrl-C stops the chunk
+    being planned, not the worker (see :func:`_on_ctrl_c`), unless the caller ignores
+    Ctrl-C (a background job inherits SIGINT ignored; a forked worker, the caller's
+    handlers): its workers then ignore it too."""
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+        signal.signal(signal.SIGINT, _on_ctrl_c)
     for spec in specs:
         _worker_boom(spec.digest, spec)
+
+
+class _ChunkInterrupt:
+    """A pool worker's state for Ctrl-C (SIGINT; one per process: a worker plans one
+    chunk at a time, in its main thread, where Python runs signal handlers). Times are
+    ``time.monotonic()``, the machine's clock, the same in the caller and its workers."""
+
+    handed_out = math.inf  # when the caller submitted the chunk being planned
+    last_ctrl_c = -math.inf
+    planning = False  # a plan of the chunk is running: stop it
+
+
+def _on_ctrl_c(signum: int, frame: Any) -> None:
+    """A pool worker's SIGINT handler: the terminal's Ctrl-C reaches the pool's workers
+    with the caller, and plan_many signals its own pool's workers when the caller has
+    one. A chunk handed out before it ends at once, with the plans it has finished (the
+    plan being planned is dropped: plan turns the KeyboardInterrupt into a cancelled
+    plan), instead of the caller's waiting for it, or the worker's ending (a
+    KeyboardInterrupt outside a plan would end it and break the pool); a chunk handed
+    out later (the next batch on a kept pool) plans as usual. A second Ctrl-C is not
+    raised inside plan's own handling of the first."""
+    first = _ChunkInterrupt.last_ctrl_c < _ChunkInterrupt.handed_out
+    _ChunkInterrupt.last_ctrl_c = time.monotonic()
+    if first and _ChunkInterrupt.planning:
+        raise KeyboardInterrupt
 
 
 def _plan_chunk(
@@ -168,18 +198,36 @@ def _plan_chunk(
     starts: Sequence[np.ndarray],
     paths: Sequence[TipPath],
     options: dict[str, Any],
+    handed_out: float | None = None,
 ) -> list[PlanResult]:
     """Consecutive plans on a worker; the results travel back without boom and path.
 
     ``specs`` are the chunk's booms for a worker that may not have built them yet
-    (empty when the default pool installed them at start-up).
+    (empty when the default pool installed them at start-up); ``handed_out``, when the
+    caller submitted the chunk (``time.monotonic()``; None: now). Fewer results than
+    plans: a Ctrl-C came after that and stopped the chunk (in a worker of plan_many's
+    pools, :func:`_on_ctrl_c`); the results are the chunk's first plans.
     """
     carried = {spec.digest: spec for spec in specs}
-    results = []
-    for digest, q0, path in zip(digests, starts, paths, strict=True):
-        result = plan(_worker_boom(digest, carried.get(digest)), q0, path, **options)
-        result.boom = result.path = None  # type: ignore[assignment]  # the caller's, put back
-        results.append(result)
+    results: list[PlanResult] = []
+    _ChunkInterrupt.handed_out = time.monotonic() if handed_out is None else handed_out
+    try:
+        for digest, q0, path in zip(digests, starts, paths, strict=True):
+            boom = _worker_boom(digest, carried.get(digest))
+            if _ChunkInterrupt.last_ctrl_c >= _ChunkInterrupt.handed_out:
+                break
+            _ChunkInterrupt.planning = True
+            result = plan(boom, q0, path, **options)
+            _ChunkInterrupt.planning = False
+            if result.status is PlanStatus.CANCELLED and result.message.startswith(INTERRUPTED):
+                break  # not the plan a serial call makes
+            result.boom = result.path = None  # type: ignore[assignment]  # the caller's
+            results.append(result)
+    except KeyboardInterrupt:  # raised just outside plan's own handling: the same
+        pass
+    finally:
+        _ChunkInterrupt.planning = False
+        _ChunkInterrupt.handed_out = math.inf
     return results
 
 
@@ -219,11 +267,12 @@ def plan_many(
     Returns:
         The plans in input order (a list). If the batch is cancelled (Ctrl-C,
         KeyboardInterrupt), the chunks not yet started are cancelled and the list holds
-        the plans that had finished (whole chunks of the workers, single plans of the
-        caller), with ``interrupted`` True and their input positions in ``indices`` (the
-        plans of a chunk still running are left out, and so is the plan the caller was
-        planning; with no executor given, the call returns once its own pool's workers
-        have ended, i.e. after the chunks they were planning).
+        the plans that had finished, with ``interrupted`` True and their input positions
+        in ``indices``; the plans being planned are left out. On plan_many's own pool
+        (no executor given) and :func:`process_pool`'s, the caller sends the workers a
+        Ctrl-C: the chunks they are planning end within a plan, and the plans they had
+        finished are kept (a pool shared by batches of other threads: theirs stop too).
+        With any other executor, the plans of a chunk still running are left out.
 
     Raises:
         InvalidInputError: mismatched lengths or wrong types; the first plan to raise
@@ -267,7 +316,16 @@ def plan_many(
         if own and workers > 0:
             executor = _process_pool(workers, list({s.digest: s for s in specs.values()}.values()))
             _start_workers(executor)
-        results = _run(executor, jobs, _chunks(sizes, n), progress, 2 * workers if own else None)
+        results = _run(
+            executor,
+            jobs,
+            _chunks(sizes, n),
+            progress,
+            2 * workers if own else None,
+            _ctrl_c_to_workers(executor)
+            if executor is not None and executor in _OUR_POOLS
+            else None,
+        )
     except KeyboardInterrupt:  # as the pool started, or a second one in _run's handler
         if own and executor is not None:  # never the caller's executor
             _shut_down(executor)
@@ -341,13 +399,13 @@ def process_pool(max_workers: int | None = None) -> cf.ProcessPoolExecutor:
     """A process pool to keep for several :func:`plan_many` batches (``executor=``).
 
     A pool of the kind plan_many starts when given no executor, without its start-up
-    cost per batch: a ``concurrent.futures.ProcessPoolExecutor`` whose workers leave
-    Ctrl-C to the caller (a cancelled batch returns what finished, the workers stay
-    usable) and whose pipes are widened (:data:`PIPE_BYTES`, Linux): a chunk's plans,
-    ~20 kB each, then pass to the caller without the worker waiting until it has read
-    the previous chunk's. Each worker builds a boom the first time one of its tasks
-    carries it. With an executor given, plan_many does not plan in the caller: all the
-    cores can be workers.
+    cost per batch: a ``concurrent.futures.ProcessPoolExecutor`` whose workers take a
+    Ctrl-C as the end of the chunk they are planning, not their own (a cancelled batch
+    returns what finished, the workers plan the next batch) and whose pipes are widened
+    (:data:`PIPE_BYTES`, Linux): a chunk's plans, ~20 kB each, then pass to the caller
+    without the worker waiting until it has read the previous chunk's. Each worker
+    builds a boom the first time one of its tasks carries it. With an executor given,
+    plan_many does not plan in the caller: all the cores can be workers.
 
     Args:
         max_workers: Worker processes; None: the cores this process may run on.
@@ -372,9 +430,15 @@ PIPE_BYTES = 1 << 20
 _PIPE_MAX_SIZE_FILE = Path("/proc/sys/fs/pipe-max-size")
 
 
+# The pools whose workers run _install (plan_many's own, process_pool's): a Ctrl-C ends
+# the chunk a worker plans, so on one the caller signals them and waits for those chunks.
+_OUR_POOLS: weakref.WeakSet[cf.Executor] = weakref.WeakSet()
+
+
 def _process_pool(workers: int, specs: list[_BoomSpec]) -> cf.ProcessPoolExecutor:
     """A process pool whose workers build ``specs`` at start-up (see process_pool)."""
     pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_install, initargs=(specs,))
+    _OUR_POOLS.add(pool)
     _widen_pipes(pool)
     return pool
 
@@ -455,6 +519,7 @@ class _Jobs:
             [self.starts[k] for k in chunk],
             [self.paths[k] for k in chunk],
             self.options,
+            time.monotonic(),
         )
 
     def plan_here(self, k: int) -> PlanResult:
@@ -465,12 +530,17 @@ class _Jobs:
             raise KeyboardInterrupt
         return result
 
-    def collect(self, future: cf.Future, chunk: range, done: dict[int, PlanResult]) -> None:
+    def collect(self, future: cf.Future, chunk: range, done: dict[int, PlanResult]) -> int:
         """The chunk's plans, with the caller's boom and path put back (a plan's error
-        propagates)."""
-        for k, result in zip(chunk, future.result(), strict=True):
+        propagates); how many: fewer than the chunk's when a Ctrl-C stopped it in its
+        worker (its first plans)."""
+        results = future.result()
+        if len(results) > len(chunk):  # pragma: no cover - a worker's bug
+            raise RuntimeError(f"a chunk of {len(chunk)} plans returned {len(results)}")
+        for k, result in zip(chunk, results, strict=False):
             result.boom, result.path = self.booms[k], self.paths[k]
             done[k] = result
+        return len(results)
 
 
 def _chunks(sizes: Sequence[int], n: int) -> list[range]:
@@ -490,13 +560,19 @@ def _run(
     chunks: Sequence[range],
     progress: bool,
     in_flight: int | None,
+    stop_workers: Callable[[], None] | None = None,
 ) -> BatchResults:
     """Submit the chunks, gather the plans in order, stop cleanly on KeyboardInterrupt.
 
     ``in_flight`` None: every chunk is submitted at once. A number: the caller plans
     too: at most that many chunks are out with the executor (None when it plans
     alone), and the caller takes the next chunk in turn, between whose plans it
-    collects what came back and hands out more, so that no worker waits for it."""
+    collects what came back and hands out more, so that no worker waits for it.
+
+    ``stop_workers``: given for plan_many's pools (its own, :func:`process_pool`'s), whose
+    workers it sends a Ctrl-C (:func:`_on_ctrl_c`): on a KeyboardInterrupt their running
+    chunks end within a plan and their finished plans are kept. With any other executor
+    the running chunks are left to it."""
     n = len(jobs.paths)
     futures: dict[cf.Future, range] = {}
     done: dict[int, PlanResult] = {}
@@ -511,10 +587,13 @@ def _run(
     bar = _progress_bar(n) if progress else None
 
     def collect(future: cf.Future) -> None:
-        chunk = futures.pop(future)
-        jobs.collect(future, chunk, done)
+        chunk = futures[future]
+        got = jobs.collect(future, chunk, done)
+        del futures[future]  # after its plans are kept: a Ctrl-C between drops none
         if bar is not None:
-            bar.update(len(chunk))
+            bar.update(got)
+        if got < len(chunk):  # a Ctrl-C stopped it in its worker: the batch stops
+            raise KeyboardInterrupt
 
     def hand_out(most: int = limit) -> None:
         while True:  # what came back since
@@ -544,9 +623,14 @@ def _run(
                 collect(finished.get())
                 hand_out()
     except KeyboardInterrupt:
-        for future, chunk in futures.items():
-            if chunk[0] not in done and not future.cancel() and _succeeded(future):
-                jobs.collect(future, chunk, done)  # finished while being cancelled
+        if stop_workers is not None:
+            stop_workers()
+        running = [future for future in futures if not future.cancel()]
+        if stop_workers is not None:  # their chunks end within a plan: wait for them
+            _wait_for(running, finished)
+        for future in running:
+            if _succeeded(future):  # finished while being cancelled, or stopped
+                jobs.collect(future, futures[future], done)
         order = sorted(done)
         return BatchResults([done[k] for k in order], order, interrupted=True)
     except BaseException:
@@ -557,6 +641,27 @@ def _run(
         if bar is not None:
             bar.close()
     return BatchResults([done[k] for k in range(n)], range(n), False)
+
+
+def _wait_for(futures: Sequence[cf.Future], finished: queue.SimpleQueue[cf.Future]) -> None:
+    """Wait until ``futures`` are done (their done callbacks feed ``finished``), or a
+    second Ctrl-C: the batch then returns without them."""
+    waiting = {future for future in futures if not future.done()}
+    with contextlib.suppress(KeyboardInterrupt):
+        while waiting:
+            waiting.discard(finished.get())
+
+
+def _ctrl_c_to_workers(pool: cf.Executor) -> Callable[[], None]:
+    """A Ctrl-C (SIGINT) to each of plan_many's own pool's workers (CPython's
+    ``_processes``), which stops the chunk it is planning (:func:`_on_ctrl_c`)."""
+
+    def send() -> None:
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            with contextlib.suppress(OSError, TypeError, ValueError):  # ended meanwhile
+                os.kill(process.pid, signal.SIGINT)
+
+    return send
 
 
 def _succeeded(future: cf.Future) -> bool:
