@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
+import functools
 import logging
 import os
 import pickle
@@ -213,6 +214,49 @@ def test_keyboard_interrupt_returns_what_finished(boom, batch, serial):
     assert results.indices == (0, 1)
     assert_same(results, serial[:2], boom)
     assert executor.pending and all(f.cancelled() for f in executor.pending)
+
+
+def _failing_then(result):
+    raise ValueError(f"then failed on a plan of {result.completed_steps} steps")
+
+
+@pytest.mark.parametrize("where", ["default", "thread pool", "process pool"])
+def test_then_runs_where_each_plan_is_planned_and_its_values_come_back_in_order(
+    boom, batch, serial, where
+):
+    """``then=evaluate``: the figures are those evaluate gives for each serial plan, in
+    input order, bit for bit, whether worked out in a worker or in the caller."""
+    starts, paths = batch
+    then = functools.partial(boomplan.evaluate, tip_speed=0.8)
+    with contextlib.ExitStack() as stack:
+        executor = {
+            "default": None,
+            "thread pool": stack.enter_context(cf.ThreadPoolExecutor(2)),
+            "process pool": stack.enter_context(boomplan.process_pool(2)),
+        }[where]
+        results = boomplan.plan_many(
+            boom, starts * 3, paths * 3, executor=executor, then=then, method="awni",
+            chunksize=2,
+        )  # fmt: skip
+    assert_same(results, serial * 3, boom)
+    assert results.then is not None and len(results.then) == len(results)
+    for got, plan in zip(results.then, serial * 3, strict=True):
+        want = boomplan.evaluate(plan, tip_speed=0.8)
+        assert (got.E1, got.E2, got.actuator_work, got.duration) == (
+            want.E1, want.E2, want.actuator_work, want.duration
+        )  # fmt: skip
+        assert got.peak_speed.tobytes() == want.peak_speed.tobytes()
+    assert boomplan.plan_many(boom, *batch, progress=False, method="awni").then is None
+
+
+def test_then_must_be_callable_and_its_error_propagates(boom, batch):
+    with pytest.raises(boomplan.InvalidInputError, match="then must be a function"):
+        boomplan.plan_many(boom, *batch, then="evaluate", progress=False)
+    for executor in (None, cf.ThreadPoolExecutor(1)):
+        with pytest.raises(ValueError, match="then failed on a plan of 10 steps"):
+            boomplan.plan_many(boom, *batch, executor=executor, then=_failing_then)
+        if executor is not None:
+            executor.shutdown()
 
 
 def _mid_range(boom):
@@ -694,6 +738,10 @@ def test_ctrl_c_while_the_caller_plans_returns_what_finished(boom, batch, serial
 _SLOW_WORKERS: dict[str, int] = {}
 
 
+def _steps_planned(result):
+    return result.completed_steps
+
+
 def _slow_in_workers(boom, q0, path, **options):
     """plan, 50 ms slower in any process but the test's (the pool's workers)."""
     if os.getpid() != _SLOW_WORKERS["caller"]:
@@ -727,11 +775,13 @@ def test_ctrl_c_stops_the_running_chunks_of_our_pools_and_keeps_their_plans(
         timer.start()
         try:
             results = boomplan.plan_many(
-                boom, starts * 10, paths * 10, executor=executor, method="awni", progress=False
-            )
+                boom, starts * 10, paths * 10, executor=executor, method="awni",
+                progress=False, then=_steps_planned,
+            )  # fmt: skip
         finally:
             timer.cancel()
         assert results.interrupted and first >= 10
+        assert results.then == [r.completed_steps for r in results]  # beside their plans
         from_the_worker = [k for k in results.indices if k < first]
         assert 1 <= len(from_the_worker) < first  # the running chunk, cut short
         assert from_the_worker == list(range(len(from_the_worker)))  # its first plans

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import io
 import itertools
 import math
@@ -110,14 +111,23 @@ def _run_sweep(args: argparse.Namespace) -> int:
     }
     executor, close = _executor(args)
     try:
+        # The figures are worked out where each plan is planned, in parallel (E1, E2
+        # and the actuator work cost about half as much as the plan itself).
         results = plan_many(
-            booms, starts, paths, executor=executor, progress=not args.quiet, **options
+            booms,
+            starts,
+            paths,
+            executor=executor,
+            progress=not args.quiet,
+            then=functools.partial(_figures, tip_speed=args.tip_speed),
+            **options,
         )
     finally:
         close()
+    figures = results.then or []
     rows = [
-        _row(rows[k], result, args.tip_speed)
-        for k, result in zip(results.indices, results, strict=True)
+        _row(rows[k], result, figures_k)
+        for k, result, figures_k in zip(results.indices, results, figures, strict=True)
     ]
     written = _write_outputs(args.out, rows, figure=not args.no_figure)
     completed = sum(row["status"] == "completed" for row in rows)
@@ -229,20 +239,26 @@ def _grid_axis(text: str) -> tuple[str, np.ndarray]:
 
 
 # --------------------------------------------------------------------------- the table
-def _row(row: dict[str, Any], result, tip_speed: float) -> dict[str, Any]:
-    """The identifying columns of a plan, then its outcome and figures of merit."""
+def _figures(result, tip_speed: float) -> dict[str, float]:
+    """A plan's figures of merit (:func:`boomplan.evaluate`), NaN where nothing was
+    planned; plan_many runs it where the plan was planned (``then``)."""
     from boomplan.metrics import evaluate
 
-    figures = {"E1_J_per_m": math.nan, "E2_rad_per_s3": math.nan}
-    figures |= {"actuator_work_J_per_m": math.nan, "duration_s": math.nan}
-    if result.completed_steps > 0:
-        evaluation = evaluate(result, tip_speed=tip_speed)
-        figures = {
-            "E1_J_per_m": evaluation.E1,
-            "E2_rad_per_s3": evaluation.E2,
-            "actuator_work_J_per_m": evaluation.actuator_work,
-            "duration_s": evaluation.duration,
-        }
+    if result.completed_steps == 0:
+        return dict.fromkeys(
+            ("E1_J_per_m", "E2_rad_per_s3", "actuator_work_J_per_m", "duration_s"), math.nan
+        )
+    evaluation = evaluate(result, tip_speed=tip_speed)
+    return {
+        "E1_J_per_m": evaluation.E1,
+        "E2_rad_per_s3": evaluation.E2,
+        "actuator_work_J_per_m": evaluation.actuator_work,
+        "duration_s": evaluation.duration,
+    }
+
+
+def _row(row: dict[str, Any], result, figures: dict[str, float]) -> dict[str, Any]:
+    """The identifying columns of a plan, then its outcome and figures of merit."""
     return {
         **row,
         "status": str(result.status),

@@ -34,7 +34,8 @@ What travels:
 * per chunk, its starts and paths and the plan options;
 * the results, without their boom (a pickled BoomModel carries its Pinocchio data,
   ~250 kB) and path: the caller's boom and path objects are put back on arrival, so
-  that ``result.path is paths[k]`` as after a serial ``plan``.
+  that ``result.path is paths[k]`` as after a serial ``plan``; with ``then``, each
+  beside the value ``then`` gave for it in the worker.
 """
 
 from __future__ import annotations
@@ -87,12 +88,30 @@ class BatchResults(list[PlanResult]):
         indices: Position in the input of each plan held (``range(n)`` unless interrupted).
         interrupted: True when the batch was cancelled (KeyboardInterrupt) before it
             finished: the list then holds only the plans that had finished, in input order.
+        then: With plan_many's ``then``, its value for each plan held, in the same
+            order; else None.
     """
 
-    def __init__(self, results: Sequence[PlanResult], indices: Sequence[int], interrupted: bool):
+    def __init__(
+        self,
+        results: Sequence[PlanResult],
+        indices: Sequence[int],
+        interrupted: bool,
+        then: Sequence[Any] | None = None,
+    ):
         super().__init__(results)
         self.indices: tuple[int, ...] = tuple(indices)
         self.interrupted = interrupted
+        self.then: list[Any] | None = None if then is None else list(then)
+
+    @classmethod
+    def _of(
+        cls, done: dict[int, tuple[PlanResult, Any]], indices: Sequence[int], interrupted: bool,
+        then: bool,
+    ) -> BatchResults:  # fmt: skip
+        """The plans (and ``then`` values) of ``done`` at ``indices``."""
+        values = [done[k][1] for k in indices] if then else None
+        return cls([done[k][0] for k in indices], indices, interrupted, values)
 
 
 @dataclass(frozen=True)
@@ -199,8 +218,10 @@ def _plan_chunk(
     paths: Sequence[TipPath],
     options: dict[str, Any],
     handed_out: float | None = None,
-) -> list[PlanResult]:
-    """Consecutive plans on a worker; the results travel back without boom and path.
+    then: Callable[[PlanResult], Any] | None = None,
+) -> list[PlanResult] | list[tuple[PlanResult, Any]]:
+    """Consecutive plans on a worker; the results travel back without boom and path
+    (with ``then``, each as a pair with ``then(result)``, run here, before that).
 
     ``specs`` are the chunk's booms for a worker that may not have built them yet
     (empty when the default pool installed them at start-up); ``handed_out``, when the
@@ -209,7 +230,7 @@ def _plan_chunk(
     pools, :func:`_on_ctrl_c`); the results are the chunk's first plans.
     """
     carried = {spec.digest: spec for spec in specs}
-    results: list[PlanResult] = []
+    results: list[Any] = []
     _ChunkInterrupt.handed_out = time.monotonic() if handed_out is None else handed_out
     try:
         for digest, q0, path in zip(digests, starts, paths, strict=True):
@@ -221,8 +242,9 @@ def _plan_chunk(
             _ChunkInterrupt.planning = False
             if result.status is PlanStatus.CANCELLED and result.message.startswith(INTERRUPTED):
                 break  # not the plan a serial call makes
+            value = None if then is None else then(result)
             result.boom = result.path = None  # type: ignore[assignment]  # the caller's
-            results.append(result)
+            results.append(result if then is None else (result, value))
     except KeyboardInterrupt:  # raised just outside plan's own handling: the same
         pass
     finally:
@@ -239,6 +261,7 @@ def plan_many(
     executor: cf.Executor | None = None,
     progress: bool = True,
     chunksize: int | None = None,
+    then: Callable[[PlanResult], Any] | None = None,
     **plan_options: Any,
 ) -> BatchResults:
     """Plan many paths, in parallel: ``[plan(boom, q0, path, **plan_options) ...]``.
@@ -261,6 +284,10 @@ def plan_many(
             on one worker). None: shrinking chunks (:func:`chunk_sizes`) for the
             workers of the pool, the Dask cluster's threads, or the machine's cores
             for an executor that does not say. 1 submits every plan alone.
+        then: A function of a finished plan (e.g. ``boomplan.evaluate``, or a
+            ``functools.partial`` of it), run where the plan was planned, a worker or
+            the caller: the work runs in parallel with the plans' and only its value
+            travels back; the values are in the result's ``then``. It must pickle.
         **plan_options: Passed to every :func:`boomplan.plan` call (method,
             formulation, solver, tolerance, method options…); they must pickle.
 
@@ -295,6 +322,10 @@ def plan_many(
             raise InvalidInputError(
                 f"paths[{k}] must be a TipPath (see boomplan.line), got {type(path).__name__}"
             )
+    if then is not None and not callable(then):
+        raise InvalidInputError(
+            f"then must be a function of a PlanResult or None, got {type(then).__name__}"
+        )
     if chunksize is not None and (
         isinstance(chunksize, bool) or not isinstance(chunksize, int) or chunksize < 1
     ):
@@ -311,7 +342,9 @@ def plan_many(
                 specs[id(b)] = _BoomSpec.of(b)
     participants = workers + 1 if executor is None else _executor_workers(executor)
     sizes = [chunksize] * math.ceil(n / chunksize) if chunksize else chunk_sizes(n, participants)
-    jobs = _Jobs(booms, [specs.get(id(b)) for b in booms], starts_list, paths, plan_options, own)
+    jobs = _Jobs(
+        booms, [specs.get(id(b)) for b in booms], starts_list, paths, plan_options, own, then
+    )
     try:
         if own and workers > 0:
             executor = _process_pool(workers, list({s.digest: s for s in specs.values()}.values()))
@@ -329,7 +362,7 @@ def plan_many(
     except KeyboardInterrupt:  # as the pool started, or a second one in _run's handler
         if own and executor is not None:  # never the caller's executor
             _shut_down(executor)
-        return BatchResults([], [], interrupted=True)
+        return BatchResults([], [], interrupted=True, then=None if then is None else [])
     except BaseException:
         if own and executor is not None:
             _shut_down(executor)
@@ -507,6 +540,7 @@ class _Jobs:
     paths: Sequence[TipPath]
     options: dict[str, Any]
     installed: bool  # the default pool built the booms at start-up: carry digests only
+    then: Callable[[PlanResult], Any] | None = None
 
     def submit(self, executor: cf.Executor, chunk: range) -> cf.Future:
         specs = [spec for spec in (self.specs[k] for k in chunk) if spec is not None]
@@ -520,26 +554,31 @@ class _Jobs:
             [self.paths[k] for k in chunk],
             self.options,
             time.monotonic(),
+            self.then,
         )
 
-    def plan_here(self, k: int) -> PlanResult:
+    def plan_here(self, k: int) -> tuple[PlanResult, Any]:
         """Plan k in the caller, as a serial ``plan`` (a Ctrl-C while it plans, which
-        plan turns into a cancelled plan, stops the batch as anywhere else)."""
+        plan turns into a cancelled plan, stops the batch as anywhere else), and its
+        ``then`` value."""
         result = plan(self.booms[k], self.starts[k], self.paths[k], **self.options)
         if result.status is PlanStatus.CANCELLED and result.message.startswith(INTERRUPTED):
             raise KeyboardInterrupt
-        return result
+        return result, None if self.then is None else self.then(result)
 
-    def collect(self, future: cf.Future, chunk: range, done: dict[int, PlanResult]) -> int:
+    def collect(
+        self, future: cf.Future, chunk: range, done: dict[int, tuple[PlanResult, Any]]
+    ) -> int:
         """The chunk's plans, with the caller's boom and path put back (a plan's error
         propagates); how many: fewer than the chunk's when a Ctrl-C stopped it in its
         worker (its first plans)."""
         results = future.result()
         if len(results) > len(chunk):  # pragma: no cover - a worker's bug
             raise RuntimeError(f"a chunk of {len(chunk)} plans returned {len(results)}")
-        for k, result in zip(chunk, results, strict=False):
+        for k, item in zip(chunk, results, strict=False):
+            result, value = (item, None) if self.then is None else item
             result.boom, result.path = self.booms[k], self.paths[k]
-            done[k] = result
+            done[k] = result, value
         return len(results)
 
 
@@ -575,7 +614,7 @@ def _run(
     the running chunks are left to it."""
     n = len(jobs.paths)
     futures: dict[cf.Future, range] = {}
-    done: dict[int, PlanResult] = {}
+    done: dict[int, tuple[PlanResult, Any]] = {}
     pending = deque(chunks)
     limit = len(pending) if in_flight is None else in_flight
     # Finished futures arrive here from their done callbacks (the executor's thread).
@@ -631,8 +670,7 @@ def _run(
         for future in running:
             if _succeeded(future):  # finished while being cancelled, or stopped
                 jobs.collect(future, futures[future], done)
-        order = sorted(done)
-        return BatchResults([done[k] for k in order], order, interrupted=True)
+        return BatchResults._of(done, sorted(done), True, jobs.then is not None)
     except BaseException:
         for future in futures:
             future.cancel()
@@ -640,7 +678,7 @@ def _run(
     finally:
         if bar is not None:
             bar.close()
-    return BatchResults([done[k] for k in range(n)], range(n), False)
+    return BatchResults._of(done, range(n), False, jobs.then is not None)
 
 
 def _wait_for(futures: Sequence[cf.Future], finished: queue.SimpleQueue[cf.Future]) -> None:
