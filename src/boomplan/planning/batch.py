@@ -45,6 +45,7 @@ import concurrent.futures as cf
 import contextlib
 import hashlib
 import math
+import multiprocessing
 import os
 import pickle
 import queue
@@ -175,13 +176,25 @@ def _worker_boom(digest: str, spec: _BoomSpec | None) -> BoomModel:
     return boom
 
 
-def _install(specs: Sequence[_BoomSpec]) -> None:
+def _install(specs: Sequence[_BoomSpec], control: _PoolControl | None = None) -> None:
     """Initializer of plan_many's pools: build the booms once; a Ctrl-C stops the chunk
     being planned, not the worker (see :func:`_on_ctrl_c`), unless the caller ignores
     Ctrl-C (a background job inherits SIGINT ignored; a forked worker, the caller's
-    handlers): its workers then ignore it too."""
+    handlers): its workers then ignore it too. ``control``: what the caller tells the
+    workers of a Ctrl-C (:class:`_PoolControl`)."""
+    # A forked worker inherits the caller's state, which a thread of the caller
+    # planning a chunk (a ThreadPoolExecutor batch) leaves half set: start afresh.
+    _ChunkInterrupt.handed_out, _ChunkInterrupt.planning = math.inf, False
+    _ChunkInterrupt.last_ctrl_c = -math.inf
     if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
         signal.signal(signal.SIGINT, _on_ctrl_c)
+    if control is not None:
+        with control.ready.get_lock():  # the workers only: the caller reads without it
+            free = [k for k, pid in enumerate(control.ready) if pid == 0]
+            if free:
+                control.ready[free[0]] = os.getpid()
+        # A Ctrl-C that came as this worker started, which the caller did not signal.
+        _ChunkInterrupt.last_ctrl_c = max(_ChunkInterrupt.last_ctrl_c, control.ctrl_c.value)
     for spec in specs:
         _worker_boom(spec.digest, spec)
 
@@ -464,14 +477,38 @@ _PIPE_MAX_SIZE_FILE = Path("/proc/sys/fs/pipe-max-size")
 
 
 # The pools whose workers run _install (plan_many's own, process_pool's): a Ctrl-C ends
-# the chunk a worker plans, so on one the caller signals them and waits for those chunks.
-_OUR_POOLS: weakref.WeakSet[cf.Executor] = weakref.WeakSet()
+# the chunk a worker plans, so on one the caller signals them and waits for those chunks;
+# each with its _PoolControl.
+_OUR_POOLS: weakref.WeakKeyDictionary[cf.Executor, _PoolControl] = weakref.WeakKeyDictionary()
+
+
+@dataclass(frozen=True)
+class _PoolControl:
+    """Shared memory between the caller and the workers of one of plan_many's pools.
+
+    A worker signalled before its initializer installed :func:`_on_ctrl_c` (a spawned
+    one imports boomplan for ~1 s) died of the KeyboardInterrupt and broke the pool for
+    good: the caller signals only the workers in ``ready``, and one starting later
+    reads the Ctrl-C's time from ``ctrl_c``.
+    """
+
+    ready: Any  # Array("i"): pids of the workers that installed the handler, 0: free
+    ctrl_c: Any  # RawValue("d"): time.monotonic() of the caller's last Ctrl-C
+
+
+def _mp_context() -> multiprocessing.context.BaseContext:
+    """How plan_many's pools start their workers: the platform's default."""
+    return multiprocessing.get_context()
 
 
 def _process_pool(workers: int, specs: list[_BoomSpec]) -> cf.ProcessPoolExecutor:
     """A process pool whose workers build ``specs`` at start-up (see process_pool)."""
-    pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_install, initargs=(specs,))
-    _OUR_POOLS.add(pool)
+    context = _mp_context()
+    control = _PoolControl(context.Array("i", workers), context.RawValue("d", -math.inf))
+    pool = cf.ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_install, initargs=(specs, control)
+    )
+    _OUR_POOLS[pool] = control
     _widen_pipes(pool)
     return pool
 
@@ -692,10 +729,19 @@ def _wait_for(futures: Sequence[cf.Future], finished: queue.SimpleQueue[cf.Futur
 
 def _ctrl_c_to_workers(pool: cf.Executor) -> Callable[[], None]:
     """A Ctrl-C (SIGINT) to each of plan_many's own pool's workers (CPython's
-    ``_processes``), which stops the chunk it is planning (:func:`_on_ctrl_c`)."""
+    ``_processes``) that has installed :func:`_on_ctrl_c`, which stops the chunk it is
+    planning; a worker still starting (a spawned one imports boomplan for ~1 s) would
+    die of it."""
+    control = _OUR_POOLS.get(pool)
 
     def send() -> None:
+        if control is None:  # pragma: no cover - given for our pools only
+            return
+        control.ctrl_c.value = time.monotonic()  # for the workers still starting
+        installed = set(control.ready.get_obj())  # no lock: see _install
         for process in list((getattr(pool, "_processes", None) or {}).values()):
+            if process.pid not in installed:
+                continue
             with contextlib.suppress(OSError, TypeError, ValueError):  # ended meanwhile
                 os.kill(process.pid, signal.SIGINT)
 

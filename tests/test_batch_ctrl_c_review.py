@@ -1,0 +1,74 @@
+"""plan_many's Ctrl-C handling at awkward moments (review of the pools' SIGINT handler)."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+import boomplan
+from boomplan.paper.cases import CASES
+from boomplan.planning import batch as module
+
+
+@pytest.fixture(scope="module")
+def boom():
+    return boomplan.paper_boom()
+
+
+@pytest.fixture(scope="module")
+def batch(boom):
+    q0 = CASES[3].start(boom)
+    paths = [boomplan.line(boom.tip_position(q0), m, step=0.1) for m in ([1.0, 0, 0], [0, 0, 1.0])]
+    return [q0] * 2, paths
+
+
+def _spawn():
+    """Workers started by spawn (macOS's default; forkserver, Linux's from Python 3.14,
+    alike): each imports boomplan first (~1 s), before its initializer runs."""
+    return multiprocessing.get_context("spawn")
+
+
+def test_ctrl_c_before_the_workers_installed_their_handler_keeps_the_pool(boom, batch, monkeypatch):
+    """A Ctrl-C while a kept pool's workers still start (spawned workers import boomplan
+    for ~1 s): plan_many sent them SIGINT before their initializer installed _on_ctrl_c,
+    the workers died of the KeyboardInterrupt and the pool was broken for good
+    (BrokenProcessPool on the next batch)."""
+    monkeypatch.setattr(module, "_mp_context", _spawn)
+    starts, paths = batch
+    with boomplan.process_pool(2) as pool:
+        timer = threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGINT))
+        timer.start()
+        try:
+            first = boomplan.plan_many(
+                boom, starts * 10, paths * 10, executor=pool, progress=False, chunksize=10
+            )
+        finally:
+            timer.cancel()
+        # Every chunk was handed out before the Ctrl-C, while no worker had started: the
+        # workers, once started, end them at once rather than plan all ten plans each.
+        assert first.interrupted and len(first) == 0
+        after = boomplan.plan_many(boom, starts, paths, executor=pool, progress=False)
+    assert not after.interrupted and len(after) == 2
+
+
+def test_a_worker_forked_while_a_thread_plans_a_chunk_survives_a_ctrl_c(boom, batch, monkeypatch):
+    """A pool forked while a thread of the caller is in _plan_chunk (a ThreadPoolExecutor
+    batch beside it): its workers inherited that chunk's Ctrl-C state ("planning",
+    handed out at t), so a Ctrl-C before their first chunk raised KeyboardInterrupt in
+    the idle worker, which died and broke the pool (BrokenProcessPool)."""
+    # The state a thread's _plan_chunk has set while the pool forks.
+    monkeypatch.setattr(module._ChunkInterrupt, "handed_out", time.monotonic())
+    monkeypatch.setattr(module._ChunkInterrupt, "planning", True)
+    starts, paths = batch
+    with boomplan.process_pool(2) as pool:
+        # Start both workers (and let them install their handler) without a chunk.
+        list(pool.map(time.sleep, [0.3, 0.3]))
+        module._ctrl_c_to_workers(pool)()  # as on a Ctrl-C in another batch
+        time.sleep(0.2)
+        results = boomplan.plan_many(boom, starts, paths, executor=pool, progress=False)
+    assert not results.interrupted and len(results) == 2
