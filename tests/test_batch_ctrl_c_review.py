@@ -8,6 +8,7 @@ import signal
 import threading
 import time
 
+import numpy as np
 import pytest
 
 import boomplan
@@ -72,3 +73,36 @@ def test_a_worker_forked_while_a_thread_plans_a_chunk_survives_a_ctrl_c(boom, ba
         time.sleep(0.2)
         results = boomplan.plan_many(boom, starts, paths, executor=pool, progress=False)
     assert not results.interrupted and len(results) == 2
+
+
+def _a_lock(result):
+    return threading.Lock()
+
+
+def test_then_that_does_not_pickle_is_named(boom, batch, monkeypatch):
+    """then (a lambda) or its value (a lock) that cannot travel from a process pool's
+    worker: a bare PicklingError or "TypeError: cannot pickle '_thread.lock' object"
+    came out of plan_many, naming neither then nor its value (and on one core, where no
+    pool starts, the same call passed)."""
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+    starts, paths = batch
+    with pytest.raises(boomplan.InvalidInputError, match=r"then=.*lambda.* must pickle"):
+        boomplan.plan_many(boom, starts * 4, paths * 4, then=lambda r: 1, progress=False)
+    with pytest.raises(boomplan.InvalidInputError, match=r"then=.*_a_lock.*value .*must pickle"):
+        boomplan.plan_many(boom, starts * 4, paths * 4, then=_a_lock, progress=False)
+
+
+def test_ragged_starts_in_an_object_array(boom):
+    """Starts of a 7- and a 6-joint boom as an object array (np.array(ragged,
+    dtype=object), a DataFrame column's values): refused as "not real joint angles"."""
+    other = boomplan.second_boom()
+    q7, q6 = CASES[3].start(boom), (other.lower + other.upper) / 2
+    booms, starts = [boom, other], np.empty(2, dtype=object)
+    starts[0], starts[1] = q7, q6
+    paths = [
+        boomplan.line(b.tip_position(q), [0.5, 0, 0], step=0.1)
+        for b, q in zip(booms, starts, strict=True)
+    ]
+    results = boomplan.plan_many(booms, starts, paths, progress=False)
+    for got, b, q, p in zip(results, booms, starts, paths, strict=True):
+        assert got.q.tobytes() == boomplan.plan(b, q, p).q.tobytes()

@@ -255,7 +255,7 @@ def _plan_chunk(
             _ChunkInterrupt.planning = False
             if result.status is PlanStatus.CANCELLED and result.message.startswith(INTERRUPTED):
                 break  # not the plan a serial call makes
-            value = None if then is None else then(result)
+            value = None if then is None else _travelling(then, then(result))
             result.boom = result.path = None  # type: ignore[assignment]  # the caller's
             results.append(result if then is None else (result, value))
     except KeyboardInterrupt:  # raised just outside plan's own handling: the same
@@ -264,6 +264,35 @@ def _plan_chunk(
         _ChunkInterrupt.planning = False
         _ChunkInterrupt.handed_out = math.inf
     return results
+
+
+def _travelling(then: Callable[[PlanResult], Any], value: Any) -> Any:
+    """``then``'s value, checked to pickle in a worker (the pickling error of a result
+    sent back names nothing of ``then``)."""
+    try:
+        pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+    except (pickle.PicklingError, TypeError, AttributeError) as error:
+        raise InvalidInputError(
+            f"then={then!r:.80}: its value for a plan must pickle to come back from the "
+            f"worker that planned it ({error})"
+        ) from None
+    return value
+
+
+def _check_then(then: Any, executor: cf.Executor | None) -> None:
+    """``then`` is a function that can travel to ``executor``'s processes."""
+    if then is not None and not callable(then):
+        raise InvalidInputError(
+            f"then must be a function of a PlanResult or None, got {type(then).__name__}"
+        )
+    if then is not None and (executor is None or isinstance(executor, cf.ProcessPoolExecutor)):
+        try:  # before any plan: the pool would fail it on the first chunk it sent
+            pickle.dumps(then, protocol=pickle.HIGHEST_PROTOCOL)
+        except (pickle.PicklingError, TypeError, AttributeError) as error:
+            raise InvalidInputError(
+                f"then={then!r:.80} must pickle to run in a process pool's workers "
+                f"(a module-level function or a functools.partial of one): {error}"
+            ) from None
 
 
 def plan_many(
@@ -335,10 +364,7 @@ def plan_many(
             raise InvalidInputError(
                 f"paths[{k}] must be a TipPath (see boomplan.line), got {type(path).__name__}"
             )
-    if then is not None and not callable(then):
-        raise InvalidInputError(
-            f"then must be a function of a PlanResult or None, got {type(then).__name__}"
-        )
+    _check_then(then, executor)
     if chunksize is not None and (
         isinstance(chunksize, bool) or not isinstance(chunksize, int) or chunksize < 1
     ):
@@ -800,6 +826,8 @@ def _starts(starts: Any, n: int) -> list[Any]:
     if complex_angles:
         raise InvalidInputError(f"starts must be real joint angles in rad, got {starts!r:.80}")
     if array is None:
+        if isinstance(starts, np.ndarray) and starts.dtype == object and starts.ndim == 1:
+            starts = list(starts)  # np.array(ragged, dtype=object), a DataFrame column
         if not isinstance(starts, Sequence) or isinstance(starts, str | bytes):
             raise InvalidInputError(f"starts must be real joint angles in rad, got {starts!r:.80}")
         if len(starts) != n:
