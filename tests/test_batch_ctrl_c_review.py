@@ -106,3 +106,45 @@ def test_ragged_starts_in_an_object_array(boom):
     results = boomplan.plan_many(booms, starts, paths, progress=False)
     for got, b, q, p in zip(results, booms, starts, paths, strict=True):
         assert got.q.tobytes() == boomplan.plan(b, q, p).q.tobytes()
+
+
+_CALLER: dict[str, int] = {}
+
+
+def _ctrl_c_on_the_callers_third_plan(boom, q0, path, **options):
+    """plan, but a Ctrl-C in the caller as it starts its third plan."""
+    if os.getpid() == _CALLER["pid"]:
+        _CALLER["plans"] += 1
+        if _CALLER["plans"] == 3:
+            raise KeyboardInterrupt
+    return boomplan.plan(boom, q0, path, **options)
+
+
+def test_a_second_ctrl_c_as_the_workers_are_stopped_keeps_the_finished_plans(
+    boom, batch, monkeypatch
+):
+    """Ctrl-C twice quickly: the second while plan_many signals its workers (before it
+    waits for them) escaped its handler and the batch returned no plan at all, though
+    the caller had finished two (a second Ctrl-C while it waits keeps them)."""
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+    monkeypatch.setattr(module, "plan", _ctrl_c_on_the_callers_third_plan)
+    monkeypatch.setitem(_CALLER, "pid", os.getpid())
+    monkeypatch.setitem(_CALLER, "plans", 0)
+    signal_workers = module._ctrl_c_to_workers
+
+    def and_a_second_ctrl_c(pool):
+        send = signal_workers(pool)
+
+        def second():
+            send()
+            raise KeyboardInterrupt
+
+        return second
+
+    monkeypatch.setattr(module, "_ctrl_c_to_workers", and_a_second_ctrl_c)
+    starts, paths = batch
+    results = boomplan.plan_many(
+        boom, starts * 4, paths * 4, progress=False, chunksize=4, method="awni"
+    )
+    # The caller plans the second chunk (plans 4-7): its first two are kept.
+    assert results.interrupted and {4, 5} <= set(results.indices)

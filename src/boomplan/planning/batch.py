@@ -725,14 +725,19 @@ def _run(
                 collect(finished.get())
                 hand_out()
     except KeyboardInterrupt:
-        if stop_workers is not None:
-            stop_workers()
-        running = [future for future in futures if not future.cancel()]
-        if stop_workers is not None:  # their chunks end within a plan: wait for them
-            _wait_for(running, finished)
-        for future in running:
-            if _succeeded(future):  # finished while being cancelled, or stopped
-                jobs.collect(future, futures[future], done)
+        running: list[cf.Future] = []
+        # A second Ctrl-C anywhere in here returns what is done (it escaped, and the
+        # batch returned no plan at all).
+        with contextlib.suppress(KeyboardInterrupt):
+            if stop_workers is not None:
+                stop_workers()
+            running = [future for future in futures if not future.cancel()]
+            if stop_workers is not None:  # their chunks end within a plan: wait for them
+                _wait_for(running, finished)
+        with contextlib.suppress(KeyboardInterrupt):
+            for future in running:
+                if _succeeded(future):  # finished while being cancelled, or stopped
+                    jobs.collect(future, futures[future], done)
         return BatchResults._of(done, sorted(done), True, jobs.then is not None)
     except BaseException:
         for future in futures:
