@@ -148,3 +148,30 @@ def test_a_second_ctrl_c_as_the_workers_are_stopped_keeps_the_finished_plans(
     )
     # The caller plans the second chunk (plans 4-7): its first two are kept.
     assert results.interrupted and {4, 5} <= set(results.indices)
+
+
+def _unblock_ctrl_c_then_plan(boom, q0, path, **options):
+    """plan, in a worker that blocked SIGINT: a Ctrl-C sent meanwhile is handled now."""
+    if os.getpid() != _CALLER["pid"]:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    return boomplan.plan(boom, q0, path, **options)
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="no sigmask")
+def test_a_ctrl_c_handled_late_does_not_stop_the_next_batch(boom, batch, monkeypatch):
+    """The caller's Ctrl-C reaches a worker that runs its handler only once the next
+    batch's first chunk is there (here: SIGINT blocked until then; on a busy machine, a
+    worker not scheduled): the handler stamped the Ctrl-C with its own, later, time and
+    cut that chunk short, so the next batch came back interrupted with no plan (the
+    kept-pool Ctrl-C test of tests/test_batch.py failed so, 1 run in ~10)."""
+    monkeypatch.setattr(module, "plan", _unblock_ctrl_c_then_plan)  # the worker forks with it
+    monkeypatch.setitem(_CALLER, "pid", os.getpid())
+    starts, paths = batch
+    with boomplan.process_pool(1) as pool:
+        pool.submit(signal.pthread_sigmask, signal.SIG_BLOCK, {signal.SIGINT}).result()
+        module._ctrl_c_to_workers(pool)()  # the first batch's Ctrl-C, pending in the worker
+        time.sleep(0.05)
+        results = boomplan.plan_many(boom, starts, paths, executor=pool, progress=False)
+    assert not results.interrupted and len(results) == 2
+    for got, q0, path in zip(results, starts, paths, strict=True):
+        assert got.q.tobytes() == boomplan.plan(boom, q0, path).q.tobytes()

@@ -185,7 +185,7 @@ def _install(specs: Sequence[_BoomSpec], control: _PoolControl | None = None) ->
     # A forked worker inherits the caller's state, which a thread of the caller
     # planning a chunk (a ThreadPoolExecutor batch) leaves half set: start afresh.
     _ChunkInterrupt.handed_out, _ChunkInterrupt.planning = math.inf, False
-    _ChunkInterrupt.last_ctrl_c = -math.inf
+    _ChunkInterrupt.last_ctrl_c, _ChunkInterrupt.control = -math.inf, control
     if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
         signal.signal(signal.SIGINT, _on_ctrl_c)
     if control is not None:
@@ -207,6 +207,7 @@ class _ChunkInterrupt:
     handed_out = math.inf  # when the caller submitted the chunk being planned
     last_ctrl_c = -math.inf
     planning = False  # a plan of the chunk is running: stop it
+    control: _PoolControl | None = None  # the pool's, shared with the caller
 
 
 def _on_ctrl_c(signum: int, frame: Any) -> None:
@@ -217,10 +218,18 @@ def _on_ctrl_c(signum: int, frame: Any) -> None:
     plan), instead of the caller's waiting for it, or the worker's ending (a
     KeyboardInterrupt outside a plan would end it and break the pool); a chunk handed
     out later (the next batch on a kept pool) plans as usual. A second Ctrl-C is not
-    raised inside plan's own handling of the first."""
+    raised inside plan's own handling of the first.
+
+    Its time is the caller's, written before it signals (:class:`_PoolControl`), not
+    this handler's: a signal handled late (a worker not yet scheduled on a busy machine)
+    stopped the next batch's first chunk, handed out meanwhile (1 run in ~10 of the
+    kept-pool Ctrl-C test). The terminal's Ctrl-C alone then stops nothing: it reaches
+    the caller, which signals the workers."""
+    control = _ChunkInterrupt.control
+    sent = time.monotonic() if control is None else control.ctrl_c.value
     first = _ChunkInterrupt.last_ctrl_c < _ChunkInterrupt.handed_out
-    _ChunkInterrupt.last_ctrl_c = time.monotonic()
-    if first and _ChunkInterrupt.planning:
+    _ChunkInterrupt.last_ctrl_c = max(_ChunkInterrupt.last_ctrl_c, sent)
+    if first and _ChunkInterrupt.planning and sent >= _ChunkInterrupt.handed_out:
         raise KeyboardInterrupt
 
 
