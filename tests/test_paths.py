@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -119,3 +121,22 @@ def test_a_pickled_path_stays_read_only_and_sends_no_caches():
                 array[-1] = 0.0
         assert other.length == pytest.approx(10.0) and other.distance[-1] == pytest.approx(10.0)
         assert np.array_equal(other.points, path.points) and other.corners == path.corners
+
+
+def test_every_target_is_its_vertex_plus_its_distance_along_the_segment():
+    """Row by row, each target is a + d·(b − a)/|b − a| with d = step·k (the segment's
+    last: its length), in exactly those floating-point operations: the rows are worked
+    out all at once, and must be the numbers the one-row-at-a-time formula gives (the
+    paths of the reproduction are pinned bit for bit)."""
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        vertices = rng.normal(scale=rng.choice([0.3, 5.0, 40.0]), size=(rng.integers(2, 5), 3))
+        step = float(rng.choice([0.1, 0.03, rng.uniform(0.01, 1.0)]))
+        path = boomplan.polyline(vertices, step=step)
+        for i, (a, b) in enumerate(itertools.pairwise(vertices)):
+            first, last = path.corners[i], path.corners[i + 1]
+            length = float(np.linalg.norm(b - a))
+            direction = (b - a) / length
+            distances = [step * k for k in range(1, last - first)] + [length]
+            expected = np.array([a + d * direction for d in distances])
+            assert path.points[first + 1 : last + 1].tobytes() == expected.tobytes()

@@ -194,8 +194,9 @@ def polyline(points: Sequence[Sequence[float]] | np.ndarray, step: float = DEFAU
             f"a {total:.6g} m path in steps of {step:g} m has more than {MAX_SUB_TRAJECTORIES} "
             "sub-trajectories; use a longer step"
         )
-    targets = [vertices[0]]
+    targets = [vertices[0][np.newaxis]]  # blocks of rows: the start, then each segment's
     corners = [0]
+    count = 1
     for i, (a, b) in enumerate(itertools.pairwise(vertices)):
         length = float(np.linalg.norm(b - a))
         if length < MIN_SEGMENT:
@@ -205,14 +206,16 @@ def polyline(points: Sequence[Sequence[float]] | np.ndarray, step: float = DEFAU
                 f"segment of {MIN_SEGMENT:g} m; drop the repeated point"
             )
         pieces = int(np.floor(length / step + PATH_CUT_ROUNDING))
-        distances = [step * k for k in range(1, pieces + 1)]
+        distances = step * np.arange(1, pieces + 1, dtype=float)
         if length - pieces * step > PATH_REMAINDER * max(1.0, length):
-            distances.append(length)
+            distances = np.append(distances, length)
         distances[-1] = length  # end exactly on the vertex
         direction = (b - a) / length
-        targets.extend(a + d * direction for d in distances)
-        corners.append(len(targets) - 1)
-    return TipPath(np.array(targets), tuple(corners))
+        # Row k is a + d_k · direction, as one row at a time (the same products and sums).
+        targets.append(a + np.multiply.outer(distances, direction))
+        count += len(distances)
+        corners.append(count - 1)
+    return TipPath(np.concatenate(targets), tuple(corners))
 
 
 def line(
