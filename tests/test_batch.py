@@ -866,10 +866,12 @@ def test_ctrl_c_while_the_default_pool_shuts_down_keeps_the_plans(boom, batch, s
     calls: list[int] = []
     monkeypatch.setattr(module, "_process_pool", pool_interrupted_at_shutdown)
     monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+    # Children of earlier tests' pools may still be exiting: only this batch's count.
+    before = set(multiprocessing.active_children())
     results = boomplan.plan_many(boom, *batch, method="awni", progress=False)
     assert calls and results.interrupted and results.indices == tuple(range(len(serial)))
     assert_same(results, serial, boom)
-    assert multiprocessing.active_children() == []
+    assert set(multiprocessing.active_children()) <= before
 
 
 def test_ctrl_c_as_the_default_pool_starts_leaves_no_worker_behind(
@@ -904,10 +906,11 @@ def test_ctrl_c_as_the_default_pool_starts_leaves_no_worker_behind(
     monkeypatch.setattr(module, "_process_pool", pool_interrupted_at_start)
     monkeypatch.setattr(module, "_machine_cores", lambda: 2)
     starts, paths = batch
+    before = set(multiprocessing.active_children())  # earlier tests' may still be exiting
     results = boomplan.plan_many(boom, starts * 4, paths * 4, method="awni", progress=False)
     assert results.interrupted  # raised as the pool started, or soon after in the batch
     assert_same(results, [serial[k % len(serial)] for k in results.indices], boom)
-    assert multiprocessing.active_children() == []
+    assert set(multiprocessing.active_children()) <= before
 
 
 class _CtrlCTwiceExecutor(cf.Executor):
