@@ -92,6 +92,17 @@ def test_then_that_does_not_pickle_is_named(boom, batch, monkeypatch):
         boomplan.plan_many(boom, starts * 4, paths * 4, then=_a_lock, progress=False)
 
 
+def test_then_values_that_do_not_pickle_are_fine_on_a_thread_pool(boom, batch):
+    """A thread pool's values never travel: a lock as then's value is returned, not
+    refused (the pickling check of a process pool's worker ran in threads too)."""
+    import concurrent.futures as cf
+
+    with cf.ThreadPoolExecutor(2) as pool:
+        results = boomplan.plan_many(boom, *batch, executor=pool, then=_a_lock, progress=False)
+    assert len(results.then) == len(results)
+    assert all(isinstance(v, type(threading.Lock())) for v in results.then)
+
+
 def test_ragged_starts_in_an_object_array(boom):
     """Starts of a 7- and a 6-joint boom as an object array (np.array(ragged,
     dtype=object), a DataFrame column's values): refused as "not real joint angles"."""

@@ -253,6 +253,8 @@ def _plan_chunk(
     """
     carried = {spec.digest: spec for spec in specs}
     results: list[Any] = []
+    # Values go back pickled from a process pool's worker; a thread pool's stay put.
+    in_a_child = multiprocessing.parent_process() is not None
     _ChunkInterrupt.handed_out = time.monotonic() if handed_out is None else handed_out
     try:
         for digest, q0, path in zip(digests, starts, paths, strict=True):
@@ -264,7 +266,9 @@ def _plan_chunk(
             _ChunkInterrupt.planning = False
             if result.status is PlanStatus.CANCELLED and result.message.startswith(INTERRUPTED):
                 break  # not the plan a serial call makes
-            value = None if then is None else _travelling(then, then(result))
+            value = None if then is None else then(result)
+            if then is not None and in_a_child:
+                _check_travels(then, value)
             result.boom = result.path = None  # type: ignore[assignment]  # the caller's
             results.append(result if then is None else (result, value))
     except KeyboardInterrupt:  # raised just outside plan's own handling: the same
@@ -275,9 +279,9 @@ def _plan_chunk(
     return results
 
 
-def _travelling(then: Callable[[PlanResult], Any], value: Any) -> Any:
-    """``then``'s value, checked to pickle in a worker (the pickling error of a result
-    sent back names nothing of ``then``)."""
+def _check_travels(then: Callable[[PlanResult], Any], value: Any) -> None:
+    """``then``'s value pickles, to go back from a worker process (the pickling error of
+    a result sent back names nothing of ``then``)."""
     try:
         pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
     except (pickle.PicklingError, TypeError, AttributeError) as error:
@@ -285,7 +289,6 @@ def _travelling(then: Callable[[PlanResult], Any], value: Any) -> Any:
             f"then={then!r:.80}: its value for a plan must pickle to come back from the "
             f"worker that planned it ({error})"
         ) from None
-    return value
 
 
 def _check_then(then: Any, executor: cf.Executor | None) -> None:
