@@ -792,6 +792,37 @@ def test_ctrl_c_stops_the_running_chunks_of_our_pools_and_keeps_their_plans(
             assert_same(after, serial, boom)
 
 
+def _slow_and_counted_in_workers(boom, q0, path, **options):
+    """_slow_in_workers, each worker plan counted in a file (one line each)."""
+    if os.getpid() != _SLOW_WORKERS["caller"]:
+        with open(_SLOW_WORKERS["count"], "a") as counted:
+            counted.write("plan\n")
+    return _slow_in_workers(boom, q0, path, **options)
+
+
+def test_a_plans_error_stops_the_default_pools_running_chunks(boom, batch, monkeypatch, tmp_path):
+    """The caller's first plan raises (its path does not start at the tip): the error
+    propagates once the pool's worker has stopped its chunk, not after the worker has
+    planned the whole chunk (here ~15 plans of 50 ms) for nothing."""
+    from boomplan.planning import batch as module
+
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+    monkeypatch.setattr(module, "plan", _slow_and_counted_in_workers)
+    monkeypatch.setitem(_SLOW_WORKERS, "caller", os.getpid())
+    monkeypatch.setitem(_SLOW_WORKERS, "count", str(tmp_path / "worker_plans"))
+    starts, paths = batch
+    n = 10 * len(paths)
+    sizes = module.chunk_sizes(n, 2)
+    paths = list(paths * 10)
+    bad = sizes[0]  # the first plan of the caller's first chunk
+    paths[bad] = boomplan.line(paths[bad].start + 1.0, [0.5, 0, 0], step=0.1)
+    with pytest.raises(boomplan.InvalidInputError, match="path starts"):
+        boomplan.plan_many(boom, starts * 10, paths, method="awni", progress=False)
+    counted = tmp_path / "worker_plans"
+    planned = counted.read_text().count("plan") if counted.exists() else 0
+    assert planned < sizes[0] - 2  # the worker's first chunk, stopped early
+
+
 def test_workers_of_a_caller_that_ignores_ctrl_c_ignore_it_too(boom, batch, serial, monkeypatch):
     """A caller that ignores SIGINT (a background job inherits it ignored): a SIGINT to
     its pool's workers (the whole process group, say) stops nothing; the batch is whole."""

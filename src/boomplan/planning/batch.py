@@ -357,7 +357,8 @@ def plan_many(
 
     Raises:
         InvalidInputError: mismatched lengths or wrong types; the first plan to raise
-            (bad input) stops the batch and its error propagates.
+            (bad input) stops the batch and its error propagates (with no executor
+            given, once its pool's workers have stopped their running chunks).
     """
     if not isinstance(paths, Sequence) or isinstance(paths, str | bytes):
         raise InvalidInputError(
@@ -416,6 +417,10 @@ def plan_many(
         return BatchResults([], [], interrupted=True, then=None if then is None else [])
     except BaseException:
         if own and executor is not None:
+            # A plan's error ends the batch: the workers' running chunks too, at once
+            # (the shutdown waited for them, thousands of plans in a big sweep's first).
+            with contextlib.suppress(KeyboardInterrupt):
+                _ctrl_c_to_workers(executor)()
             _shut_down(executor)
         raise
     if own and executor is not None and _shut_down(executor):
