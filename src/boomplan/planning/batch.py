@@ -282,13 +282,12 @@ def _plan_chunk(
 def _check_travels(then: Callable[[PlanResult], Any], value: Any) -> None:
     """``then``'s value pickles, to go back from a worker process (the pickling error of
     a result sent back names nothing of ``then``)."""
-    try:
-        pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
-    except (pickle.PicklingError, TypeError, AttributeError) as error:
+    error = _pickling_error(value)
+    if error is not None:
         raise InvalidInputError(
             f"then={then!r:.80}: its value for a plan must pickle to come back from the "
             f"worker that planned it ({error})"
-        ) from None
+        )
 
 
 def _check_then(then: Any, executor: cf.Executor | None) -> None:
@@ -298,13 +297,21 @@ def _check_then(then: Any, executor: cf.Executor | None) -> None:
             f"then must be a function of a PlanResult or None, got {type(then).__name__}"
         )
     if then is not None and (executor is None or isinstance(executor, cf.ProcessPoolExecutor)):
-        try:  # before any plan: the pool would fail it on the first chunk it sent
-            pickle.dumps(then, protocol=pickle.HIGHEST_PROTOCOL)
-        except (pickle.PicklingError, TypeError, AttributeError) as error:
+        error = _pickling_error(then)  # before any plan: the pool fails its first chunk
+        if error is not None:
             raise InvalidInputError(
                 f"then={then!r:.80} must pickle to run in a process pool's workers "
                 f"(a module-level function or a functools.partial of one): {error}"
-            ) from None
+            )
+
+
+def _pickling_error(value: Any) -> Exception | None:
+    """Why ``value`` does not pickle, or None."""
+    try:
+        pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+    except (pickle.PicklingError, TypeError, AttributeError) as error:
+        return error
+    return None
 
 
 def plan_many(
