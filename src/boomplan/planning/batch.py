@@ -774,16 +774,15 @@ def _run(
 
 
 def _wait_for(futures: Sequence[cf.Future], finished: queue.SimpleQueue[cf.Future]) -> None:
-    """Wait until ``futures`` are done (their done callbacks feed ``finished``), or a
-    second Ctrl-C: the batch then returns without them."""
+    """Wait until ``futures`` are done (their done callbacks feed ``finished``); a
+    second Ctrl-C ends the wait (the caller's handler returns without them)."""
     waiting = {future for future in futures if not future.done()}
-    with contextlib.suppress(KeyboardInterrupt):
-        while waiting:
-            waiting.discard(finished.get())
+    while waiting:
+        waiting.discard(finished.get())
 
 
 def _ctrl_c_to_workers(pool: cf.Executor) -> Callable[[], None]:
-    """A Ctrl-C (SIGINT) to each of plan_many's own pool's workers (CPython's
+    """A Ctrl-C (SIGINT) to each worker of one of plan_many's pools (CPython's
     ``_processes``) that has installed :func:`_on_ctrl_c`, which stops the chunk it is
     planning; a worker still starting (a spawned one imports boomplan for ~1 s) would
     die of it."""
