@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from boomplan import io as boom_io
-from boomplan.cli.main import main
+from boomplan.cli import main
 from boomplan.errors import InvalidInputError
 from boomplan.paper import experiments
 from boomplan.paper.report import render as report

@@ -9,7 +9,7 @@ from invariants import assert_plan_invariants
 from scipy.optimize import linprog
 
 import boomplan
-from boomplan.cli.main import main
+from boomplan.cli import main
 from boomplan.methods.baselines import (
     MinKEPolicy,
     MinKESettings,

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from boomplan.cli.main import main
+from boomplan.cli import main
 
 
 def test_plan_case_writes_csv_and_json(tmp_path, capsys):

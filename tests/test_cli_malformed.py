@@ -11,8 +11,8 @@ import os
 
 import pytest
 
+from boomplan.cli import main
 from boomplan.cli.common import float_list, int_list
-from boomplan.cli.main import main
 from boomplan.errors import InvalidInputError
 
 START = "0,75,140,150,150,130,90"

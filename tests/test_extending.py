@@ -77,7 +77,7 @@ def test_a_registered_method_and_backend_plan_a_path(registered, boom, q_paper):
 
 
 def test_the_new_names_show_in_the_errors_and_the_cli_help(registered, capsys):
-    from boomplan.cli.main import main
+    from boomplan.cli import main
 
     with pytest.raises(boomplan.InvalidInputError, match="TipFirst"):
         boomplan.methods.registry.method_spec("nope")

@@ -290,7 +290,7 @@ def test_closed_form_and_sns_refuse_obstacles(boom, q_paper):
 
 
 def test_cli_plans_with_an_obstacle_file(tmp_path, capsys):
-    from boomplan.cli.main import main
+    from boomplan.cli import main
 
     site = tmp_path / "site.json"
     site.write_text(json.dumps([BUILDING.as_dict(), LINE.as_dict()]))

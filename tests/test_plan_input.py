@@ -7,7 +7,7 @@ import pytest
 
 import boomplan
 from boomplan import InvalidInputError, SolverUnavailableError, UnknownJointError
-from boomplan.cli.main import main
+from boomplan.cli import main
 from boomplan.paths import TipPath
 
 

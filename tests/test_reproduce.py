@@ -10,7 +10,7 @@ import pytest
 from invariants import assert_plan_invariants
 
 import boomplan
-from boomplan.cli.main import main
+from boomplan.cli import main
 from boomplan.paper.claims import CLAIM_IDS, spearman, verdict
 from boomplan.paper.experiments import TABLE_METHODS, MethodSpec, run_reproduction, write_outputs
 from boomplan.result import PlanResult, PlanStatus

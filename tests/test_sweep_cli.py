@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import boomplan
-from boomplan.cli.main import main
+from boomplan.cli import main
 
 
 def _rows(path):

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import boomplan
-from boomplan.cli.main import main as cli_main
+from boomplan.cli import main as cli_main
 from boomplan.control.budget import holding_torques
 from boomplan.control.caps import condition_number
 from boomplan.control.limits import viable_speed

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import boomplan
-from boomplan.cli.main import main
+from boomplan.cli import main
 from boomplan.errors import BoomplanError, InvalidInputError
 from boomplan.paper.cases import paper_case
 

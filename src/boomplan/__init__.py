@@ -17,7 +17,15 @@ AWNI, each step solved in the paper's closed form or as a weighted QP.
 it (matplotlib, the ``boomplan[plots]`` extra, imported only when drawing).
 """
 
-from boomplan.control import ControlStatus, ControlStep, TipController, TipSpeedCap
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+# The errors are light and come at once; the rest is imported when first used
+# (PEP 562): Pinocchio, the compiled kernels and scipy take ~1 s, and the command
+# line must catch a Ctrl-C during that time (a traceback otherwise, before ``main``
+# runs).
 from boomplan.errors import (
     BoomFileError,
     BoomModelError,
@@ -28,29 +36,76 @@ from boomplan.errors import (
     UnknownFrameError,
     UnknownJointError,
 )
-from boomplan.methods.paper import METHODS, MethodSettings, method_settings
-from boomplan.methods.registry import MethodEntry, register_method
-from boomplan.metrics import Evaluation, evaluate
-from boomplan.model.boom import (
-    BoomModel,
-    bundled_urdf,
-    load_boom,
-    load_boom_xml,
-    paper_boom,
-    second_boom,
-)
-from boomplan.obstacles import Box, Capsule, Ground, HalfSpace, Obstacle, load_obstacles
-from boomplan.paths import TipPath, line, polyline
-from boomplan.planning.batch import BatchResults, plan_many, process_pool
-from boomplan.planning.planner import PlanProgress, plan, plan_target
-from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
-from boomplan.solvers.registry import make_step_solver, register_solver
-from boomplan.step.problem import StepProblem, StepSolution, StepStatus
-from boomplan.timing.evaluate import TimedEvaluation, evaluate_timed
-from boomplan.timing.parameterize import time_parameterize
-from boomplan.timing.trajectory import TimedTrajectory
-from boomplan.views import animate, plot_plan
-from boomplan.views.meshcat import export_html, view
+
+if TYPE_CHECKING:  # what static tools see: the same names, imported
+    from boomplan.control import ControlStatus, ControlStep, TipController, TipSpeedCap
+    from boomplan.methods.paper import METHODS, MethodSettings, method_settings
+    from boomplan.methods.registry import MethodEntry, register_method
+    from boomplan.metrics import Evaluation, evaluate
+    from boomplan.model.boom import (
+        BoomModel,
+        bundled_urdf,
+        load_boom,
+        load_boom_xml,
+        paper_boom,
+        second_boom,
+    )
+    from boomplan.obstacles import Box, Capsule, Ground, HalfSpace, Obstacle, load_obstacles
+    from boomplan.paths import TipPath, line, polyline
+    from boomplan.planning.batch import BatchResults, plan_many, process_pool
+    from boomplan.planning.planner import PlanProgress, plan, plan_target
+    from boomplan.result import Event, EventKind, PlanResult, PlanStatus, SubTrajectory
+    from boomplan.solvers.registry import make_step_solver, register_solver
+    from boomplan.step.problem import StepProblem, StepSolution, StepStatus
+    from boomplan.timing.evaluate import TimedEvaluation, evaluate_timed
+    from boomplan.timing.parameterize import time_parameterize
+    from boomplan.timing.trajectory import TimedTrajectory
+    from boomplan.views import animate, plot_plan
+    from boomplan.views.meshcat import export_html, view
+
+#: Where each public name lives, imported on first use.
+_LAZY: dict[str, tuple[str, ...]] = {
+    "boomplan.control": ("ControlStatus", "ControlStep", "TipController", "TipSpeedCap"),
+    "boomplan.methods.paper": ("METHODS", "MethodSettings", "method_settings"),
+    "boomplan.methods.registry": ("MethodEntry", "register_method"),
+    "boomplan.metrics": ("Evaluation", "evaluate"),
+    "boomplan.model.boom": (
+        "BoomModel",
+        "bundled_urdf",
+        "load_boom",
+        "load_boom_xml",
+        "paper_boom",
+        "second_boom",
+    ),
+    "boomplan.obstacles": ("Box", "Capsule", "Ground", "HalfSpace", "Obstacle", "load_obstacles"),
+    "boomplan.paths": ("TipPath", "line", "polyline"),
+    "boomplan.planning.batch": ("BatchResults", "plan_many", "process_pool"),
+    "boomplan.planning.planner": ("PlanProgress", "plan", "plan_target"),
+    "boomplan.result": ("Event", "EventKind", "PlanResult", "PlanStatus", "SubTrajectory"),
+    "boomplan.solvers.registry": ("make_step_solver", "register_solver"),
+    "boomplan.step.problem": ("StepProblem", "StepSolution", "StepStatus"),
+    "boomplan.timing.evaluate": ("TimedEvaluation", "evaluate_timed"),
+    "boomplan.timing.parameterize": ("time_parameterize",),
+    "boomplan.timing.trajectory": ("TimedTrajectory",),
+    "boomplan.views": ("animate", "plot_plan"),
+    "boomplan.views.meshcat": ("export_html", "view"),
+}
+_HOME = {name: module for module, names in _LAZY.items() for name in names}
+
+
+def __getattr__(name: str) -> Any:
+    """A public name, imported from its module on first use (then kept here)."""
+    module = _HOME.get(name)
+    if module is None:
+        raise AttributeError(f"module 'boomplan' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
+
 
 __version__ = "0.1.0"
 

@@ -1,5 +1,5 @@
 import sys
 
-from boomplan.cli.main import main
+from boomplan.cli import main
 
 sys.exit(main())

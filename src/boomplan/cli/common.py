@@ -174,5 +174,5 @@ class Console:
             pass  # not a real file (tests capture stdout): nothing will flush to a bad fd
 
 
-#: The command's standard output (replaced by :func:`boomplan.cli.main.main` per run).
+#: The command's standard output (replaced by :func:`boomplan.cli.commands.main` per run).
 console = Console()

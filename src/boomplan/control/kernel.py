@@ -47,7 +47,7 @@ __all__ = ["CompiledStep", "control_kernel_available", "new_compiled_step"]
 
 
 try:  # built by `pip install .`; a bare source tree has none
-    from boomplan import _control_kernel as _native  # type: ignore[attr-defined]
+    import boomplan._control_kernel as _native
 except ImportError:  # pragma: no cover - depends on the installation
     _native = None
 

@@ -83,7 +83,7 @@ _JOINT_KINDS = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
 _UNALIGNED = "JointModelRevoluteUnaligned"
 
 try:  # the extension is built by `pip install .`; a bare source tree has none
-    from boomplan import _newton_kernel as _native  # type: ignore[attr-defined]
+    import boomplan._newton_kernel as _native
 except ImportError:  # pragma: no cover - depends on the installation
     _native = None
 

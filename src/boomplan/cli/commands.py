@@ -15,7 +15,7 @@ import errno
 import sys
 from collections.abc import Callable, Sequence
 
-from boomplan.cli import info, plan, reproduce, sweep, teleop
+from boomplan.cli import EXIT_INTERRUPTED, info, plan, reproduce, sweep, teleop
 from boomplan.cli.common import EXIT_BAD_INPUT, EXIT_INCOMPLETE, EXIT_OK, Parser, console
 from boomplan.errors import BoomplanError
 
@@ -56,7 +56,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("boomplan: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     # A reader that closed the pipe (| head) wanted no more; a full or broken stdout
     # is said once. The files were written before anything was printed.
     if console.error is not None and console.error.errno != errno.EPIPE:
