@@ -6,6 +6,7 @@ import concurrent.futures as cf
 import contextlib
 import functools
 import logging
+import math
 import os
 import pickle
 import signal
@@ -18,6 +19,7 @@ import pytest
 
 import boomplan
 from boomplan.paper.cases import CASES
+from boomplan.planning import batch as module
 from boomplan.planning.batch import PIPE_BYTES
 
 try:
@@ -26,6 +28,17 @@ except ImportError:  # not a POSIX system
     fcntl = None
 
 MOVES = ([1.0, 0, 0], [-1.0, 0, 0], [0, 0, 1.0], [0, 0, -1.0], [0.6, 0, 0.8])
+
+#: plan_many's own choice for small batches, as shipped (the fixture below overrides it).
+SURE_TARGETS, MIN_SECONDS = module.POOL_SURE_TARGETS, module.POOL_MIN_SECONDS
+
+
+@pytest.fixture(autouse=True)
+def _default_pool_at_once(monkeypatch):
+    """These tests are of the default pool's workings: their batches are small, and
+    plan_many would plan them in the caller alone; here it starts its pool at once, as
+    for a big batch (the choice itself: the ``small batch`` tests, which undo this)."""
+    monkeypatch.setattr(module, "POOL_SURE_TARGETS", 0)
 
 
 @pytest.fixture(scope="module")
@@ -378,8 +391,6 @@ def test_chunks_not_divisible_on_processes(boom, batch, serial):
 
 
 def test_progress_bar_advances_by_chunk(boom, batch, monkeypatch):
-    from boomplan.planning import batch as module
-
     class Bar:
         def __init__(self, total):
             self.total, self.updates, self.closed = total, [], False
@@ -420,8 +431,6 @@ def test_chunksize_must_be_a_positive_whole_number(boom, batch):
 def test_each_boom_is_packed_once_per_batch(boom, batch, monkeypatch):
     # Packing a boom (pickling and compressing its model) took ~1.5 ms: it was done
     # once per plan, in the caller's process, before the batch even started.
-    from boomplan.planning import batch as module
-
     packed = []
     original = module._BoomSpec.of
     monkeypatch.setattr(
@@ -638,8 +647,6 @@ def test_pipes_widen_to_the_systems_maximum_where_it_is_lower(tmp_path, monkeypa
     PIPE_BYTES only, and where the maximum is lower its pipes kept 64 kB."""
     if fcntl is None or not hasattr(fcntl, "F_GETPIPE_SZ"):
         pytest.skip("no F_SETPIPE_SZ on this system")
-    from boomplan.planning import batch as module
-
     limit = 1 << 18  # 256 kB, above the 64 kB default and below PIPE_BYTES
     (tmp_path / "pipe-max-size").write_text(f"{limit}\n")
     monkeypatch.setattr(module, "_PIPE_MAX_SIZE_FILE", tmp_path / "pipe-max-size")
@@ -664,8 +671,6 @@ def _cancel_at_once(progress, partial):
 def test_the_default_plans_in_the_caller_too(boom, batch, serial, monkeypatch):
     """No executor: the caller plans chunks beside cores - 1 workers (their plans need
     no pickling), or every plan alone on one core, with no pool at all."""
-    from boomplan.planning import batch as module
-
     planned_here = []
     original = module._Jobs.plan_here
     monkeypatch.setattr(
@@ -693,8 +698,6 @@ def test_the_default_plans_in_the_caller_too(boom, batch, serial, monkeypatch):
 def test_a_plan_its_callback_cancels_is_a_result_not_a_ctrl_c(boom, batch, monkeypatch):
     """Planning in the caller, a plan that plan() turned into a cancelled plan because of
     a KeyboardInterrupt stops the batch; one its callback cancelled is just a result."""
-    from boomplan.planning import batch as module
-
     monkeypatch.setattr(module, "_machine_cores", lambda: 1)
     results = boomplan.plan_many(boom, *batch, method="awni", callback=_cancel_at_once)
     assert not results.interrupted and len(results) == len(batch[1])
@@ -719,8 +722,6 @@ def test_ctrl_c_while_the_caller_plans_returns_what_finished(boom, batch, serial
     """Ctrl-C while the caller plans (the default batch, the caller beside a worker):
     plan() turns it into a cancelled plan; the batch stops and returns the plans that
     had finished, in input order, not the one being planned."""
-    from boomplan.planning import batch as module
-
     monkeypatch.setattr(module, "_machine_cores", lambda: 2)
     monkeypatch.setitem(_CALLER, "pid", os.getpid())
     monkeypatch.setitem(_CALLER, "plans", 0)
@@ -760,8 +761,6 @@ def test_ctrl_c_stops_the_running_chunks_of_our_pools_and_keeps_their_plans(
     the whole chunk (here ten 50 ms plans, and thousands of plans in a big sweep's first
     chunks) and then dropped it; the chunks queued behind, handed out before the
     Ctrl-C, stop too. A kept pool then plans the next batch whole."""
-    from boomplan.planning import batch as module
-
     monkeypatch.setattr(module, "_machine_cores", lambda: 2)
     monkeypatch.setattr(module, "plan", _slow_in_workers)  # the workers fork with it
     monkeypatch.setitem(_SLOW_WORKERS, "caller", os.getpid())
@@ -804,8 +803,6 @@ def test_a_plans_error_stops_the_default_pools_running_chunks(boom, batch, monke
     """The caller's first plan raises (its path does not start at the tip): the error
     propagates once the pool's worker has stopped its chunk, not after the worker has
     planned the whole chunk (here ~15 plans of 50 ms) for nothing."""
-    from boomplan.planning import batch as module
-
     monkeypatch.setattr(module, "_machine_cores", lambda: 2)
     monkeypatch.setattr(module, "plan", _slow_and_counted_in_workers)
     monkeypatch.setitem(_SLOW_WORKERS, "caller", os.getpid())
@@ -827,8 +824,6 @@ def test_workers_of_a_caller_that_ignores_ctrl_c_ignore_it_too(boom, batch, seri
     """A caller that ignores SIGINT (a background job inherits it ignored): a SIGINT to
     its pool's workers (the whole process group, say) stops nothing; the batch is whole."""
     import multiprocessing
-
-    from boomplan.planning import batch as module
 
     monkeypatch.setattr(module, "_machine_cores", lambda: 2)
     monkeypatch.setattr(module, "plan", _slow_in_workers)
@@ -857,8 +852,6 @@ def test_a_batch_of_as_many_plans_as_cores_plans_one_in_the_caller(
 ):
     """One plan per core: each worker takes one and the caller the last, not a worker
     two while the caller waits (all the chunks in flight went to the pool)."""
-    from boomplan.planning import batch as module
-
     planned_here = []
     original = module._Jobs.plan_here
     monkeypatch.setattr(
@@ -875,8 +868,6 @@ def test_ctrl_c_while_the_default_pool_shuts_down_keeps_the_plans(boom, batch, s
     """A Ctrl-C while plan_many's own pool shuts down (the batch planned) does not drop the
     plans: they are returned, marked interrupted, and the pool's workers have exited."""
     import multiprocessing
-
-    from boomplan.planning import batch as module
 
     made = module._process_pool
 
@@ -912,8 +903,6 @@ def test_ctrl_c_as_the_default_pool_starts_leaves_no_worker_behind(
     recorded it): the batch returns, interrupted, and no worker is left (one left unknown
     to the pool was never stopped, and the interpreter's exit waited for it forever)."""
     import multiprocessing
-
-    from boomplan.planning import batch as module
 
     made = module._process_pool
 
@@ -973,3 +962,82 @@ def test_a_second_ctrl_c_never_shuts_the_callers_executor_down(boom, batch):
     results = boomplan.plan_many(boom, *batch, executor=executor, chunksize=1, method="awni")
     assert results.interrupted and len(results) == 0
     assert not executor.shut
+
+
+class _PoolSpy:
+    """Records when plan_many makes its own pool, and when the caller plans."""
+
+    def __init__(self, monkeypatch):
+        self.log: list[str] = []
+        make, plan_here = module._process_pool, module._Jobs.plan_here
+
+        def making(*args, **kwargs):
+            self.log.append("pool")
+            return make(*args, **kwargs)
+
+        def planning(jobs, k):
+            self.log.append(f"caller {k}")
+            return plan_here(jobs, k)
+
+        monkeypatch.setattr(module, "_process_pool", making)
+        monkeypatch.setattr(module._Jobs, "plan_here", planning)
+        monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+
+
+def test_a_small_batch_is_planned_in_the_caller_alone(boom, batch, serial, monkeypatch):
+    # Six paths of 10 targets, as shipped: a pool would cost more than it gives (its
+    # start-up ~40 ms against ~25 ms of plans), so the caller plans them all.
+    monkeypatch.setattr(module, "POOL_SURE_TARGETS", SURE_TARGETS)
+    monkeypatch.setattr(module, "POOL_MIN_SECONDS", MIN_SECONDS)
+    spy = _PoolSpy(monkeypatch)
+    starts, paths = batch
+    results = boomplan.plan_many(boom, starts, paths, method="awni", progress=False)
+    assert spy.log == [f"caller {k}" for k in range(len(paths))]
+    assert_same(results, serial, boom)
+
+
+def test_a_small_batch_whose_first_plan_shows_enough_work_starts_the_pool(
+    boom, batch, serial, monkeypatch
+):
+    # The caller plans the first plan, timed; when the rest would take
+    # POOL_MIN_SECONDS or more at that pace (here: any time), the pool plans beside it.
+    monkeypatch.setattr(module, "POOL_SURE_TARGETS", SURE_TARGETS)
+    monkeypatch.setattr(module, "POOL_MIN_SECONDS", 0.0)
+    spy = _PoolSpy(monkeypatch)
+    starts, paths = batch
+    results = boomplan.plan_many(
+        boom, starts * 3, paths * 3, method="awni", progress=False, then=_steps_planned
+    )
+    assert spy.log[:2] == ["caller 0", "pool"]
+    assert len([entry for entry in spy.log if entry.startswith("caller")]) < len(paths) * 3
+    assert_same(results, serial * 3, boom)
+    assert results.then == [r.completed_steps for r in serial * 3]
+
+
+def test_a_big_batch_starts_the_pool_before_any_plan(boom, batch, serial, monkeypatch):
+    starts, paths = batch
+    monkeypatch.setattr(module, "POOL_SURE_TARGETS", sum(p.n_steps for p in paths))
+    monkeypatch.setattr(module, "POOL_MIN_SECONDS", math.inf)  # not asked
+    spy = _PoolSpy(monkeypatch)
+    results = boomplan.plan_many(boom, starts, paths, method="awni", progress=False)
+    assert spy.log[0] == "pool"
+    assert_same(results, serial, boom)
+
+
+def _ctrl_c_in_the_first_plan(progress, partial):
+    """A plan callback: Ctrl-C halfway through the caller's first plan."""
+    if os.getpid() == _CALLER["pid"] and progress.k == 5:
+        os.kill(os.getpid(), signal.SIGINT)
+    return True
+
+
+def test_ctrl_c_while_the_caller_times_the_first_plan_returns_no_plan(boom, batch, monkeypatch):
+    monkeypatch.setattr(module, "POOL_SURE_TARGETS", SURE_TARGETS)
+    spy = _PoolSpy(monkeypatch)
+    monkeypatch.setitem(_CALLER, "pid", os.getpid())
+    starts, paths = batch
+    results = boomplan.plan_many(
+        boom, starts, paths, method="awni", callback=_ctrl_c_in_the_first_plan, then=len
+    )
+    assert results.interrupted and list(results) == [] and results.then == []
+    assert spy.log == ["caller 0"]  # no pool was started

@@ -16,6 +16,12 @@ from boomplan.paper.cases import CASES
 from boomplan.planning import batch as module
 
 
+@pytest.fixture(autouse=True)
+def _default_pool_at_once(monkeypatch):
+    """The default pool starts at once for these small batches (see test_batch.py)."""
+    monkeypatch.setattr(module, "POOL_SURE_TARGETS", 0)
+
+
 @pytest.fixture(scope="module")
 def boom():
     return boomplan.paper_boom()

@@ -9,8 +9,12 @@ Given no executor, plan_many makes a process pool of one worker fewer than the c
 and plans in the caller too: the caller would otherwise only wait, and its own plans
 need no pickling either way (a result costs ~0.2 ms to pickle in a worker and as much
 to unpickle in the caller, on the cores the workers plan on); on one core, or for one
-plan, no pool is started at all. With an executor given, the caller only hands out and
-gathers (a Dask cluster's client may be a laptop).
+plan, no pool is started at all, nor for a small batch: starting one, its workers'
+first plans and its shutdown cost ~40 ms on the 2-core development VM, more than 16
+plans of 100 targets gain from it (0.8-0.9× serial); below ``POOL_SURE_TARGETS``
+targets the caller plans the first plan alone, and starts the pool only if at that
+pace the rest would take ``POOL_MIN_SECONDS`` or more. With an executor given, the
+caller only hands out and gathers (a Dask cluster's client may be a laptop).
 
 What travels:
 
@@ -43,6 +47,7 @@ from __future__ import annotations
 import _thread
 import concurrent.futures as cf
 import contextlib
+import dataclasses
 import hashlib
 import math
 import multiprocessing
@@ -77,6 +82,18 @@ PROGRESS_MIN_PLANS = 8
 #: Guided chunks (``chunksize`` not given): each takes 1/(GUIDED_SHARE · workers) of the
 #: plans not yet handed out, so ~GUIDED_SHARE · workers · ln(n) tasks in all.
 GUIDED_SHARE = 2
+
+#: Serial work, s, from which plan_many's own pool (no executor given) is worth its cost:
+#: starting it (a fork), its worker's first plans (building the boom, first touches of
+#: the memory it inherited) and its shutdown take ~40 ms on the 2-core development VM,
+#: and the pool at best halves the rest: it pays from ~90 ms (measured: 16 plans of 100
+#: targets, ~70 ms serially, ran at 0.79-0.90× serial through a pool, 24 at 1.0-1.14×).
+POOL_MIN_SECONDS = 0.1
+
+#: Targets (sub-trajectories, all plans together) from which plan_many starts its own
+#: pool at once: the fastest planner here takes ~35 µs a target, so from 4000 the
+#: batch is ~0.14 s or more of serial work; below, the caller times the first plan.
+POOL_SURE_TARGETS = 4000
 
 #: Booms a worker keeps built (least recently used dropped first).
 _CACHE_SIZE = 8
@@ -337,7 +354,9 @@ def plan_many(
             (:func:`process_pool`'s, a ``ProcessPoolExecutor``, Dask's
             ``client.get_executor()``, Ray's). None: the caller and a process pool of
             the machine's cores but one (shut down on return), or the caller alone on
-            one core or for one plan.
+            one core, for one plan, or for a batch whose first plan shows the rest
+            would take less than ``POOL_MIN_SECONDS`` serially (see
+            ``POOL_SURE_TARGETS``).
         progress: Show a progress bar (tqdm, if installed) for batches of
             ``PROGRESS_MIN_PLANS`` plans or more; it advances as chunks finish (plan by
             plan in the caller).
@@ -394,15 +413,24 @@ def plan_many(
     # The default: the caller plans beside cores - 1 worker processes (its own plans
     # need no pickling, and it would otherwise only wait), or alone on one core.
     workers = min(_machine_cores(), max(n, 1)) - 1 if own else 0
+    jobs = _Jobs(booms, [None] * n, starts_list, paths, plan_options, own, then)
+    done: dict[int, tuple[PlanResult, Any]] = {}
+    if workers > 0 and sum(path.n_steps for path in paths) < POOL_SURE_TARGETS:
+        try:
+            if not _pool_pays(jobs, done):
+                workers = 0
+        except KeyboardInterrupt:
+            return BatchResults([], [], interrupted=True, then=None if then is None else [])
     specs: dict[int, _BoomSpec] = {}
     if not own or workers > 0:
         for b in booms:
             if id(b) not in specs:
                 specs[id(b)] = _BoomSpec.of(b)
+    jobs = dataclasses.replace(jobs, specs=[specs.get(id(b)) for b in booms])
     participants = workers + 1 if executor is None else _executor_workers(executor)
-    sizes = [chunksize] * math.ceil(n / chunksize) if chunksize else chunk_sizes(n, participants)
-    jobs = _Jobs(
-        booms, [specs.get(id(b)) for b in booms], starts_list, paths, plan_options, own, then
+    rest = n - len(done)
+    sizes = (
+        [chunksize] * math.ceil(rest / chunksize) if chunksize else chunk_sizes(rest, participants)
     )
     try:
         if own and workers > 0:
@@ -411,12 +439,13 @@ def plan_many(
         results = _run(
             executor,
             jobs,
-            _chunks(sizes, n),
+            _chunks(sizes, n, len(done)),
             progress,
             2 * workers if own else None,
             _ctrl_c_to_workers(executor)
             if executor is not None and executor in _OUR_POOLS
             else None,
+            done,
         )
     except KeyboardInterrupt:  # as the pool started, or a second one in _run's handler
         if own and executor is not None:  # never the caller's executor
@@ -433,6 +462,20 @@ def plan_many(
     if own and executor is not None and _shut_down(executor):
         results.interrupted = True  # Ctrl-C came as the pool shut down: say so, keep the plans
     return results
+
+
+def _pool_pays(jobs: _Jobs, done: dict[int, tuple[PlanResult, Any]]) -> bool:
+    """Plan the batch's first plan in the caller (into ``done``), timed: True when at
+    that pace the other plans would take :data:`POOL_MIN_SECONDS` or more serially
+    (per target: paths of different lengths weigh as such).
+
+    Raises:
+        KeyboardInterrupt: a Ctrl-C came while it planned.
+    """
+    started = time.perf_counter()
+    done[0] = jobs.plan_here(0)
+    per_target = (time.perf_counter() - started) / max(jobs.paths[0].n_steps, 1)
+    return per_target * sum(path.n_steps for path in jobs.paths[1:]) >= POOL_MIN_SECONDS
 
 
 def _start_workers(pool: cf.ProcessPoolExecutor) -> None:
@@ -669,9 +712,10 @@ class _Jobs:
         return len(results)
 
 
-def _chunks(sizes: Sequence[int], n: int) -> list[range]:
-    """Consecutive ranges of those ``sizes`` over ``range(n)`` (the last one cut at n)."""
-    chunks, first = [], 0
+def _chunks(sizes: Sequence[int], n: int, first: int = 0) -> list[range]:
+    """Consecutive ranges of those ``sizes`` over ``range(first, n)`` (the last one cut
+    at n)."""
+    chunks = []
     for size in sizes:
         if first >= n:
             break
@@ -687,6 +731,7 @@ def _run(
     progress: bool,
     in_flight: int | None,
     stop_workers: Callable[[], None] | None = None,
+    done: dict[int, tuple[PlanResult, Any]] | None = None,
 ) -> BatchResults:
     """Submit the chunks, gather the plans in order, stop cleanly on KeyboardInterrupt.
 
@@ -698,10 +743,11 @@ def _run(
     ``stop_workers``: given for plan_many's pools (its own, :func:`process_pool`'s), whose
     workers it sends a Ctrl-C (:func:`_on_ctrl_c`): on a KeyboardInterrupt their running
     chunks end within a plan and their finished plans are kept. With any other executor
-    the running chunks are left to it."""
+    the running chunks are left to it. ``done``: plans already planned (by the caller),
+    by input position; the chunks hold the others."""
     n = len(jobs.paths)
     futures: dict[cf.Future, range] = {}
-    done: dict[int, tuple[PlanResult, Any]] = {}
+    done = {} if done is None else done
     pending = deque(chunks)
     limit = len(pending) if in_flight is None else in_flight
     # Finished futures arrive here from their done callbacks (the executor's thread).
@@ -711,6 +757,8 @@ def _run(
     # results under it, then hangs (1 batch in 8 in the kept-pool Ctrl-C test).
     finished: queue.SimpleQueue[cf.Future] = queue.SimpleQueue()
     bar = _progress_bar(n) if progress else None
+    if bar is not None and done:
+        bar.update(len(done))
 
     def collect(future: cf.Future) -> None:
         chunk = futures[future]
