@@ -112,3 +112,38 @@ def test_ctrl_c_soon_after_the_command_starts_is_one_line():
         return
     assert process.returncode == 130, err
     assert err == "boomplan: interrupted\n"
+
+
+#: First uses of every public name from as many threads at once, each from a
+#: different name (rotated by argv[1]); prints what failed.
+_FIRST_USES_IN_THREADS = """
+import sys, threading, boomplan
+names = sorted(boomplan._HOME)
+turn = int(sys.argv[1]) % len(names)
+names = names[turn:] + names[:turn]
+barrier, errors = threading.Barrier(len(names)), []
+
+def use(name):
+    barrier.wait()
+    try:
+        getattr(boomplan, name)
+    except BaseException as error:
+        errors.append(f"{name}: {error!r}")
+
+threads = [threading.Thread(target=use, args=(name,)) for name in names]
+for thread in threads:
+    thread.start()
+for thread in threads:
+    thread.join()
+print(errors)
+"""
+
+
+def test_first_uses_from_many_threads_at_once_all_resolve():
+    # boomplan's modules import each other in cycles: two threads' first uses at once,
+    # each importing a module of the cycle, met Python's import deadlock detection
+    # (_DeadlockError, "partially initialized module") in every run of this test.
+    for turn in (0, 17):
+        run = _run(_FIRST_USES_IN_THREADS, str(turn))
+        assert run.returncode == 0, run.stderr
+        assert run.stdout.strip() == "[]"

@@ -20,6 +20,7 @@ it (matplotlib, the ``boomplan[plots]`` extra, imported only when drawing).
 from __future__ import annotations
 
 import importlib
+import threading
 from typing import TYPE_CHECKING, Any
 
 # The errors are light and come at once; the rest is imported when first used
@@ -92,14 +93,21 @@ _LAZY: dict[str, tuple[str, ...]] = {
 }
 _HOME = {name: module for module, names in _LAZY.items() for name in names}
 
+# One first use at a time: boomplan's modules import each other in cycles, and two
+# threads' first uses at once, each importing a different module of a cycle, met
+# Python's import deadlock detection (_DeadlockError, or an ImportError from a
+# partially initialised module). Reentrant: a module imported here may use a name too.
+_IMPORTING = threading.RLock()
+
 
 def __getattr__(name: str) -> Any:
     """A public name, imported from its module on first use (then kept here)."""
     module = _HOME.get(name)
     if module is None:
         raise AttributeError(f"module 'boomplan' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
+    with _IMPORTING:
+        value = getattr(importlib.import_module(module), name)
+        globals()[name] = value
     return value
 
 
