@@ -147,3 +147,20 @@ def test_first_uses_from_many_threads_at_once_all_resolve():
         run = _run(_FIRST_USES_IN_THREADS, str(turn))
         assert run.returncode == 0, run.stderr
         assert run.stdout.strip() == "[]"
+
+
+def test_subpackages_are_attributes_after_import_boomplan():
+    # ``import boomplan`` made ``boomplan.planning.batch``, ``boomplan.solvers...`` and
+    # the other subpackages attributes (it imported them); they still are, on first use.
+    code = """
+import boomplan
+assert boomplan.planning.batch.POOL_MIN_SECONDS > 0
+assert boomplan.model.boom.BoomModel is boomplan.BoomModel
+assert boomplan.solvers.persistent.DAQPBackend.__name__ == "DAQPBackend"
+assert boomplan.switches.ramp_windows and boomplan.paper.__name__ == "boomplan.paper"
+assert not any(hasattr(boomplan, n) for n in ("no_such_module", "__wrapped__", "io.x"))
+print("ok")
+"""
+    run = _run(code)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "ok"

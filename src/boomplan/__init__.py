@@ -20,6 +20,7 @@ it (matplotlib, the ``boomplan[plots]`` extra, imported only when drawing).
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import threading
 from typing import TYPE_CHECKING, Any
 
@@ -101,9 +102,19 @@ _IMPORTING = threading.RLock()
 
 
 def __getattr__(name: str) -> Any:
-    """A public name, imported from its module on first use (then kept here)."""
+    """A public name, imported from its module on first use (then kept here), or a
+    subpackage, imported (the import system keeps it here)."""
     module = _HOME.get(name)
     if module is None:
+        # A subpackage (boomplan.planning, ...): ``import boomplan`` imported most of
+        # them, so ``boomplan.planning.batch`` worked after it; it still does.
+        if (
+            name.isidentifier()
+            and not name.startswith("__")
+            and importlib.util.find_spec(f"{__name__}.{name}")
+        ):
+            with _IMPORTING:
+                return importlib.import_module(f"{__name__}.{name}")
         raise AttributeError(f"module 'boomplan' has no attribute {name!r}")
     with _IMPORTING:
         value = getattr(importlib.import_module(module), name)
