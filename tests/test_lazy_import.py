@@ -164,3 +164,19 @@ print("ok")
     run = _run(code)
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == "ok"
+
+
+def test_the_commands_exit_codes_are_still_names_of_boomplan_cli():
+    # boomplan.cli exported EXIT_OK, EXIT_INCOMPLETE and EXIT_BAD_INPUT; importing
+    # them must not import the commands (numpy, Pinocchio) either.
+    run = _run(
+        "import sys\n"
+        "from boomplan.cli import EXIT_BAD_INPUT, EXIT_INCOMPLETE, EXIT_OK, EXIT_INTERRUPTED\n"
+        "assert 'numpy' not in sys.modules\n"
+        "from boomplan.cli import common\n"
+        "print(EXIT_OK, EXIT_INCOMPLETE, EXIT_BAD_INPUT, EXIT_INTERRUPTED,\n"
+        "      (EXIT_OK, EXIT_INCOMPLETE, EXIT_BAD_INPUT)\n"
+        "      == (common.EXIT_OK, common.EXIT_INCOMPLETE, common.EXIT_BAD_INPUT))"
+    )
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == ["0", "1", "2", "130", "True"]

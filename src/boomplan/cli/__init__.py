@@ -10,7 +10,11 @@ from __future__ import annotations
 import sys
 from collections.abc import Sequence
 
-#: Exit code of a Ctrl-C (128 + SIGINT, as a shell reports it).
+#: Exit codes (see :mod:`boomplan.cli.commands`): the plan completed; it could not be
+#: completed; bad input or usage; a Ctrl-C (128 + SIGINT, as a shell reports it).
+EXIT_OK = 0
+EXIT_INCOMPLETE = 1
+EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 
 
@@ -25,4 +29,4 @@ def main(argv: Sequence[str] | None = None) -> int:
     return run(argv)
 
 
-__all__ = ["EXIT_INTERRUPTED", "main"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_INCOMPLETE", "EXIT_INTERRUPTED", "EXIT_OK", "main"]

@@ -13,6 +13,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
+from boomplan.cli import EXIT_BAD_INPUT, EXIT_INCOMPLETE, EXIT_OK
 from boomplan.errors import InvalidInputError
 from boomplan.io import atomic_write_text
 
@@ -31,10 +32,6 @@ __all__ = [
     "whole_number",
     "write_json",
 ]
-
-EXIT_OK = 0
-EXIT_INCOMPLETE = 1
-EXIT_BAD_INPUT = 2
 
 
 #: One decimal number, ASCII digits only (Python's float() also takes "1_0",
