@@ -1041,3 +1041,29 @@ def test_ctrl_c_while_the_caller_times_the_first_plan_returns_no_plan(boom, batc
     )
     assert results.interrupted and list(results) == [] and results.then == []
     assert spy.log == ["caller 0"]  # no pool was started
+
+
+@pytest.mark.parametrize("where", ["packing the boom", "starting the pool"])
+def test_ctrl_c_between_the_timed_first_plan_and_the_pool_keeps_that_plan(
+    boom, batch, serial, monkeypatch, where
+):
+    # The caller had planned the first plan when the Ctrl-C came: it is a finished plan
+    # (the batch returned none: interrupted, empty, or a bare KeyboardInterrupt).
+    monkeypatch.setattr(module, "POOL_SURE_TARGETS", SURE_TARGETS)
+    monkeypatch.setattr(module, "POOL_MIN_SECONDS", 0.0)  # the pool pays
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+
+    def ctrl_c(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    if where == "packing the boom":
+        monkeypatch.setattr(module._BoomSpec, "of", classmethod(ctrl_c))
+    else:
+        monkeypatch.setattr(module, "_start_workers", ctrl_c)
+    starts, paths = batch
+    results = boomplan.plan_many(
+        boom, starts, paths, method="awni", progress=False, then=_steps_planned
+    )
+    assert results.interrupted and results.indices == (0,)
+    assert_same(results, serial[:1], boom)
+    assert results.then == [serial[0].completed_steps]

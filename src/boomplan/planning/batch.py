@@ -414,32 +414,22 @@ def plan_many(
     # need no pickling, and it would otherwise only wait), or alone on one core.
     workers = min(_machine_cores(), max(n, 1)) - 1 if own else 0
     jobs = _Jobs(booms, [None] * n, starts_list, paths, plan_options, own, then)
-    done: dict[int, tuple[PlanResult, Any]] = {}
-    if workers > 0 and sum(path.n_steps for path in paths) < POOL_SURE_TARGETS:
-        try:
-            if not _pool_pays(jobs, done):
-                workers = 0
-        except KeyboardInterrupt:
-            return BatchResults([], [], interrupted=True, then=None if then is None else [])
-    specs: dict[int, _BoomSpec] = {}
-    if not own or workers > 0:
-        for b in booms:
-            if id(b) not in specs:
-                specs[id(b)] = _BoomSpec.of(b)
-    jobs = dataclasses.replace(jobs, specs=[specs.get(id(b)) for b in booms])
-    participants = workers + 1 if executor is None else _executor_workers(executor)
-    rest = n - len(done)
-    sizes = (
-        [chunksize] * math.ceil(rest / chunksize) if chunksize else chunk_sizes(rest, participants)
-    )
-    try:
+    done: dict[int, tuple[PlanResult, Any]] = {}  # by input position, as they finish
+    try:  # a Ctrl-C from the first plan the caller times on keeps the plans finished
+        small = workers > 0 and sum(path.n_steps for path in paths) < POOL_SURE_TARGETS
+        if small and not _pool_pays(jobs, done):
+            workers = 0
+        jobs, specs = _with_specs(jobs, not own or workers > 0)
+        participants = workers + 1 if executor is None else _executor_workers(executor)
+        rest = n - len(done)
+        sizes = [chunksize] * math.ceil(rest / chunksize) if chunksize else None
         if own and workers > 0:
-            executor = _process_pool(workers, list({s.digest: s for s in specs.values()}.values()))
+            executor = _process_pool(workers, specs)
             _start_workers(executor)
         results = _run(
             executor,
             jobs,
-            _chunks(sizes, n, len(done)),
+            _chunks(sizes or chunk_sizes(rest, participants), n, len(done)),
             progress,
             2 * workers if own else None,
             _ctrl_c_to_workers(executor)
@@ -450,7 +440,7 @@ def plan_many(
     except KeyboardInterrupt:  # as the pool started, or a second one in _run's handler
         if own and executor is not None:  # never the caller's executor
             _shut_down(executor)
-        return BatchResults([], [], interrupted=True, then=None if then is None else [])
+        return BatchResults._of(done, sorted(done), True, then is not None)
     except BaseException:
         if own and executor is not None:
             # A plan's error ends the batch: the workers' running chunks too, at once
@@ -462,6 +452,18 @@ def plan_many(
     if own and executor is not None and _shut_down(executor):
         results.interrupted = True  # Ctrl-C came as the pool shut down: say so, keep the plans
     return results
+
+
+def _with_specs(jobs: _Jobs, pack: bool) -> tuple[_Jobs, list[_BoomSpec]]:
+    """``jobs`` with each boom's travelling spec when ``pack`` (packed once per boom),
+    and the batch's distinct specs."""
+    specs: dict[int, _BoomSpec] = {}
+    if pack:
+        for b in jobs.booms:
+            if id(b) not in specs:
+                specs[id(b)] = _BoomSpec.of(b)
+    unique = list({spec.digest: spec for spec in specs.values()}.values())
+    return dataclasses.replace(jobs, specs=[specs.get(id(b)) for b in jobs.booms]), unique
 
 
 def _pool_pays(jobs: _Jobs, done: dict[int, tuple[PlanResult, Any]]) -> bool:
