@@ -1067,3 +1067,28 @@ def test_ctrl_c_between_the_timed_first_plan_and_the_pool_keeps_that_plan(
     assert results.interrupted and results.indices == (0,)
     assert_same(results, serial[:1], boom)
     assert results.then == [serial[0].completed_steps]
+
+
+@pytest.mark.parametrize(("cores", "plans", "pool"), [(2, 2, []), (4, 3, [1])])
+def test_after_the_timed_first_plan_no_worker_waits_for_want_of_a_plan(
+    boom, batch, serial, monkeypatch, cores, plans, pool
+):
+    # After the caller's first plan, plans - 1 are left: a pool of cores - 1 workers
+    # beside the caller had idle workers; with one plan left, the pool took it and the
+    # caller waited for it (the serial time, plus the pool's start-up).
+    monkeypatch.setattr(module, "POOL_SURE_TARGETS", SURE_TARGETS)
+    monkeypatch.setattr(module, "POOL_MIN_SECONDS", 0.0)  # the pool pays
+    spy = _PoolSpy(monkeypatch)
+    monkeypatch.setattr(module, "_machine_cores", lambda: cores)
+    made, sizes = module._process_pool, []
+
+    def making(workers, specs):
+        sizes.append(workers)
+        return made(workers, specs)
+
+    monkeypatch.setattr(module, "_process_pool", making)
+    starts, paths = batch
+    results = boomplan.plan_many(boom, starts[:plans], paths[:plans], method="awni")
+    assert sizes == pool
+    assert spy.log[0] == "caller 0" and (pool or spy.log == ["caller 0", "caller 1"])
+    assert_same(results, serial[:plans], boom)

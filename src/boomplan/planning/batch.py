@@ -416,9 +416,10 @@ def plan_many(
     jobs = _Jobs(booms, [None] * n, starts_list, paths, plan_options, own, then)
     done: dict[int, tuple[PlanResult, Any]] = {}  # by input position, as they finish
     try:  # a Ctrl-C from the first plan the caller times on keeps the plans finished
-        small = workers > 0 and sum(path.n_steps for path in paths) < POOL_SURE_TARGETS
-        if small and not _pool_pays(jobs, done):
-            workers = 0
+        if workers > 0 and sum(path.n_steps for path in paths) < POOL_SURE_TARGETS:
+            # n - 1 plans left for the caller and the workers: a worker more has none
+            # (one plan left: the pool took it while the caller waited for it).
+            workers = min(workers, n - 2) if _pool_pays(jobs, done) else 0
         jobs, specs = _with_specs(jobs, not own or workers > 0)
         participants = workers + 1 if executor is None else _executor_workers(executor)
         rest = n - len(done)
