@@ -1092,3 +1092,33 @@ def test_after_the_timed_first_plan_no_worker_waits_for_want_of_a_plan(
     assert sizes == pool
     assert spy.log[0] == "caller 0" and (pool or spy.log == ["caller 0", "caller 1"])
     assert_same(results, serial[:plans], boom)
+
+
+def _first_plan_stops_at_its_first_target(progress, partial):
+    """A plan callback: the caller's first plan spends 5 ms on its first target and is
+    cancelled there (as a plan that fails early); every other plan runs whole."""
+    if os.getpid() == _CALLER["pid"] and _CALLER["plans"] == 0:
+        _CALLER["plans"] += 1
+        time.sleep(0.005)
+        return False
+    return True
+
+
+def test_a_first_plan_that_stops_early_is_timed_per_target_it_planned(boom, batch, monkeypatch):
+    # Its 5 ms over all its path's 100 targets made the other 500 look like 25 ms, below
+    # POOL_MIN_SECONDS: no pool; at its pace per target planned (one), they are 2.5 s.
+    monkeypatch.setattr(module, "POOL_SURE_TARGETS", SURE_TARGETS)
+    monkeypatch.setattr(module, "POOL_MIN_SECONDS", MIN_SECONDS)
+    monkeypatch.setitem(_CALLER, "pid", os.getpid())
+    monkeypatch.setitem(_CALLER, "plans", 0)
+    spy = _PoolSpy(monkeypatch)
+    starts, paths = batch
+    paths = [boomplan.line(p.start, p.points[-1] - p.start, step=0.01) for p in paths]
+    results = boomplan.plan_many(
+        boom, starts, paths, method="awni", progress=False,
+        callback=_first_plan_stops_at_its_first_target,
+    )  # fmt: skip
+    assert spy.log[:2] == ["caller 0", "pool"]
+    assert results[0].status is boomplan.PlanStatus.CANCELLED
+    rest = zip(starts[1:], paths[1:], strict=True)
+    assert_same(results[1:], [boomplan.plan(boom, q, p, method="awni") for q, p in rest], boom)

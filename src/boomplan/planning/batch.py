@@ -470,14 +470,19 @@ def _with_specs(jobs: _Jobs, pack: bool) -> tuple[_Jobs, list[_BoomSpec]]:
 def _pool_pays(jobs: _Jobs, done: dict[int, tuple[PlanResult, Any]]) -> bool:
     """Plan the batch's first plan in the caller (into ``done``), timed: True when at
     that pace the other plans would take :data:`POOL_MIN_SECONDS` or more serially
-    (per target: paths of different lengths weigh as such).
+    (per target: paths of different lengths weigh as such; the targets it planned,
+    and the one it stopped at, when it stopped early).
 
     Raises:
         KeyboardInterrupt: a Ctrl-C came while it planned.
     """
     started = time.perf_counter()
     done[0] = jobs.plan_here(0)
-    per_target = (time.perf_counter() - started) / max(jobs.paths[0].n_steps, 1)
+    elapsed, result = time.perf_counter() - started, done[0][0]
+    # Per target planned: a plan that stopped early (failed, cancelled by its callback)
+    # spent its time on its first targets, not on its whole path.
+    planned = result.n_targets if result.ok else result.completed_steps + 1
+    per_target = elapsed / max(min(planned, result.n_targets), 1)
     return per_target * sum(path.n_steps for path in jobs.paths[1:]) >= POOL_MIN_SECONDS
 
 
