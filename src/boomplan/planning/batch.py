@@ -13,7 +13,8 @@ plan, no pool is started at all, nor for a small batch: starting one, its worker
 first plans and its shutdown cost ~40 ms on the 2-core development VM, more than 16
 plans of 100 targets gain from it (0.8-0.9× serial); below ``POOL_SURE_TARGETS``
 targets the caller plans the first plan alone, and starts the pool only if at that
-pace the rest would take ``POOL_MIN_SECONDS`` or more. With an executor given, the
+pace (per target it planned) the rest would take ``POOL_MIN_SECONDS`` or more, with a
+worker at most per plan left beside the caller's. With an executor given, the
 caller only hands out and gathers (a Dask cluster's client may be a laptop).
 
 What travels:
