@@ -10,6 +10,7 @@ import math
 import os
 import pickle
 import signal
+import sys
 import threading
 import time
 from pathlib import Path
@@ -124,6 +125,46 @@ def test_dask_local_cluster(boom, batch, serial):
             boom, *batch, executor=client.get_executor(), method="awni", progress=False
         )
     assert_same(results, serial, boom)
+
+
+class _RayExecutor(cf.Executor):
+    """Ray ships no concurrent.futures executor: this one, as README's "Many plans"
+    shows it, runs each task as a Ray task and hands out its ObjectRef's Future."""
+
+    def __init__(self):
+        import ray
+
+        self._task = ray.remote(_call)
+
+    def submit(self, fn, /, *args, **kwargs):
+        return self._task.remote(fn, args, kwargs).future()
+
+
+def _call(fn, args, kwargs):
+    return fn(*args, **kwargs)
+
+
+def test_a_ray_cluster_through_a_six_line_executor(boom, batch, serial):
+    ray = pytest.importorskip("ray")
+    ray.init(
+        num_cpus=2,
+        include_dashboard=False,
+        log_to_driver=False,
+        runtime_env={"env_vars": {"PYTHONPATH": os.pathsep.join(sys.path)}},
+    )
+    try:
+        results = boomplan.plan_many(
+            boom,
+            *batch,
+            executor=_RayExecutor(),
+            method="awni",
+            progress=False,
+            then=_steps_planned,
+        )
+    finally:
+        ray.shutdown()
+    assert_same(results, serial, boom)
+    assert results.then == [r.completed_steps for r in serial]  # worked out in Ray's workers
 
 
 def test_results_travel_without_the_boom(boom, batch, serial):

@@ -32,7 +32,7 @@ What travels:
   :class:`BoomModel` on the worker and cached there under a digest of all that, so
   each worker (thread) builds it once. The pool plan_many makes installs it once per
   worker with an initializer and its tasks carry only the digest; with any other
-  executor (:func:`process_pool`'s, Dask ``client.get_executor()``, Ray's, a user's
+  executor (:func:`process_pool`'s, Dask ``client.get_executor()``, a Ray adapter, a user's
   pool), which says nothing of which worker runs a task, each chunk carries the
   compressed bytes of its booms;
 * per chunk, its starts and paths and the plan options;
@@ -352,7 +352,8 @@ def plan_many(
         paths: Tip paths, each starting at the tip of its start.
         executor: Where the plans run: any :class:`concurrent.futures.Executor`
             (:func:`process_pool`'s, a ``ProcessPoolExecutor``, Dask's
-            ``client.get_executor()``, Ray's). None: the caller and a process pool of
+            ``client.get_executor()``, Ray through a six-line adapter (README's
+            "Many plans"; Ray ships no Executor)). None: the caller and a process pool of
             the machine's cores but one (shut down on return), or the caller alone on
             one core, for one plan, or for a batch whose first plan shows the rest
             would take less than ``POOL_MIN_SECONDS`` serially (see
