@@ -53,7 +53,7 @@ def _changes(body: str) -> dict:
 
 
 def test_import_boomplan_changes_no_environment_variable_or_warnings_filter():
-    # Every public name (each imports its module on first use), the commands, the paper.
+    # Every public name, the commands, the paper.
     changes = _changes(
         "import boomplan, boomplan.cli.commands, boomplan.paper.experiments\n"
         "for name in boomplan.__all__: getattr(boomplan, name)"

@@ -17,30 +17,42 @@ AWNI, each step solved in the paper's closed form or as a weighted QP.
 it (matplotlib, the ``boomplan[plots]`` extra, imported only when drawing).
 """
 
-from __future__ import annotations
+import os as _os
+import sys as _sys
 
-import importlib
-import importlib.util
-import threading
-from typing import TYPE_CHECKING, Any
 
-# The errors are light and come at once; the rest is imported when first used
-# (PEP 562): Pinocchio, the compiled kernels and scipy take ~1 s, and the command
-# line must catch a Ctrl-C during that time (a traceback otherwise, before ``main``
-# runs).
-from boomplan.errors import (
-    BoomFileError,
-    BoomModelError,
-    BoomplanError,
-    InvalidInputError,
-    SolverInUseError,
-    SolverUnavailableError,
-    UnknownFrameError,
-    UnknownJointError,
-)
+def _the_command_is_starting() -> bool:
+    """True in the process of the ``boomplan`` command (its console script, or
+    ``python -m boomplan``, whose ``argv[0]`` is ``-m`` while the package imports),
+    False in any program that imports boomplan as a library."""
+    if _os.path.basename(_sys.argv[0]) == "boomplan":
+        return True
+    arguments = list(getattr(_sys, "orig_argv", ()))
+    return (
+        _sys.argv[0] == "-m"
+        and "-m" in arguments
+        and arguments[arguments.index("-m") + 1 :][:1] == ["boomplan"]
+    )
 
-if TYPE_CHECKING:  # what static tools see: the same names, imported
+
+# Everything at once, in the importing thread: the modules import one another, and
+# threads that first imported parts of them at once, each on its own, met Python's
+# import deadlock detection (partially initialised modules, NumPy's among them, and
+# crashes). The ~1 s this takes (Pinocchio, the compiled kernels, scipy) is the
+# command's start-up too: a Ctrl-C then ends it with its one-line message, not a
+# traceback; a library's caller gets its KeyboardInterrupt as usual.
+try:
     from boomplan.control import ControlStatus, ControlStep, TipController, TipSpeedCap
+    from boomplan.errors import (
+        BoomFileError,
+        BoomModelError,
+        BoomplanError,
+        InvalidInputError,
+        SolverInUseError,
+        SolverUnavailableError,
+        UnknownFrameError,
+        UnknownJointError,
+    )
     from boomplan.methods.paper import METHODS, MethodSettings, method_settings
     from boomplan.methods.registry import MethodEntry, register_method
     from boomplan.metrics import Evaluation, evaluate
@@ -64,67 +76,11 @@ if TYPE_CHECKING:  # what static tools see: the same names, imported
     from boomplan.timing.trajectory import TimedTrajectory
     from boomplan.views import animate, plot_plan
     from boomplan.views.meshcat import export_html, view
-
-#: Where each public name lives, imported on first use.
-_LAZY: dict[str, tuple[str, ...]] = {
-    "boomplan.control": ("ControlStatus", "ControlStep", "TipController", "TipSpeedCap"),
-    "boomplan.methods.paper": ("METHODS", "MethodSettings", "method_settings"),
-    "boomplan.methods.registry": ("MethodEntry", "register_method"),
-    "boomplan.metrics": ("Evaluation", "evaluate"),
-    "boomplan.model.boom": (
-        "BoomModel",
-        "bundled_urdf",
-        "load_boom",
-        "load_boom_xml",
-        "paper_boom",
-        "second_boom",
-    ),
-    "boomplan.obstacles": ("Box", "Capsule", "Ground", "HalfSpace", "Obstacle", "load_obstacles"),
-    "boomplan.paths": ("TipPath", "line", "polyline"),
-    "boomplan.planning.batch": ("BatchResults", "plan_many", "process_pool"),
-    "boomplan.planning.planner": ("PlanProgress", "plan", "plan_target"),
-    "boomplan.result": ("Event", "EventKind", "PlanResult", "PlanStatus", "SubTrajectory"),
-    "boomplan.solvers.registry": ("make_step_solver", "register_solver"),
-    "boomplan.step.problem": ("StepProblem", "StepSolution", "StepStatus"),
-    "boomplan.timing.evaluate": ("TimedEvaluation", "evaluate_timed"),
-    "boomplan.timing.parameterize": ("time_parameterize",),
-    "boomplan.timing.trajectory": ("TimedTrajectory",),
-    "boomplan.views": ("animate", "plot_plan"),
-    "boomplan.views.meshcat": ("export_html", "view"),
-}
-_HOME = {name: module for module, names in _LAZY.items() for name in names}
-
-# One first use at a time: boomplan's modules import each other in cycles, and two
-# threads' first uses at once, each importing a different module of a cycle, met
-# Python's import deadlock detection (_DeadlockError, or an ImportError from a
-# partially initialised module). Reentrant: a module imported here may use a name too.
-_IMPORTING = threading.RLock()
-
-
-def __getattr__(name: str) -> Any:
-    """A public name, imported from its module on first use (then kept here), or a
-    subpackage, imported (the import system keeps it here)."""
-    module = _HOME.get(name)
-    if module is None:
-        # A subpackage (boomplan.planning, ...): ``import boomplan`` imported most of
-        # them, so ``boomplan.planning.batch`` worked after it; it still does.
-        if (
-            name.isidentifier()
-            and not name.startswith("__")
-            and importlib.util.find_spec(f"{__name__}.{name}")
-        ):
-            with _IMPORTING:
-                return importlib.import_module(f"{__name__}.{name}")
-        raise AttributeError(f"module 'boomplan' has no attribute {name!r}")
-    with _IMPORTING:
-        value = getattr(importlib.import_module(module), name)
-        globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
-
+except KeyboardInterrupt:
+    if not _the_command_is_starting():
+        raise
+    print("boomplan: interrupted", file=_sys.stderr)
+    raise SystemExit(130) from None  # boomplan.cli.EXIT_INTERRUPTED
 
 __version__ = "0.1.0"
 

@@ -1,8 +1,8 @@
 """The ``boomplan`` command (``plan``, ``info``, ``reproduce``, ``sweep``, ``teleop``).
 
-:func:`main` is the console script's entry point: it imports the commands (Pinocchio,
-the compiled kernels, scipy: ~1 s) only once it can catch a Ctrl-C, so that one
-during that time ends with the command's one-line message, not a traceback.
+:func:`main` is the console script's entry point (``import boomplan``, which comes
+first, ends a Ctrl-C during its ~1 s of imports in the command's process with the
+command's one-line message; the sub-commands' own imports are caught here).
 """
 
 from __future__ import annotations
