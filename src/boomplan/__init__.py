@@ -25,7 +25,7 @@ def _the_command_is_starting() -> bool:
     """True in the process of the ``boomplan`` command (its console script, or
     ``python -m boomplan``, whose ``argv[0]`` is ``-m`` while the package imports),
     False in any program that imports boomplan as a library."""
-    if _os.path.basename(_sys.argv[0]) == "boomplan":
+    if _os.path.basename(_sys.argv[0]) in ("boomplan", "boomplan.exe"):
         return True
     arguments = list(getattr(_sys, "orig_argv", ()))
     return (
