@@ -124,8 +124,27 @@ def test_ctrl_c_while_a_program_imports_boomplan_is_its_own_keyboard_interrupt()
     assert "KeyboardInterrupt" in run.stderr and "boomplan: interrupted" not in run.stderr
 
 
+def _wait_until_it_imports_numpy(process: subprocess.Popen, timeout: float = 60) -> None:
+    """Until NumPy's extension is mapped in ``process`` (boomplan's imports have begun;
+    the interpreter's own start-up, before them, is not boomplan's to catch), read from
+    /proc; where there is none, 0.3 s."""
+    maps = f"/proc/{process.pid}/maps"
+    if not os.path.exists(maps):  # pragma: no cover - not Linux
+        time.sleep(0.3)
+        return
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and process.poll() is None:
+        try:
+            with open(maps) as mapped:
+                if "_multiarray_umath" in mapped.read():
+                    return
+        except OSError:  # it ended meanwhile
+            return
+        time.sleep(0.005)
+
+
 def test_ctrl_c_soon_after_python_m_boomplan_starts_is_one_line():
-    # A real SIGINT 0.3 s in: the imports (or, on a fast machine, the command itself).
+    # A real SIGINT as boomplan's imports run (or, on a fast machine, the command itself).
     process = subprocess.Popen(
         [sys.executable, "-m", "boomplan", "info"],
         stdout=subprocess.PIPE,
@@ -133,7 +152,7 @@ def test_ctrl_c_soon_after_python_m_boomplan_starts_is_one_line():
         text=True,
         env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
     )
-    time.sleep(0.3)
+    _wait_until_it_imports_numpy(process)
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=120)
     if process.returncode == 0:  # pragma: no cover - it had finished already
