@@ -791,7 +791,7 @@ def _slow_in_workers(boom, q0, path, **options):
     return boomplan.plan(boom, q0, path, **options)
 
 
-@pytest.mark.parametrize("pool", ["default", "kept"])
+@pytest.mark.parametrize("pool", ["default", "kept", "kept, started while Ctrl-C was ignored"])
 def test_ctrl_c_stops_the_running_chunks_of_our_pools_and_keeps_their_plans(
     boom, batch, serial, monkeypatch, pool
 ):
@@ -801,14 +801,23 @@ def test_ctrl_c_stops_the_running_chunks_of_our_pools_and_keeps_their_plans(
     once with the plans they had finished, and those are returned. The batch waited for
     the whole chunk (here ten 50 ms plans, and thousands of plans in a big sweep's first
     chunks) and then dropped it; the chunks queued behind, handed out before the
-    Ctrl-C, stop too. A kept pool then plans the next batch whole."""
+    Ctrl-C, stop too. A kept pool then plans the next batch whole. A kept pool whose
+    workers started while the caller ignored SIGINT (its first batch in a block that
+    ignores it) stops them as well once the caller takes Ctrl-C again: its workers
+    kept ignoring it, and the batch waited for their whole chunks."""
     monkeypatch.setattr(module, "_machine_cores", lambda: 2)
     monkeypatch.setattr(module, "plan", _slow_in_workers)  # the workers fork with it
     monkeypatch.setitem(_SLOW_WORKERS, "caller", os.getpid())
     starts, paths = batch
     n = 10 * len(paths)
     with contextlib.ExitStack() as stack:
-        executor = stack.enter_context(boomplan.process_pool(2)) if pool == "kept" else None
+        executor = stack.enter_context(boomplan.process_pool(2)) if pool != "default" else None
+        if pool == "kept, started while Ctrl-C was ignored":
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            try:  # the workers fork with SIGINT ignored
+                boomplan.plan_many(boom, *batch, executor=executor, method="awni")
+            finally:
+                signal.signal(signal.SIGINT, previous)
         # The first chunk, plans 0 … first-1, goes to a worker in both.
         first = module.chunk_sizes(n, 2)[0]
         timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))

@@ -196,15 +196,21 @@ def _worker_boom(digest: str, spec: _BoomSpec | None) -> BoomModel:
 
 def _install(specs: Sequence[_BoomSpec], control: _PoolControl | None = None) -> None:
     """Initializer of plan_many's pools: build the booms once; a Ctrl-C stops the chunk
-    being planned, not the worker (see :func:`_on_ctrl_c`), unless the caller ignores
-    Ctrl-C (a background job inherits SIGINT ignored; a forked worker, the caller's
-    handlers): its workers then ignore it too. ``control``: what the caller tells the
-    workers of a Ctrl-C (:class:`_PoolControl`)."""
+    being planned, not the worker (see :func:`_on_ctrl_c`). ``control``: what the
+    caller tells the workers of a Ctrl-C (:class:`_PoolControl`).
+
+    With ``control``, the handler goes in even where the worker inherited SIGINT
+    ignored (a caller that ignored it when the pool started: a background job, a block
+    that ignores it): it acts only on the caller's own Ctrl-C, dated in ``control``, so
+    a SIGINT to the process group alone still stops nothing, while a kept pool's
+    workers stop their chunks once the caller takes Ctrl-C again (they kept ignoring
+    it, and the batch waited for their whole chunks). Without it, a worker of a caller
+    that ignores SIGINT ignores it too."""
     # A forked worker inherits the caller's state, which a thread of the caller
     # planning a chunk (a ThreadPoolExecutor batch) leaves half set: start afresh.
     _ChunkInterrupt.handed_out, _ChunkInterrupt.planning = math.inf, False
     _ChunkInterrupt.last_ctrl_c, _ChunkInterrupt.control = -math.inf, control
-    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+    if control is not None or signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
         signal.signal(signal.SIGINT, _on_ctrl_c)
     if control is not None:
         with control.ready.get_lock():  # the workers only: the caller reads without it
