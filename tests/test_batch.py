@@ -10,6 +10,7 @@ import math
 import os
 import pickle
 import signal
+import subprocess
 import sys
 import threading
 import time
@@ -127,44 +128,62 @@ def test_dask_local_cluster(boom, batch, serial):
     assert_same(results, serial, boom)
 
 
-class _RayExecutor(cf.Executor):
-    """Ray ships no concurrent.futures executor: this one, as README's "Many plans"
-    shows it, runs each task as a Ray task and hands out its ObjectRef's Future."""
+#: The batch through Ray, in a fresh interpreter: a Ray driver left in the test process
+#: (its threads and handlers, after ray.shutdown) made a later test's fork pool keep a
+#: worker past its shutdown (3 runs in 8 of this file). Ray ships no concurrent.futures
+#: executor: this one, as README's "Many plans" shows it, runs each task as a Ray task
+#: and hands out its ObjectRef's Future.
+_THROUGH_RAY = """
+import concurrent.futures as cf, os, sys
+import ray, boomplan
+from boomplan.paper.cases import CASES
 
+class RayExecutor(cf.Executor):
     def __init__(self):
-        import ray
-
-        self._task = ray.remote(_call)
-
+        self.task = ray.remote(lambda fn, args, kwargs: fn(*args, **kwargs))
     def submit(self, fn, /, *args, **kwargs):
-        return self._task.remote(fn, args, kwargs).future()
+        return self.task.remote(fn, args, kwargs).future()
+
+def steps_planned(result):
+    return result.completed_steps, os.getpid()
+
+boom = boomplan.paper_boom()
+starts, paths = [], []
+for case, move in [(3, m) for m in MOVES] + [(1, [0, 0, 1.0])]:
+    q0 = CASES[case].start(boom)
+    starts.append(q0)
+    paths.append(boomplan.line(boom.tip_position(q0), move, step=0.1))
+serial = [boomplan.plan(boom, q, p, method="awni") for q, p in zip(starts, paths)]
+ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
+         runtime_env={"env_vars": {"PYTHONPATH": os.pathsep.join(sys.path)}})
+try:
+    got = boomplan.plan_many(boom, starts, paths, executor=RayExecutor(), method="awni",
+                             progress=False, then=steps_planned)
+finally:
+    ray.shutdown()
+assert [g.q.tobytes() for g in got] == [s.q.tobytes() for s in serial]
+assert [g.tip.tobytes() for g in got] == [s.tip.tobytes() for s in serial]
+assert [(g.status, g.message, g.events) for g in got] == [
+    (s.status, s.message, s.events) for s in serial]
+assert all(g.boom is boom and g.path is p for g, p in zip(got, paths))
+assert [v[0] for v in got.then] == [s.completed_steps for s in serial]
+assert os.getpid() not in {v[1] for v in got.then}  # worked out in Ray's workers
+print("ok", len(got))
+"""
 
 
-def _call(fn, args, kwargs):
-    return fn(*args, **kwargs)
-
-
-def test_a_ray_cluster_through_a_six_line_executor(boom, batch, serial):
-    ray = pytest.importorskip("ray")
-    ray.init(
-        num_cpus=2,
-        include_dashboard=False,
-        log_to_driver=False,
-        runtime_env={"env_vars": {"PYTHONPATH": os.pathsep.join(sys.path)}},
+def test_a_ray_cluster_through_a_six_line_executor():
+    pytest.importorskip("ray")
+    code = f"MOVES = {MOVES!r}\n" + _THROUGH_RAY
+    run = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
     )
-    try:
-        results = boomplan.plan_many(
-            boom,
-            *batch,
-            executor=_RayExecutor(),
-            method="awni",
-            progress=False,
-            then=_steps_planned,
-        )
-    finally:
-        ray.shutdown()
-    assert_same(results, serial, boom)
-    assert results.then == [r.completed_steps for r in serial]  # worked out in Ray's workers
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert run.stdout.split()[-2:] == ["ok", str(len(MOVES) + 1)]
 
 
 def test_results_travel_without_the_boom(boom, batch, serial):
