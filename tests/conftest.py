@@ -43,3 +43,13 @@ def random_configurations(boom, count: int, seed: int, margin: float = 0.0) -> n
     """Uniform random configurations inside the limits (shrunk by ``margin`` rad)."""
     rng = np.random.default_rng(seed)
     return rng.uniform(boom.lower + margin, boom.upper - margin, size=(count, boom.nq))
+
+
+@pytest.fixture
+def default_pool_at_once(monkeypatch):
+    """plan_many's own pool starts at once, as for a big batch: the tests of the pool's
+    workings use small batches, which plan_many would plan in the caller alone (its
+    choice itself: tests/test_batch.py's ``small batch`` tests)."""
+    from boomplan.planning import batch
+
+    monkeypatch.setattr(batch, "POOL_SURE_TARGETS", 0)

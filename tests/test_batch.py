@@ -35,12 +35,8 @@ MOVES = ([1.0, 0, 0], [-1.0, 0, 0], [0, 0, 1.0], [0, 0, -1.0], [0.6, 0, 0.8])
 SURE_TARGETS, MIN_SECONDS = module.POOL_SURE_TARGETS, module.POOL_MIN_SECONDS
 
 
-@pytest.fixture(autouse=True)
-def _default_pool_at_once(monkeypatch):
-    """These tests are of the default pool's workings: their batches are small, and
-    plan_many would plan them in the caller alone; here it starts its pool at once, as
-    for a big batch (the choice itself: the ``small batch`` tests, which undo this)."""
-    monkeypatch.setattr(module, "POOL_SURE_TARGETS", 0)
+#: The default pool starts at once for these small batches (see conftest.py).
+pytestmark = pytest.mark.usefixtures("default_pool_at_once")
 
 
 @pytest.fixture(scope="module")

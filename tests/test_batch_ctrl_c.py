@@ -15,11 +15,8 @@ import boomplan
 from boomplan.paper.cases import CASES
 from boomplan.planning import batch as module
 
-
-@pytest.fixture(autouse=True)
-def _default_pool_at_once(monkeypatch):
-    """The default pool starts at once for these small batches (see test_batch.py)."""
-    monkeypatch.setattr(module, "POOL_SURE_TARGETS", 0)
+#: The default pool starts at once for these small batches (see conftest.py).
+pytestmark = pytest.mark.usefixtures("default_pool_at_once")
 
 
 @pytest.fixture(scope="module")
