@@ -40,11 +40,6 @@ pytestmark = pytest.mark.usefixtures("default_pool_at_once")
 
 
 @pytest.fixture(scope="module")
-def boom():
-    return boomplan.paper_boom()
-
-
-@pytest.fixture(scope="module")
 def batch(boom):
     """A handful of 1 m paths from the paper's start pose and one from the sweep start."""
     starts, paths = [], []

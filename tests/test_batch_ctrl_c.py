@@ -20,11 +20,6 @@ pytestmark = pytest.mark.usefixtures("default_pool_at_once")
 
 
 @pytest.fixture(scope="module")
-def boom():
-    return boomplan.paper_boom()
-
-
-@pytest.fixture(scope="module")
 def batch(boom):
     q0 = CASES[3].start(boom)
     paths = [boomplan.line(boom.tip_position(q0), m, step=0.1) for m in ([1.0, 0, 0], [0, 0, 1.0])]
