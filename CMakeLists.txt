@@ -48,7 +48,10 @@ target_compile_definitions(daqp_vendored PRIVATE PROFILING)
 set_target_properties(daqp_vendored PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(daqp_vendored PRIVATE m)
 
-nanobind_add_module(_newton_kernel NB_STATIC kernel/newton_kernel.cpp)
+# NOMINSIZE: nanobind builds modules for size (-Os) unless told; at -Os the inlined Eigen and
+# Pinocchio code ran ~5x slower (the kernel's CRBA 17 us against 3.6 us at -O3 for the paper's
+# boom, a WNI closed-form path 3.2 against 1.8 ms; benchmarks/speed.py, 2026-12-17).
+nanobind_add_module(_newton_kernel NB_STATIC NOMINSIZE kernel/newton_kernel.cpp)
 # Pinocchio's headers, with its explicit template instantiations: the algorithms for the
 # default model (double) are taken from libpinocchio_default.so of the libpinocchio wheel
 # instead of being compiled here (half the compile time). It ties the kernel to that
@@ -69,7 +72,7 @@ install(TARGETS _newton_kernel LIBRARY DESTINATION boomplan)
 # The compiled control step (boomplan._control_kernel, kernel/control_kernel.cpp): its own
 # module on the same headers, libpinocchio_default and vendored DAQP as the Newton kernel,
 # a second translation unit that builds in parallel with the first.
-nanobind_add_module(_control_kernel NB_STATIC kernel/control_kernel.cpp)
+nanobind_add_module(_control_kernel NB_STATIC NOMINSIZE kernel/control_kernel.cpp)
 target_include_directories(_control_kernel SYSTEM PRIVATE
   "${PINOCCHIO_INCLUDE_DIR}" "${EIGEN3_INCLUDE_DIR}" "${BOOST_INCLUDE_DIR}")
 get_target_property(_kernel_definitions _newton_kernel COMPILE_DEFINITIONS)

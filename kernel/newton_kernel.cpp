@@ -46,6 +46,7 @@
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
 
 #include <Eigen/LU>
@@ -1522,6 +1523,39 @@ NB_MODULE(_newton_kernel, m) {
         return to_numpy_rows(rows);
       },
       nb::arg("kernel"), nb::arg("q"));
+  // boomplan.metrics.evaluate's dynamics at K states in one call: the diagonal of M(q) by
+  // CRBA (BoomModel.mass_matrix_diagonals) and tau = M(q)a + C(q, v)v + g(q) by RNEA
+  // (BoomModel.joint_torques_many), row by row in C++ instead of two Python calls per row.
+  // Needs the bodies' inertias (set_inertias); Pinocchio's default gravity, -9.81 m/s^2 on z.
+  m.def(
+      "dynamics_rows",
+      [](const KernelModel& km, const Array2& q, const Array2& v, const Array2& a) {
+        if (!km.has_inertias)
+          throw std::invalid_argument("dynamics_rows: the model has no inertias (set_inertias)");
+        const long n = km.model.nq;
+        const long rows = static_cast<long>(q.shape(0));
+        for (const Array2* x : {&q, &v, &a})
+          if (static_cast<long>(x->shape(0)) != rows || static_cast<long>(x->shape(1)) != n)
+            throw std::invalid_argument("dynamics_rows: q, v and a must all be (K, nq)");
+        const RunRows::Rows Q = Eigen::Map<const RunRows::Rows>(q.data(), rows, n);
+        const RunRows::Rows V = Eigen::Map<const RunRows::Rows>(v.data(), rows, n);
+        const RunRows::Rows A = Eigen::Map<const RunRows::Rows>(a.data(), rows, n);
+        RunRows::Rows diagonal(rows, n), torque(rows, n);
+        {
+          nb::gil_scoped_release release;  // inputs copied: no Python object below
+          pinocchio::Data data(km.model);  // per call: the model is shared between threads
+          for (long k = 0; k < rows; ++k) {
+            const Vector qk = Q.row(k).transpose();
+            pinocchio::crba(km.model, data, qk);
+            diagonal.row(k) = data.M.diagonal().transpose();
+            torque.row(k) =
+                pinocchio::rnea(km.model, data, qk, V.row(k).transpose(), A.row(k).transpose())
+                    .transpose();
+          }
+        }
+        return nb::make_tuple(to_numpy_rows(diagonal), to_numpy_rows(torque));
+      },
+      nb::arg("model"), nb::arg("q"), nb::arg("v"), nb::arg("a"));
   m.attr("RUN_DONE") = static_cast<int>(kRunDone);
   m.attr("RUN_DEFERRED") = static_cast<int>(kRunDeferred);
   m.attr("RUN_POLICY") = static_cast<int>(kRunPolicy);

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any, overload
 import numpy as np
 
 from boomplan.errors import InvalidInputError
+from boomplan.planning.kernel import kernel_dynamics
 from boomplan.result import EventKind, PlanResult
 from boomplan.tolerances import MOTION_EPSILON
 
@@ -205,9 +206,15 @@ def evaluate(
     E2 = float(mean_jerk.max())
 
     midpoints = 0.5 * (q[:-1] + q[1:])
-    composite_kinetic = 0.5 * boom.mass_matrix_diagonals(midpoints) * omega**2
+    dynamics = kernel_dynamics(boom, midpoints, omega, alpha)
+    if dynamics is None:  # the same CRBA and RNEA, two Pinocchio calls per row
+        dynamics = (
+            boom.mass_matrix_diagonals(midpoints),
+            boom.joint_torques_many(midpoints, omega, alpha),
+        )
+    diagonals, tau = dynamics
+    composite_kinetic = 0.5 * diagonals * omega**2
     dq = np.diff(q, axis=0)
-    tau = boom.joint_torques_many(midpoints, omega, alpha)
     work = 0.0
     for row in np.abs(tau * dq).sum(axis=1):  # summed step by step, in order
         work += float(row)

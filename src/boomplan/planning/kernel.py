@@ -68,6 +68,7 @@ __all__ = [
     "KERNEL_ENV",
     "inertia_parts",
     "kernel_available",
+    "kernel_dynamics",
     "kernel_model",
     "kernel_reach",
     "kernel_workspace",
@@ -90,6 +91,8 @@ except ImportError:  # pragma: no cover - depends on the installation
 _models: weakref.WeakKeyDictionary[BoomModel, Any] = weakref.WeakKeyDictionary()
 _models_lock = threading.Lock()
 _UNSUPPORTED = object()
+#: The gravity of the kernel's models (Pinocchio's default), m/s²: RNEA's there.
+_KERNEL_GRAVITY = np.array([0.0, 0.0, -9.81])
 #: This thread's kernel workspaces of the closed form, by boom.
 _per_thread = threading.local()
 
@@ -183,6 +186,38 @@ def kernel_model(boom: BoomModel) -> Any:
             built = _build(boom)
             model = _models[boom] = _UNSUPPORTED if built is None else built
     return None if model is _UNSUPPORTED else model
+
+
+def kernel_dynamics(
+    boom: BoomModel, q: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The diagonal of M(q) by CRBA, kg·m², and the RNEA torques, N·m, at K states,
+    (K, nq) each, in one compiled call: what ``boom.mass_matrix_diagonals(q)`` and
+    ``boom.joint_torques_many(q, velocity, acceleration)`` give row by row (the tests
+    compare them to the bit), ~10x faster (:func:`boomplan.metrics.evaluate` reads both
+    for every plan; a sweep evaluates each of its plans).
+
+    ``q``, ``velocity`` and ``acceleration`` are finite (K, nq) arrays, rad, rad/s, rad/s²,
+    which the caller has made. None where the kernel does not apply: no compiled
+    extension (or an older one), ``BOOMPLAN_KERNEL`` off, joints other than revolute, or
+    a model whose gravity is not Pinocchio's default that the kernel's models keep.
+    """
+    if not kernel_available() or not hasattr(_native, "dynamics_rows"):
+        return None
+    model = kernel_model(boom)
+    gravity = boom.pinocchio_model.gravity
+    if (
+        model is None
+        or not np.array_equal(gravity.linear, _KERNEL_GRAVITY)
+        or np.any(gravity.angular)
+    ):
+        return None
+    return _native.dynamics_rows(  # type: ignore[no-any-return]
+        model,
+        np.ascontiguousarray(q, dtype=float),
+        np.ascontiguousarray(velocity, dtype=float),
+        np.ascontiguousarray(acceleration, dtype=float),
+    )
 
 
 def new_kernel(boom: BoomModel) -> Any:

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from boomplan.errors import InvalidInputError
+from boomplan.planning.kernel import kernel_dynamics
 from boomplan.timing.trajectory import TimedTrajectory
 
 __all__ = ["EVALUATION_RATE_HZ", "TimedEvaluation", "evaluate_timed"]
@@ -109,7 +110,11 @@ def evaluate_timed(timed: TimedTrajectory, rate_hz: float = EVALUATION_RATE_HZ) 
     samples = timed.sample(rate_hz)
     h = np.diff(samples.t)
     # Σ_i |τ_i q̇_i| per sample (each row summed in joint order, as a 1-D sum would be).
-    torques = boom.joint_torques_many(samples.q, samples.qd, samples.qdd)
+    dynamics = kernel_dynamics(boom, samples.q, samples.qd, samples.qdd)
+    if dynamics is None:  # the same RNEA, one Pinocchio call per sample
+        torques = boom.joint_torques_many(samples.q, samples.qd, samples.qdd)
+    else:
+        torques = dynamics[1]
     power = np.abs(torques * samples.qd).sum(axis=1)
     work = float(np.sum(0.5 * (power[1:] + power[:-1]) * h))  # trapezoid rule, J
     # Exact peaks at the instants the timing was checked (only q̇, q̈ and, jerk-limited, q⃛).

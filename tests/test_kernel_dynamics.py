@@ -1,0 +1,91 @@
+"""The compiled dynamics rows that :func:`boomplan.evaluate` reads
+(:func:`boomplan.planning.kernel.kernel_dynamics`): the diagonal of M(q) by CRBA and the
+RNEA torques at many states in one C++ call. They must be what Pinocchio's Python
+bindings give row by row (``BoomModel.mass_matrix_diagonals``, ``joint_torques_many``),
+to the bit, and evaluate must not depend on which of the two ran."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import random_configurations
+
+import boomplan
+from boomplan.paper.cases import CASES
+from boomplan.planning import kernel as kernel_module
+
+if not kernel_module.kernel_available() or not hasattr(kernel_module._native, "dynamics_rows"):
+    if os.environ.get("CI"):
+        pytest.fail("the compiled kernel boomplan._newton_kernel is not built", pytrace=False)
+    pytest.skip("the compiled kernel is not built (or BOOMPLAN_KERNEL)", allow_module_level=True)
+
+
+def _states(boom: boomplan.BoomModel, rows: int, seed: int) -> tuple[np.ndarray, ...]:
+    rng = np.random.default_rng(seed)
+    q = random_configurations(boom, rows, seed)
+    return q, rng.normal(0.0, 0.3, q.shape), rng.normal(0.0, 2.0, q.shape)
+
+
+@pytest.mark.parametrize("which", ["paper", "second"])
+def test_the_kernels_dynamics_rows_are_pinocchios_row_by_row_to_the_bit(boom, boom5, which):
+    """Poses over the joints' whole range, speeds and accelerations well past a boom's
+    (gravity, Coriolis and inertia terms all count), on the 7- and the 6-joint boom."""
+    model = boom if which == "paper" else boom5
+    q, v, a = _states(model, 60, seed=11)
+    diagonals, torques = kernel_module.kernel_dynamics(model, q, v, a)
+    assert diagonals.shape == torques.shape == q.shape
+    assert np.array_equal(diagonals, model.mass_matrix_diagonals(q))
+    assert np.array_equal(torques, model.joint_torques_many(q, v, a))
+    # Not a constant: each row is its own state's.
+    assert np.unique(torques[:, 1]).size == len(q)
+
+
+def test_evaluate_gives_the_same_figures_with_the_kernel_off(boom, monkeypatch):
+    result = boomplan.plan(boom, CASES[3].start(boom), CASES[3].path(boom))
+    with_kernel = boomplan.evaluate(result)
+    monkeypatch.setenv(kernel_module.KERNEL_ENV, "0")
+    midpoints = 0.5 * (result.q[:-1] + result.q[1:])
+    assert kernel_module.kernel_dynamics(boom, midpoints, midpoints, midpoints) is None
+    without = boomplan.evaluate(result)
+    for field in dataclasses.fields(with_kernel):
+        mine, python = getattr(with_kernel, field.name), getattr(without, field.name)
+        if isinstance(mine, np.ndarray):
+            assert np.array_equal(mine, python), field.name
+        else:
+            assert mine == python, field.name
+
+
+def test_a_boom_under_another_gravity_is_not_given_the_kernels(boom, q_paper):
+    """The kernel's models keep Pinocchio's default gravity: a boom with its own (here the
+    Moon's) gets None, and evaluate's torques are its own, not Earth's."""
+    model = pin.Model(boom.pinocchio_model)
+    model.gravity = pin.Motion(np.array([0.0, 0.0, -1.62]), np.zeros(3))
+    moon = boomplan.BoomModel(model, tip=boom.tip_frame)
+    q, v, a = _states(moon, 5, seed=3)
+    assert kernel_module.kernel_dynamics(moon, q, v, a) is None
+    assert kernel_module.kernel_dynamics(boom, q, v, a) is not None
+    # Still: q at rest with no acceleration holds against 1.62 m/s², not 9.81.
+    still = np.zeros_like(q)
+    earth = boom.joint_torques_many(q, still, still)
+    assert np.allclose(moon.joint_torques_many(q, still, still), earth * 1.62 / 9.81, rtol=1e-9)
+
+    path = boomplan.line(moon.tip_position(q_paper), [1.0, 0.0, 0.0])
+    result = boomplan.plan(moon, q_paper, path)
+    assert result.ok
+    work = boomplan.evaluate(result).actuator_work
+    on_earth = boomplan.evaluate(dataclasses.replace(result, boom=boom)).actuator_work
+    assert work < 0.5 * on_earth
+
+
+def test_rows_of_different_shapes_are_refused(boom):
+    q, v, a = _states(boom, 4, seed=5)
+    model = kernel_module.kernel_model(boom)
+    with pytest.raises(ValueError, match=r"\(K, nq\)"):
+        kernel_module._native.dynamics_rows(model, q, v[:3], a)
+    with pytest.raises(ValueError, match=r"\(K, nq\)"):
+        narrow = [np.ascontiguousarray(x[:, :5]) for x in (q, v, a)]
+        kernel_module._native.dynamics_rows(model, *narrow)
