@@ -33,6 +33,10 @@ box and the dense smoothness term; a rate box its quick test (``_fits``) cannot 
 feasible is deferred, so the widening LP and its events stay Python's. Its runs of
 sub-trajectories: :class:`~boomplan.planning.kernel_run.SmoothKernelRunner`.
 
+:func:`kernel_dynamics` gives :func:`boomplan.metrics.evaluate` (and the timed
+evaluation) the CRBA diagonals and RNEA torques of all of a plan's sub-trajectories in
+one call, Pinocchio's own to the bit.
+
 The kernel only handles the plain case: whenever anything is doubtful (a
 Jacobian that may be singular, DAQP finding nothing, a failed check, a step
 above ``max_step``, divergence, the iteration cap) it defers, and the Python path
