@@ -48,9 +48,10 @@ target_compile_definitions(daqp_vendored PRIVATE PROFILING)
 set_target_properties(daqp_vendored PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(daqp_vendored PRIVATE m)
 
-# NOMINSIZE: nanobind builds modules for size (-Os) unless told; at -Os the inlined Eigen and
-# Pinocchio code ran ~5x slower (the kernel's CRBA 17 us against 3.6 us at -O3 for the paper's
-# boom, a WNI closed-form path 3.2 against 1.8 ms; benchmarks/speed.py, 2026-12-17).
+# NOMINSIZE: nanobind builds modules for size (-Os) unless told. At -Os the inlined Eigen and
+# Pinocchio code ran slower: the kernel's CRBA 17 us against 3.6 us at -O3 on the paper's boom,
+# a 10 m path of WNI's closed form ~3.2 against ~1.8 ms, AWNI-QP ~3.2 against ~2.5 ms (cases
+# 4-6; the same source built both ways, alternated, 2026-12-17). The plans are the same to the bit.
 nanobind_add_module(_newton_kernel NB_STATIC NOMINSIZE kernel/newton_kernel.cpp)
 # Pinocchio's headers, with its explicit template instantiations: the algorithms for the
 # default model (double) are taken from libpinocchio_default.so of the libpinocchio wheel
