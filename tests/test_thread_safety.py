@@ -112,6 +112,21 @@ def test_plans_on_a_shared_boom_equal_serial(boom):
         assert np.array_equal(got.tip, expected.tip)
 
 
+def test_evaluations_of_a_shared_boom_in_threads_equal_serial(boom):
+    """evaluate's dynamics run in C++ with the GIL released (kernel_dynamics): threads
+    evaluating at once, on the one boom, get the serial figures to the bit."""
+    plans = [job(boom) for job in _short_plans()]
+    serial = [boomplan.evaluate(plan) for plan in plans]
+    threaded = _in_threads(
+        [lambda plan=plan: [boomplan.evaluate(plan) for _ in range(20)] for plan in plans]
+    )
+    for expected, repeats in zip(serial, threaded, strict=True):
+        for got in repeats:
+            assert got.E1_composite == expected.E1_composite
+            assert got.actuator_work == expected.actuator_work
+            assert got.E1 == expected.E1 and got.E2 == expected.E2
+
+
 def test_copies_have_their_own_workspace(boom, q_paper):
     twin = copy.copy(boom)
     assert twin._workspaces is not boom._workspaces
