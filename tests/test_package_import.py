@@ -118,6 +118,19 @@ def test_ctrl_c_while_the_command_starts_is_one_line_and_exit_130():
     assert run.stdout == ""
 
 
+def test_ctrl_c_while_the_command_reads_its_arguments_is_one_line_and_exit_130(monkeypatch, capsys):
+    """After the imports, before the subcommand runs: building the parser (which imports
+    the subcommands' modules) and parsing gave a traceback."""
+    from boomplan.cli import commands
+
+    def ctrl_c() -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(commands, "build_parser", ctrl_c)
+    assert commands.main(["info"]) == 130
+    assert capsys.readouterr().err == "boomplan: interrupted\n"
+
+
 def test_ctrl_c_while_a_program_imports_boomplan_is_its_own_keyboard_interrupt():
     run = _run(_CTRL_C_IN_IMPORT, "survey.py")
     assert run.returncode != 130 and run.returncode != 0

@@ -46,8 +46,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``boomplan`` command; returns the exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    try:  # building the parser imports the subcommands' modules: a Ctrl-C can land there
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:
+        return _interrupted()
     console.error = None
     try:
         code = args.run(args)
@@ -55,14 +57,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"boomplan: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("boomplan: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _interrupted()
     # A reader that closed the pipe (| head) wanted no more; a full or broken stdout
     # is said once. The files were written before anything was printed.
     if console.error is not None and console.error.errno != errno.EPIPE:
         reason = console.error.strerror or console.error
         print(f"boomplan: warning: could not print the summary: {reason}", file=sys.stderr)
     return code
+
+
+def _interrupted() -> int:
+    print("boomplan: interrupted", file=sys.stderr)
+    return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":
