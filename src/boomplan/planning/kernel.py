@@ -198,8 +198,10 @@ def kernel_dynamics(
     """The diagonal of M(q) by CRBA, kg·m², and the RNEA torques, N·m, at K states,
     (K, nq) each, in one compiled call: what ``boom.mass_matrix_diagonals(q)`` and
     ``boom.joint_torques_many(q, velocity, acceleration)`` give row by row (the tests
-    compare them to the bit), ~10x faster (:func:`boomplan.metrics.evaluate` reads both
-    for every plan; a sweep evaluates each of its plans).
+    compare them to the bit), in ~0.5 ms for a 100-step plan of the paper's boom against
+    ~1.2 ms for the two Pinocchio calls per row from Python (2026-12-17):
+    :func:`boomplan.metrics.evaluate` reads both for every plan, and a sweep evaluates
+    each of its plans.
 
     ``q``, ``velocity`` and ``acceleration`` are finite (K, nq) arrays, rad, rad/s, rad/s²,
     which the caller has made. None where the kernel does not apply: no compiled
