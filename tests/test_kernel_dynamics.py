@@ -89,3 +89,30 @@ def test_rows_of_different_shapes_are_refused(boom):
     with pytest.raises(ValueError, match=r"\(K, nq\)"):
         narrow = [np.ascontiguousarray(x[:, :5]) for x in (q, v, a)]
         kernel_module._native.dynamics_rows(model, *narrow)
+
+
+@pytest.mark.parametrize("setting", ["0", "1"])
+def test_a_plan_with_a_non_finite_row_is_refused_with_the_kernel_as_without(
+    boom, monkeypatch, setting
+):
+    """A PlanResult is not checked when made (dataclasses.replace, a user's own): evaluate's
+    CRBA and RNEA refuse a NaN pose (InvalidInputError naming q), whichever runs them; the
+    kernel's rows must not turn it into NaN figures."""
+    result = boomplan.plan(boom, CASES[1].start(boom), CASES[1].path(boom))
+    q = result.q.copy()
+    q[3, 2] = np.nan
+    monkeypatch.setenv(kernel_module.KERNEL_ENV, setting)
+    with (
+        np.errstate(invalid="ignore"),
+        pytest.raises(boomplan.InvalidInputError, match="q must be finite"),
+    ):
+        boomplan.evaluate(dataclasses.replace(result, q=q))
+
+
+def test_the_kernels_dynamics_refuse_what_the_python_rows_refuse(boom):
+    q, v, a = _states(boom, 4, seed=7)
+    with pytest.raises(boomplan.InvalidInputError, match=r"shape \(K, 7\)"):
+        kernel_module.kernel_dynamics(boom, q[0], v[0], a[0])
+    v[2, 1] = np.inf
+    with pytest.raises(boomplan.InvalidInputError, match="velocity must be finite"):
+        kernel_module.kernel_dynamics(boom, q, v, a)

@@ -203,8 +203,9 @@ def kernel_dynamics(
     :func:`boomplan.metrics.evaluate` reads both for every plan, and a sweep evaluates
     each of its plans.
 
-    ``q``, ``velocity`` and ``acceleration`` are finite (K, nq) arrays, rad, rad/s, rad/s²,
-    which the caller has made. None where the kernel does not apply: no compiled
+    ``q``, ``velocity`` and ``acceleration`` are (K, nq) arrays, rad, rad/s, rad/s², checked
+    as those methods check them (InvalidInputError for a non-finite entry or a wrong shape:
+    the compiled rows would give NaN for NaN). None where the kernel does not apply: no compiled
     extension (or an older one), ``BOOMPLAN_KERNEL`` off, joints other than revolute, or
     a model whose gravity is not Pinocchio's default that the kernel's models keep.
     """
@@ -218,12 +219,9 @@ def kernel_dynamics(
         or np.any(gravity.angular)
     ):
         return None
-    return _native.dynamics_rows(  # type: ignore[no-any-return]
-        model,
-        np.ascontiguousarray(q, dtype=float),
-        np.ascontiguousarray(velocity, dtype=float),
-        np.ascontiguousarray(acceleration, dtype=float),
-    )
+    # Finite float copies of one (K, nq) shape, C-contiguous, or the Python rows' error.
+    rows = boom._state_rows(("q", q), ("velocity", velocity), ("acceleration", acceleration))
+    return _native.dynamics_rows(model, *rows)  # type: ignore[no-any-return]
 
 
 def new_kernel(boom: BoomModel) -> Any:
