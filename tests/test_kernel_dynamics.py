@@ -81,6 +81,37 @@ def test_a_boom_under_another_gravity_is_not_given_the_kernels(boom, q_paper):
     assert work < 0.5 * on_earth
 
 
+def _other_boom(boom: boomplan.BoomModel, which: str) -> boomplan.BoomModel:
+    """Booms whose models hold what the bundled ones leave at zero or aligned: rotor
+    armature (a diagonal term of CRBA and RNEA), boom axes off x/y/z (RevoluteUnaligned),
+    a locked joint (buildReducedModel merges its body into its parent's inertia)."""
+    if which == "armature":
+        model = pin.Model(boom.pinocchio_model)
+        model.armature[:] = np.linspace(5.0, 400.0, model.nv)
+        return boomplan.BoomModel.from_pinocchio(model, tip=boom.tip_frame)
+    if which == "locked":
+        return boomplan.load_boom_xml(boom.urdf_text, locked_joints={"boom3": 0.4})
+    assert boom.urdf_text is not None and boom.urdf_text.count('<axis xyz="0 -1 0"/>') >= 3
+    tilted = boom.urdf_text.replace('<axis xyz="0 -1 0"/>', '<axis xyz="0.28 -0.96 0"/>')
+    return boomplan.load_boom_xml(tilted)
+
+
+@pytest.mark.parametrize("which", ["armature", "locked", "unaligned"])
+def test_the_rows_are_pinocchios_on_a_model_with_more_in_it(boom, which):
+    other = _other_boom(boom, which)
+    model = other.pinocchio_model
+    if which == "armature":
+        assert np.all(model.armature > 0)
+    elif which == "locked":
+        assert other.nq == boom.nq - 1
+    else:
+        assert "JointModelRevoluteUnaligned" in {j.shortname() for j in model.joints}
+    q, v, a = _states(other, 30, seed=13)
+    diagonals, torques = kernel_module.kernel_dynamics(other, q, v, a)
+    assert np.array_equal(diagonals, other.mass_matrix_diagonals(q))
+    assert np.array_equal(torques, other.joint_torques_many(q, v, a))
+
+
 def test_rows_of_different_shapes_are_refused(boom):
     q, v, a = _states(boom, 4, seed=5)
     model = kernel_module.kernel_model(boom)
