@@ -16,6 +16,8 @@ import subprocess
 import sys
 import time
 
+import pytest
+
 import boomplan
 
 
@@ -127,7 +129,11 @@ def test_ctrl_c_while_the_command_reads_its_arguments_is_one_line_and_exit_130(m
         raise KeyboardInterrupt
 
     monkeypatch.setattr(commands, "build_parser", ctrl_c)
-    assert commands.main(["info"]) == 130
+    try:
+        code = commands.main(["info"])
+    except KeyboardInterrupt:  # escaping, it would stop pytest's whole run, not fail this test
+        pytest.fail("a Ctrl-C while building the parser escaped boomplan.cli.commands.main")
+    assert code == 130
     assert capsys.readouterr().err == "boomplan: interrupted\n"
 
 
