@@ -113,6 +113,46 @@ sys.exit(main(["info"]))
 """
 
 
+#: A real Ctrl-C that a C extension's import turns into an ImportError, the
+#: KeyboardInterrupt lost (NumPy's ``PyCapsule_Import`` of ``datetime`` did so in a CI
+#: run of the test below that sends SIGINT): the finder signals its own process as
+#: ``import pinocchio`` starts and raises ImportError in the interrupt's place.
+_CTRL_C_TURNED_IMPORT_ERROR = """
+import os, signal, sys, time
+
+class CtrlCSwallowed:
+    def find_spec(self, name, path=None, target=None):
+        if name != "pinocchio":
+            return None
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(5)
+        except KeyboardInterrupt:
+            raise ImportError('could not import module "datetime"') from None
+        return None
+
+sys.argv[0] = sys.argv[1]
+sys.meta_path.insert(0, CtrlCSwallowed())
+from boomplan.cli import main
+sys.exit(main(["info"]))
+"""
+
+
+def test_ctrl_c_that_an_import_turns_into_an_import_error_is_still_one_line_and_exit_130():
+    run = _run(
+        _CTRL_C_TURNED_IMPORT_ERROR, os.path.join(os.path.dirname(sys.executable), "boomplan")
+    )
+    assert run.returncode == 130, run.stderr
+    assert run.stderr == "boomplan: interrupted\n"
+
+
+def test_an_import_error_after_a_ctrl_c_in_a_program_is_its_own():
+    """Only the command's process reads a Ctrl-C into an import failure."""
+    run = _run(_CTRL_C_TURNED_IMPORT_ERROR, "survey.py")
+    assert run.returncode == 1
+    assert 'ImportError: could not import module "datetime"' in run.stderr
+
+
 def test_ctrl_c_while_the_command_starts_is_one_line_and_exit_130():
     run = _run(_CTRL_C_IN_IMPORT, os.path.join(os.path.dirname(sys.executable), "boomplan"))
     assert run.returncode == 130

@@ -18,6 +18,7 @@ it (matplotlib, the ``boomplan[plots]`` extra, imported only when drawing).
 """
 
 import os as _os
+import signal as _signal
 import sys as _sys
 
 
@@ -35,12 +36,40 @@ def _the_command_is_starting() -> bool:
     )
 
 
+class _CtrlCWatch:
+    """In the command's own process, while the package imports: a Ctrl-C, noted. One
+    that lands inside a C extension's import can come out as an ImportError, the
+    KeyboardInterrupt lost (NumPy's ``PyCapsule_Import`` of ``datetime``, seen in CI)."""
+
+    seen = False
+
+    @classmethod
+    def note(cls, signum: int, frame: object) -> None:
+        cls.seen = True
+        raise KeyboardInterrupt
+
+    @classmethod
+    def start(cls) -> bool:
+        """Watch, where Python's own handler would raise the KeyboardInterrupt (not where
+        Ctrl-C is ignored, nor outside the main thread); True if watching."""
+        if not _the_command_is_starting():
+            return False
+        if _signal.getsignal(_signal.SIGINT) is not _signal.default_int_handler:
+            return False
+        try:
+            _signal.signal(_signal.SIGINT, cls.note)
+        except ValueError:  # not the main thread
+            return False
+        return True
+
+
 # Everything at once, in the importing thread: the modules import one another, and
 # threads that first imported parts of them at once, each on its own, met Python's
 # import deadlock detection (partially initialised modules, NumPy's among them, and
 # crashes). The ~1 s this takes (Pinocchio, the compiled kernels, scipy) is the
 # command's start-up too: a Ctrl-C then ends it with its one-line message, not a
 # traceback; a library's caller gets its KeyboardInterrupt as usual.
+_watching = _CtrlCWatch.start()
 try:
     from boomplan.control import ControlStatus, ControlStep, TipController, TipSpeedCap
     from boomplan.errors import (
@@ -76,11 +105,16 @@ try:
     from boomplan.timing.trajectory import TimedTrajectory
     from boomplan.views import animate, plot_plan
     from boomplan.views.meshcat import export_html, view
-except KeyboardInterrupt:
-    if not _the_command_is_starting():
+except BaseException as _error:
+    if not (
+        _the_command_is_starting() and (isinstance(_error, KeyboardInterrupt) or _CtrlCWatch.seen)
+    ):
         raise
     print("boomplan: interrupted", file=_sys.stderr)
     raise SystemExit(130) from None  # boomplan.cli.EXIT_INTERRUPTED
+finally:
+    if _watching:
+        _signal.signal(_signal.SIGINT, _signal.default_int_handler)
 
 __version__ = "0.1.0"
 
