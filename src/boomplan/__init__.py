@@ -52,8 +52,6 @@ class _CtrlCWatch:
     def start(cls) -> bool:
         """Watch, where Python's own handler would raise the KeyboardInterrupt (not where
         Ctrl-C is ignored, nor outside the main thread); True if watching."""
-        if not _the_command_is_starting():
-            return False
         if _signal.getsignal(_signal.SIGINT) is not _signal.default_int_handler:
             return False
         try:
@@ -69,7 +67,8 @@ class _CtrlCWatch:
 # crashes). The ~1 s this takes (Pinocchio, the compiled kernels, scipy) is the
 # command's start-up too: a Ctrl-C then ends it with its one-line message, not a
 # traceback; a library's caller gets its KeyboardInterrupt as usual.
-_watching = _CtrlCWatch.start()
+_command = _the_command_is_starting()
+_watching = _command and _CtrlCWatch.start()
 try:
     from boomplan.control import ControlStatus, ControlStep, TipController, TipSpeedCap
     from boomplan.errors import (
@@ -106,9 +105,7 @@ try:
     from boomplan.views import animate, plot_plan
     from boomplan.views.meshcat import export_html, view
 except BaseException as _error:
-    if not (
-        _the_command_is_starting() and (isinstance(_error, KeyboardInterrupt) or _CtrlCWatch.seen)
-    ):
+    if not (_command and (isinstance(_error, KeyboardInterrupt) or _CtrlCWatch.seen)):
         raise
     print("boomplan: interrupted", file=_sys.stderr)
     raise SystemExit(130) from None  # boomplan.cli.EXIT_INTERRUPTED
