@@ -45,6 +45,7 @@ import importlib.util
 import io
 import itertools
 import os
+import pickle
 import pstats
 import statistics
 import sys
@@ -59,6 +60,7 @@ from common import load_now, run_settings_table, utc_now
 import boomplan
 from boomplan.io import atomic_write_text
 from boomplan.paper.cases import CASES
+from boomplan.planning.batch import chunk_sizes
 from boomplan.planning.kernel import KERNEL_ENV, kernel_available
 from boomplan.planning.kernel_run import RUNS_ENV
 from boomplan.solvers.persistent import DAQPBackend
@@ -276,6 +278,33 @@ def _worker_paper_boom() -> boomplan.BoomModel:
 _WORKER_BOOM: boomplan.BoomModel | None = None
 
 
+def cpu_units(count: int, seconds: float, result_bytes: int) -> list[bytes]:
+    """``count`` units of CPU work of ``seconds`` each (process CPU time, so that a unit
+    preempted by another process still does its whole work), each returning
+    ``result_bytes`` bytes: a plan's cost and size without its memory traffic, for the
+    executor floor (:func:`throughput`)."""
+    out = []
+    for _ in range(count):
+        started = time.process_time()
+        while time.process_time() - started < seconds:
+            pass
+        out.append(bytes(result_bytes))
+    return out
+
+
+def plan_serially(boom: boomplan.BoomModel, starts: list, paths: list) -> list:
+    """``plan`` of each start and path, one after the other."""
+    return [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)]
+
+
+def plan_bytes(boom: boomplan.BoomModel, q0: np.ndarray, path) -> int:
+    """Bytes of one plan as it travels back from a worker (pickled, without the boom
+    and the path, which the caller puts back)."""
+    result = boomplan.plan(boom, q0, path)
+    result.boom = result.path = None
+    return len(pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL))
+
+
 def batch_runs(
     pool: cf.ProcessPoolExecutor,
     plain: cf.ProcessPoolExecutor,
@@ -283,6 +312,8 @@ def batch_runs(
     starts: list,
     paths: list,
     side: int,
+    unit_seconds: float,
+    unit_bytes: int,
 ) -> dict:
     """The timed runs of one batch, each returning its time, s: serial plans in this
     process (after an untimed serial quarter, so that they never follow a pooled batch:
@@ -291,7 +322,17 @@ def batch_runs(
     ``ProcessPoolExecutor`` and with no executor (the default: the caller plans beside
     a pool of one worker it starts and shuts down), and the two parts of the ceiling,
     inside the workers: one worker planning the batch alone, and both planning it at
-    once (the slower of the two)."""
+    once (the slower of the two); and the executor floor: CPU-only units of
+    ``unit_seconds`` returning ``unit_bytes`` each, one per plan, serially in this process
+    and on the plain pool in plan_many's chunks."""
+    n = len(paths)
+    chunks = chunk_sizes(n, 2)
+
+    def units_on(executor: cf.Executor) -> float:
+        started = time.perf_counter()
+        futures = [executor.submit(cpu_units, k, unit_seconds, unit_bytes) for k in chunks]
+        [future.result() for future in futures]
+        return time.perf_counter() - started
 
     def serial() -> float:
         [boomplan.plan(boom, q, p) for q, p in zip(starts[::4], paths[::4], strict=True)]
@@ -310,6 +351,8 @@ def batch_runs(
         "cold": lambda: timed(boomplan.plan_many, boom, starts, paths, progress=False),
         "alone": lambda: pool.submit(plan_batch_alone, side).result(),
         "both": lambda: max(pool.map(plan_batch_alone, [side, side])),
+        "units serial": lambda: timed(cpu_units, n, unit_seconds, unit_bytes),
+        "units pooled": lambda: units_on(plain),
     }
 
 
@@ -324,16 +367,26 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
     contention of the two cores alone. On the development VM (2 vCPUs) it measured
     1.4–1.8× in different runs, not 2×: two busy processes each run slower than one
     alone (a pure-Python loop shows the same). plan_many's ratio is quoted beside it,
-    with its share of it. The kinds of run alternate within each round, and their order
-    reverses between rounds, so that the machine's drift weighs on all alike; the
-    medians are quoted."""
+    with its share of it.
+
+    The executor floor: what a ``ProcessPoolExecutor(2)`` itself costs at this batch's
+    grain, with no planner in it: one unit of pure CPU work per plan, as long as a serial
+    plan's median and returning as many bytes as a pickled plan, handed out in
+    plan_many's chunks (:func:`boomplan.planning.batch.chunk_sizes`). Its ratio is the
+    most any batch of these plans on CPython's process pool gives here without the
+    plans' own memory traffic (which the ceiling has, and the floor has not).
+
+    The kinds of run alternate within each round, and their order reverses between
+    rounds, so that the machine's drift weighs on all alike; the medians are quoted."""
     boom = boomplan.paper_boom()
     rows = [
         "| batch | plans | serial, s | warm pool, s | throughput | plain pool, s | "
         "throughput | default: the caller + 1 worker (incl. start-up), s | throughput | "
         "ceiling: 2 × alone / "
-        "both (in the workers) | warm pool / ceiling |",
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "both (in the workers) | warm pool / ceiling | executor floor: CPU-only units in the "
+        "same chunks | warm pool / floor |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | "
+        "---: |",
     ]
     found = []
     with boomplan.process_pool(2) as pool, cf.ProcessPoolExecutor(2) as plain:
@@ -341,7 +394,9 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
             starts, paths = sweep_batch(boom, side)
             if not all(boomplan.plan(boom, q, p).ok for q, p in zip(starts, paths, strict=True)):
                 raise SystemExit(f"speed.py: the {side}×{side} sweep batch has a failed plan")
-            runs = batch_runs(pool, plain, boom, starts, paths, side)
+            unit_seconds = timed(plan_serially, boom, starts, paths) / len(paths)
+            unit_bytes = plan_bytes(boom, starts[0], paths[0])
+            runs = batch_runs(pool, plain, boom, starts, paths, side, unit_seconds, unit_bytes)
             runs["warm"]()  # the pools' workers build the boom
             runs["plain"]()
             runs["both"]()
@@ -350,22 +405,24 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
                 order = list(runs) if r % 2 == 0 else list(reversed(runs))
                 for kind in order:
                     times[kind].append(runs[kind]())
-            s, w, p, c, alone, both = (statistics.median(times[k]) for k in runs)
-            ceiling = 2 * alone / both
+            s, w, p, c, alone, both, units, pooled = (statistics.median(times[k]) for k in runs)
+            ceiling, floor = 2 * alone / both, units / pooled
             rows.append(
                 f"| {side}×{side} starts × 4 moves | {len(paths)} | {s:.3f} | {w:.3f} | "
                 f"{s / w:.2f}× | {p:.3f} | {s / p:.2f}× | {c:.3f} | {s / c:.2f}× | "
-                f"{ceiling:.2f}× | {(s / w) / ceiling:.0%} |"
+                f"{ceiling:.2f}× | {(s / w) / ceiling:.0%} | {floor:.2f}× | "
+                f"{(s / w) / floor:.0%} |"
             )
-            found.append((len(paths), s / w, ceiling))
+            found.append((len(paths), s / w, ceiling, floor))
     verdict = ""
-    for n, ratio, ceiling in found:
+    for n, ratio, ceiling, floor in found:
         if n == THROUGHPUT_HEADLINE_PLANS:
             verdict = (
                 f"\n\nplan_many on 2 processes, {n} plans (a 4×4 sweep): {ratio:.2f}× serial "
                 f"throughput (target ≥ 1.6×: {'met' if ratio >= 1.6 else 'MISSED'}); "
                 f"two independent processes on this machine reach {ceiling:.2f}× on the "
-                "same work"
+                f"same work, and CPython's process pool {floor:.2f}× on CPU-only units of "
+                "the plans' length, size and chunks"
             )
     return (
         f"## {THROUGHPUT_SECTION}\n\nMedians of {max(1, rounds)} rounds, s per batch.\n\n"
