@@ -326,6 +326,16 @@ def block_speed_profile() -> str:
     return text or "No profile in this run (--no-profile)."
 
 
+def block_throughput_parts() -> str:
+    """Where plan_many's throughput goes: the header, the runs and their shares,
+    verbatim from throughput_parts.md."""
+    path = RESULTS / "throughput_parts.md"
+    return (
+        f"{_run_header(path)}; {setting(path, 'batch')}; rounds: {setting(path, 'rounds')}."
+        f"\n\n{sections(path)['Runs'].strip()}"
+    )
+
+
 # ----------------------------------------------------------------------------- timing
 def timing_md() -> Path:
     return RESULTS / "timing.md"
@@ -460,6 +470,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "speed-table": block_speed_table,
     "speed-throughput": block_speed_throughput,
     "speed-profile": block_speed_profile,
+    "throughput-parts": block_throughput_parts,
     "timing-summary": block_timing_summary,
     "timing-jerk": block_timing_jerk,
     "obstacles-cost": block_obstacles_cost,

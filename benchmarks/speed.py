@@ -365,7 +365,7 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
     task traffic, no results to send), against one worker planning it alone:
     2 × alone / both is the most two processes give over one on this machine, the
     contention of the two cores alone. On the development VM (2 vCPUs) it measured
-    1.4–1.8× in different runs, not 2×: two busy processes each run slower than one
+    1.4–2.1× in different runs, not 2×: two busy processes each run slower than one
     alone (a pure-Python loop shows the same). plan_many's ratio is quoted beside it,
     with its share of it.
 
@@ -413,16 +413,20 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
                 f"{ceiling:.2f}× | {(s / w) / ceiling:.0%} | {floor:.2f}× | "
                 f"{(s / w) / floor:.0%} |"
             )
-            found.append((len(paths), s / w, ceiling, floor))
+            paired = [a / b for a, b in zip(times["serial"], times["warm"], strict=True)]
+            found.append((len(paths), s / w, ceiling, floor, paired))
     verdict = ""
-    for n, ratio, ceiling, floor in found:
+    for n, ratio, ceiling, floor, paired in found:
         if n == THROUGHPUT_HEADLINE_PLANS:
             verdict = (
                 f"\n\nplan_many on 2 processes, {n} plans (a 4×4 sweep): {ratio:.2f}× serial "
                 f"throughput (target ≥ 1.6×: {'met' if ratio >= 1.6 else 'MISSED'}); "
                 f"two independent processes on this machine reach {ceiling:.2f}× on the "
                 f"same work, and CPython's process pool {floor:.2f}× on CPU-only units of "
-                "the plans' length, size and chunks"
+                "the plans' length, size and chunks. Round by round (the serial and the "
+                "warm-pool batch run one right after the other in every round) the ratio "
+                f"was {statistics.median(paired):.2f}× at the median, "
+                f"{min(paired):.2f}–{max(paired):.2f}× over the {len(paired)} rounds"
             )
     return (
         f"## {THROUGHPUT_SECTION}\n\nMedians of {max(1, rounds)} rounds, s per batch.\n\n"

@@ -108,3 +108,17 @@ def test_timing_benchmark_runs(capsys):
         sys.path.remove(str(BENCHMARKS))
     out = capsys.readouterr().out
     assert "cost per 100-waypoint plan" in out and "duration / plain TOPP-RA's" in out
+
+
+def test_throughput_parts_times_each_part(tmp_path):
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        parts = importlib.import_module("throughput_parts")
+        out = tmp_path / "parts.md"
+        assert parts.main(["--rounds", "1", "--output", str(out)]) == 0
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    text = out.read_text()
+    for run in ("| serial |", "| plan_many |", "| plans + results |", "| plans only |"):
+        assert run in text
+    assert "the results' trip" in text

@@ -1,0 +1,61 @@
+"""How steady this machine's cores are: a fixed pure-Python loop's rate, quarter second by
+quarter second, in one process and in two at once.
+
+Throughput ratios (benchmarks/speed.py's plan_many against serial plans) divide times
+taken at different moments; they mean something only if a core does the same work in
+the same time from one second to the next. This prints, for 1 and then 2 processes
+spinning the same loop for ``--seconds``, each process's rate per 0.25 s (millions of
+loop iterations) and the spread: fastest / slowest quarter. On a dedicated core the
+spread stays near 1; on a shared virtual machine it shows how far the machine alone
+moves any timing.
+
+    python benchmarks/machine_steadiness.py [--seconds 8]
+
+It prints only (the figures describe the moment of the run, not boomplan).
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+import statistics
+import sys
+import time
+from collections.abc import Sequence
+
+#: Length of one sample, s.
+QUARTER = 0.25
+
+
+def spin_rates(seconds: float) -> list[float]:
+    """A fixed loop's iterations per :data:`QUARTER` s, millions, for ``seconds``."""
+    rates = []
+    end = time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        started, count = time.perf_counter(), 0
+        while time.perf_counter() - started < QUARTER:
+            for _ in range(1000):
+                count += 1
+        rates.append(count / 1e6)
+    return rates
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=8.0, help="spin time per run, s")
+    args = parser.parse_args(argv)
+    for processes in (1, 2):
+        with multiprocessing.get_context().Pool(processes) as pool:
+            runs = pool.map(spin_rates, [args.seconds] * processes)
+        for k, rates in enumerate(runs, 1):
+            print(
+                f"{processes} process(es), #{k}: median {statistics.median(rates):.2f} M per "
+                f"{QUARTER} s, slowest {min(rates):.2f}, fastest {max(rates):.2f} "
+                f"(spread {max(rates) / min(rates):.2f}×)"
+            )
+            print("   " + " ".join(f"{rate:.2f}" for rate in rates))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
