@@ -9,9 +9,10 @@ loop iterations) and the spread: fastest / slowest quarter. On a dedicated core 
 spread stays near 1; on a shared virtual machine it shows how far the machine alone
 moves any timing.
 
-    python benchmarks/machine_steadiness.py [--seconds 8]
+    python benchmarks/machine_steadiness.py [--seconds 8] [--output F]
 
-It prints only (the figures describe the moment of the run, not boomplan).
+It writes ``benchmarks/results/machine_steadiness.md`` (``--output``; '' for none):
+the figures describe the machine at the moment of the run, not boomplan.
 """
 
 from __future__ import annotations
@@ -22,6 +23,11 @@ import statistics
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
+
+from common import RESULTS, command_line, load_now, run_settings_table, utc_now
+
+from boomplan.io import atomic_write_text
 
 #: Length of one sample, s.
 QUARTER = 0.25
@@ -43,17 +49,51 @@ def spin_rates(seconds: float) -> list[float]:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=8.0, help="spin time per run, s")
+    parser.add_argument(
+        "--output",
+        default=str(RESULTS / "machine_steadiness.md"),
+        help="results file ('' for none)",
+    )
     args = parser.parse_args(argv)
+    started, load_before = utc_now(), load_now()
+    rows = [
+        "| processes | process | median, M per 0.25 s | slowest | fastest | fastest / slowest |",
+        "| ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    samples = []
     for processes in (1, 2):
         with multiprocessing.get_context().Pool(processes) as pool:
             runs = pool.map(spin_rates, [args.seconds] * processes)
         for k, rates in enumerate(runs, 1):
-            print(
-                f"{processes} process(es), #{k}: median {statistics.median(rates):.2f} M per "
-                f"{QUARTER} s, slowest {min(rates):.2f}, fastest {max(rates):.2f} "
-                f"(spread {max(rates) / min(rates):.2f}×)"
+            rows.append(
+                f"| {processes} | {k} | {statistics.median(rates):.2f} | {min(rates):.2f} | "
+                f"{max(rates):.2f} | {max(rates) / min(rates):.2f}× |"
             )
-            print("   " + " ".join(f"{rate:.2f}" for rate in rates))
+            samples.append(
+                f"- {processes} process(es), #{k}: " + " ".join(f"{r:.2f}" for r in rates)
+            )
+    settings = run_settings_table(
+        started,
+        load_before,
+        [
+            ("spin per run", f"{args.seconds:g} s, sampled every {QUARTER} s"),
+            ("command", f"`{command_line('machine_steadiness', argv)}`"),
+        ],
+    )
+    text = (
+        "# How steady the machine's cores are (benchmarks/machine_steadiness.py)\n\n"
+        "Written by benchmarks/machine_steadiness.py; do not edit.\n\n"
+        + settings
+        + "\n\n## Rates\n\n"
+        + "\n".join(rows)
+        + "\n\n## Samples, M per 0.25 s\n\n"
+        + "\n".join(samples)
+        + "\n"
+    )
+    print(text)
+    if args.output:
+        atomic_write_text(Path(args.output), text)
+        print(f"wrote {args.output}")
     return 0
 
 

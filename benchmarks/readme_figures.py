@@ -336,6 +336,21 @@ def block_throughput_parts() -> str:
     )
 
 
+def block_machine_steadiness() -> str:
+    """The spread of a fixed loop's rate, from machine_steadiness.md."""
+    path = RESULTS / "machine_steadiness.md"
+    found = rows(tables(sections(path)["Rates"])[0])
+    spreads = [number(row["fastest / slowest"]) for row in found]
+    slowest = min(number(row["slowest"]) for row in found)
+    fastest = max(number(row["fastest"]) for row in found)
+    return (
+        f"{_run_header(path)}: the loop's fastest quarter second was "
+        f"{min(spreads):.2f}–{max(spreads):.2f}× its slowest in each of the "
+        f"{len(found)} processes ({slowest:.2f}–{fastest:.2f} M iterations per 0.25 s), "
+        "with one process spinning and with two."
+    )
+
+
 # ----------------------------------------------------------------------------- timing
 def timing_md() -> Path:
     return RESULTS / "timing.md"
@@ -471,6 +486,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "speed-throughput": block_speed_throughput,
     "speed-profile": block_speed_profile,
     "throughput-parts": block_throughput_parts,
+    "machine-steadiness": block_machine_steadiness,
     "timing-summary": block_timing_summary,
     "timing-jerk": block_timing_jerk,
     "obstacles-cost": block_obstacles_cost,

@@ -122,3 +122,15 @@ def test_throughput_parts_times_each_part(tmp_path):
     for run in ("| serial |", "| plan_many |", "| plans + results |", "| plans only |"):
         assert run in text
     assert "the results' trip" in text
+
+
+def test_machine_steadiness_writes_its_rates(tmp_path):
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        steadiness = importlib.import_module("machine_steadiness")
+        out = tmp_path / "steadiness.md"
+        assert steadiness.main(["--seconds", "0.5", "--output", str(out)]) == 0
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    rates = out.read_text().split("## Rates", 1)[1]
+    assert rates.count("\n| 1 |") == 1 and rates.count("\n| 2 |") == 2  # 1 process, then 2
