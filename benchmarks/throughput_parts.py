@@ -20,10 +20,12 @@ chunks (:func:`boomplan.planning.batch.chunk_sizes`), it times:
 Between "plans only" and plan_many lie the arguments' trip, the results' trip
 (pickling in the worker, the pipe, unpickling in the caller) and plan_many's own work
 (its checks in the caller, its chunks, the booms its tasks carry, putting boom and path
-back). The kinds of run
-rotate within each round (each follows each other kind in turn: one run straight after
-the serial one was up to ~10 % slower here), and the medians are quoted, with each
-kind's throughput against serial.
+back). The order of the kinds changes from round to round in a Williams design
+(:func:`balanced_orders`): over each cycle of rounds every kind runs straight after
+every other kind equally often (once, for the six kinds here) and takes each position in
+the round once, so that no kind always follows the same one (one run straight after the
+serial one was up to ~10 % slower here). The medians are quoted, with each kind's
+throughput against serial.
 
     python benchmarks/throughput_parts.py [--rounds 30] [--output F]
 
@@ -100,6 +102,23 @@ def plans_and_arguments(starts: Sequence, paths: Sequence) -> int:
     return len(paths)
 
 
+def balanced_orders(n: int) -> list[list[int]]:
+    """Orders of ``n`` kinds for successive rounds (a Williams design): each row a
+    permutation of ``range(n)``; over all rows each kind is in each position equally
+    often and straight after each other kind equally often (n rows for an even n, 2n
+    for an odd one). A plain rotation keeps the cyclic order: a kind then follows the
+    same kind in all rounds but one of n."""
+    base, low, high = [0], 1, n - 1
+    while len(base) < n:  # 0, 1, n-1, 2, n-2, ...: all differences distinct mod n
+        base.append(low)
+        low += 1
+        if len(base) < n:
+            base.append(high)
+            high -= 1
+    rows = [[(k + shift) % n for k in base] for shift in range(n)]
+    return rows if n % 2 == 0 else rows + [row[::-1] for row in rows]
+
+
 def runs(pool, boom, starts: list, paths: list) -> dict[str, Callable[[], float]]:
     """Each kind of run, returning its wall time, s."""
     chunks, first = [], 0
@@ -157,10 +176,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             run()
         names = list(kinds)
         times: dict[str, list[float]] = {name: [] for name in names}
+        orders = balanced_orders(len(names))
         for r in range(max(1, args.rounds)):
-            shift = r % len(names)
-            for name in names[shift:] + names[:shift]:
-                times[name].append(kinds[name]())
+            for k in orders[r % len(orders)]:
+                times[names[k]].append(kinds[names[k]]())
     medians = {name: statistics.median(values) for name, values in times.items()}
     serial = medians["serial"]
     rows = [
@@ -189,7 +208,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         [
             ("batch", f"{len(paths)} plans ({SIDE}×{SIDE} starts × 4 moves), "
                       f"{len(chunk_sizes(len(paths), 2))} chunks"),
-            ("rounds", f"{args.rounds} (kinds rotate within each round)"),
+            ("rounds", f"{args.rounds} (kinds in a balanced order, changing each round)"),
             ("command", f"`{command_line('throughput_parts', argv)}`"),
         ],
     )  # fmt: skip

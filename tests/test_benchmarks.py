@@ -7,6 +7,7 @@ never asserted here.
 from __future__ import annotations
 
 import importlib
+import itertools
 import sys
 from pathlib import Path
 
@@ -134,3 +135,22 @@ def test_machine_steadiness_writes_its_rates(tmp_path):
         sys.path.remove(str(BENCHMARKS))
     rates = out.read_text().split("## Rates", 1)[1]
     assert rates.count("\n| 1 |") == 1 and rates.count("\n| 2 |") == 2  # 1 process, then 2
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 5, 6, 7])
+def test_throughput_parts_orders_balance_what_precedes_each_kind(n):
+    # Counted here, not taken from the design's construction: every row a permutation,
+    # each kind in each position and straight after each other kind equally often.
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        orders = importlib.import_module("throughput_parts").balanced_orders(n)
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    assert all(sorted(row) == list(range(n)) for row in orders)
+    positions = {(k, row.index(k)) for row in orders for k in row}
+    assert len(positions) == n * n
+    follows: dict[tuple[int, int], int] = {}
+    for row in orders:
+        for before, after in itertools.pairwise(row):
+            follows[before, after] = follows.get((before, after), 0) + 1
+    assert len(follows) == n * (n - 1) and len(set(follows.values())) == 1
