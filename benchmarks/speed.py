@@ -281,8 +281,11 @@ _WORKER_BOOM: boomplan.BoomModel | None = None
 def cpu_units(count: int, seconds: float, result_bytes: int) -> list[bytes]:
     """``count`` units of CPU work of ``seconds`` each (process CPU time, so that a unit
     preempted by another process still does its whole work), each returning
-    ``result_bytes`` bytes: a plan's cost and size without its memory traffic, for the
-    executor floor (:func:`throughput`)."""
+    ``result_bytes`` bytes: a plan's CPU time and pickled size, for the executor floor
+    (:func:`throughput`), without a plan's memory traffic or the work of pickling and
+    unpickling its objects (zero bytes copy in one go). A fixed CPU time, not a fixed
+    amount of work: a core that runs slower while the other is busy does not lengthen
+    it, as it lengthens a plan."""
     out = []
     for _ in range(count):
         started = time.process_time()
@@ -295,6 +298,14 @@ def cpu_units(count: int, seconds: float, result_bytes: int) -> list[bytes]:
 def plan_serially(boom: boomplan.BoomModel, starts: list, paths: list) -> list:
     """``plan`` of each start and path, one after the other."""
     return [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)]
+
+
+def cpu_timed(fn, *args) -> float:
+    """This process's CPU time of ``fn(*args)``, s (the measure :func:`cpu_units` spins
+    on: wall time would count the moments another job held the core)."""
+    started = time.process_time()
+    fn(*args)
+    return time.process_time() - started
 
 
 def plan_bytes(boom: boomplan.BoomModel, q0: np.ndarray, path) -> int:
@@ -370,11 +381,14 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
     with its share of it.
 
     The executor floor: what a ``ProcessPoolExecutor(2)`` itself costs at this batch's
-    grain, with no planner in it: one unit of pure CPU work per plan, as long as a serial
-    plan's median and returning as many bytes as a pickled plan, handed out in
-    plan_many's chunks (:func:`boomplan.planning.batch.chunk_sizes`). Its ratio is the
-    most any batch of these plans on CPython's process pool gives here without the
-    plans' own memory traffic (which the ceiling has, and the floor has not).
+    grain, with no planner in it: one unit of pure CPU work per plan, as long as a plan's
+    mean CPU time in one serial batch (:func:`cpu_timed`) and returning as many bytes as
+    a pickled plan, handed out in plan_many's chunks
+    (:func:`boomplan.planning.batch.chunk_sizes`). It leaves out what the ceiling has
+    (the plans' memory traffic, a core slowed while the other is busy: the units spin
+    on CPU time) and the (un)pickling of the plans' objects: its ratio is an upper
+    estimate (noise apart) of what a batch of these plans gains on CPython's process
+    pool here.
 
     The kinds of run alternate within each round, and their order reverses between
     rounds, so that the machine's drift weighs on all alike; the medians are quoted."""
@@ -394,7 +408,7 @@ def throughput(rounds: int, sides: tuple[int, ...] = THROUGHPUT_GRID_SIDES) -> s
             starts, paths = sweep_batch(boom, side)
             if not all(boomplan.plan(boom, q, p).ok for q, p in zip(starts, paths, strict=True)):
                 raise SystemExit(f"speed.py: the {side}×{side} sweep batch has a failed plan")
-            unit_seconds = timed(plan_serially, boom, starts, paths) / len(paths)
+            unit_seconds = cpu_timed(plan_serially, boom, starts, paths) / len(paths)
             unit_bytes = plan_bytes(boom, starts[0], paths[0])
             runs = batch_runs(pool, plain, boom, starts, paths, side, unit_seconds, unit_bytes)
             runs["warm"]()  # the pools' workers build the boom

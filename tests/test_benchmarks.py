@@ -9,6 +9,7 @@ from __future__ import annotations
 import importlib
 import itertools
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -154,3 +155,16 @@ def test_throughput_parts_orders_balance_what_precedes_each_kind(n):
         for before, after in itertools.pairwise(row):
             follows[before, after] = follows.get((before, after), 0) + 1
     assert len(follows) == n * (n - 1) and len(set(follows.values())) == 1
+
+
+def test_executor_floor_units_are_cpu_time_and_calibrated_in_cpu_time():
+    # The floor's units spin on this process's CPU time, so their length must be a
+    # plan's CPU time too: a sleep costs wall time, almost no CPU time.
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        speed = importlib.import_module("speed")
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    assert speed.cpu_timed(time.sleep, 0.05) < 0.02
+    assert speed.cpu_timed(speed.cpu_units, 2, 0.01, 5) >= 0.02
+    assert speed.cpu_units(2, 0.0, 5) == [bytes(5), bytes(5)]
