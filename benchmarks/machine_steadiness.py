@@ -6,8 +6,11 @@ taken at different moments; they mean something only if a core does the same wor
 the same time from one second to the next. This prints, for 1 and then 2 processes
 spinning the same loop for ``--seconds``, each process's rate per 0.25 s (millions of
 loop iterations) and the spread: fastest / slowest quarter. On a dedicated core the
-spread stays near 1; on a shared virtual machine it shows how far the machine alone
-moves any timing.
+spread stays near 1; on a shared virtual machine it shows how far the machine (its
+cores and the other jobs on it) moves any timing. Each quarter's CPU share (this
+process's CPU time / wall time) tells the two apart: a quarter slow at a full share ran
+on a slower core; one slow at a low share waited for a core another job held. The rate
+per CPU second, fastest / slowest, is the spread with the waiting taken out.
 
     python benchmarks/machine_steadiness.py [--seconds 8] [--output F]
 
@@ -33,17 +36,20 @@ from boomplan.io import atomic_write_text
 QUARTER = 0.25
 
 
-def spin_rates(seconds: float) -> list[float]:
-    """A fixed loop's iterations per :data:`QUARTER` s, millions, for ``seconds``."""
-    rates = []
+def spin_rates(seconds: float) -> list[tuple[float, float]]:
+    """A fixed loop's iterations per :data:`QUARTER` s, millions, for ``seconds``, each
+    with the quarter's CPU share (this process's CPU time / wall time)."""
+    samples = []
     end = time.perf_counter() + seconds
     while time.perf_counter() < end:
-        started, count = time.perf_counter(), 0
+        started, cpu, count = time.perf_counter(), time.process_time(), 0
         while time.perf_counter() - started < QUARTER:
             for _ in range(1000):
                 count += 1
-        rates.append(count / 1e6)
-    return rates
+        wall = time.perf_counter() - started
+        share = (time.process_time() - cpu) / wall
+        samples.append((count / 1e6 * QUARTER / wall, share))
+    return samples
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -57,20 +63,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     started, load_before = utc_now(), load_now()
     rows = [
-        "| processes | process | median, M per 0.25 s | slowest | fastest | fastest / slowest |",
-        "| ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| processes | process | median, M per 0.25 s | slowest | fastest | fastest / slowest "
+        "| CPU share: median | lowest | per CPU s: fastest / slowest |",
+        "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     samples = []
     for processes in (1, 2):
         with multiprocessing.get_context().Pool(processes) as pool:
             runs = pool.map(spin_rates, [args.seconds] * processes)
-        for k, rates in enumerate(runs, 1):
+        for k, run in enumerate(runs, 1):
+            rates, shares = [r for r, _ in run], [s for _, s in run]
+            per_cpu = [r / s for r, s in run if s > 0]
             rows.append(
                 f"| {processes} | {k} | {statistics.median(rates):.2f} | {min(rates):.2f} | "
-                f"{max(rates):.2f} | {max(rates) / min(rates):.2f}× |"
+                f"{max(rates):.2f} | {max(rates) / min(rates):.2f}× | "
+                f"{statistics.median(shares):.0%} | {min(shares):.0%} | "
+                f"{max(per_cpu) / min(per_cpu):.2f}× |"
             )
             samples.append(
                 f"- {processes} process(es), #{k}: " + " ".join(f"{r:.2f}" for r in rates)
+            )
+            samples.append(
+                f"- {processes} process(es), #{k}, CPU share: "
+                + " ".join(f"{s:.0%}" for s in shares)
             )
     settings = run_settings_table(
         started,

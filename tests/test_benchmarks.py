@@ -136,6 +136,7 @@ def test_machine_steadiness_writes_its_rates(tmp_path):
         sys.path.remove(str(BENCHMARKS))
     rates = out.read_text().split("## Rates", 1)[1]
     assert rates.count("\n| 1 |") == 1 and rates.count("\n| 2 |") == 2  # 1 process, then 2
+    assert "| CPU share: median |" in rates and "CPU share: " in rates.split("## Samples")[1]
 
 
 @pytest.mark.parametrize("n", [2, 3, 4, 5, 6, 7])
