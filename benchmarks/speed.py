@@ -50,6 +50,7 @@ import pstats
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 
@@ -300,7 +301,7 @@ def plan_serially(boom: boomplan.BoomModel, starts: list, paths: list) -> list:
     return [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)]
 
 
-def cpu_timed(fn, *args) -> float:
+def cpu_timed(fn: Callable[..., object], *args: object) -> float:
     """This process's CPU time of ``fn(*args)``, s (the measure :func:`cpu_units` spins
     on: wall time would count the moments another job held the core)."""
     started = time.process_time()

@@ -4,7 +4,9 @@ On the 64-plan sweep batch of benchmarks/speed.py (a 4 × 4 grid of starts × th
 paper's four 10 m moves), on one warm ``boomplan.process_pool(2)``, in plan_many's
 chunks (:func:`boomplan.planning.batch.chunk_sizes`), it times:
 
-* **serial**: the plans one after the other in this process;
+* **serial**: the plans one after the other in this process, after an untimed quarter
+  of them, as in speed.py (every other kind is pooled, and right after a pooled batch
+  the same plans ran ~8-25 % slower there, which would flatter every ratio below);
 * **plan_many**: ``boomplan.plan_many(..., executor=pool)``;
 * **plans + both trips**: each task carries its starts and paths, as plan_many's
   do, plans them and returns them as plan_many's workers do: plan_many's traffic
@@ -35,6 +37,7 @@ It writes ``benchmarks/results/throughput_parts.md`` (``--output``; '' for none)
 from __future__ import annotations
 
 import argparse
+import concurrent.futures as cf
 import statistics
 import sys
 import time
@@ -119,7 +122,9 @@ def balanced_orders(n: int) -> list[list[int]]:
     return rows if n % 2 == 0 else rows + [row[::-1] for row in rows]
 
 
-def runs(pool, boom, starts: list, paths: list) -> dict[str, Callable[[], float]]:
+def runs(
+    pool: cf.Executor, boom: boomplan.BoomModel, starts: list, paths: list
+) -> dict[str, Callable[[], float]]:
     """Each kind of run, returning its wall time, s."""
     chunks, first = [], 0
     for size in chunk_sizes(len(paths), 2):
@@ -135,10 +140,14 @@ def runs(pool, boom, starts: list, paths: list) -> dict[str, Callable[[], float]
         futures = [pool.submit(fn, *arguments) for arguments in argument_sets]
         [future.result() for future in futures]
 
-    return {
-        "serial": lambda: timed(
+    def serial() -> float:
+        [boomplan.plan(boom, q, p) for q, p in zip(starts[::4], paths[::4], strict=True)]
+        return timed(
             lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)]
-        ),
+        )
+
+    return {
+        "serial": serial,
         "plan_many": lambda: timed(
             lambda: boomplan.plan_many(boom, starts, paths, executor=pool, progress=False)
         ),
