@@ -337,17 +337,22 @@ def block_throughput_parts() -> str:
 
 
 def block_machine_steadiness() -> str:
-    """The spread of a fixed loop's rate, from machine_steadiness.md."""
+    """The spread of a fixed loop's rate, per wall-clock quarter and per CPU second, and
+    its CPU share, from machine_steadiness.md."""
     path = RESULTS / "machine_steadiness.md"
     found = rows(tables(sections(path)["Rates"])[0])
     spreads = [number(row["fastest / slowest"]) for row in found]
+    per_cpu = [number(row["per CPU s: fastest / slowest"]) for row in found]
+    lowest_share = min(number(row["lowest"]) for row in found)
     slowest = min(number(row["slowest"]) for row in found)
     fastest = max(number(row["fastest"]) for row in found)
     return (
-        f"{_run_header(path)}: the loop's fastest quarter second was "
-        f"{min(spreads):.2f}–{max(spreads):.2f}× its slowest in each of the "
-        f"{len(found)} processes ({slowest:.2f}–{fastest:.2f} M iterations per 0.25 s), "
-        "with one process spinning and with two."
+        f"{_run_header(path)}: in each of the {len(found)} processes (one spinning alone, "
+        f"then two at once) the loop's fastest wall-clock quarter second was "
+        f"{min(spreads):.2f}–{max(spreads):.2f}× its slowest "
+        f"({slowest:.2f}–{fastest:.2f} M iterations per 0.25 s); per CPU second of the "
+        f"process, {min(per_cpu):.2f}–{max(per_cpu):.2f}×; its lowest CPU share in a "
+        f"quarter was {lowest_share:.0f} %."
     )
 
 
