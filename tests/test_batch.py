@@ -956,6 +956,47 @@ def test_ctrl_c_while_the_default_pool_shuts_down_keeps_the_plans(boom, batch, s
     assert set(multiprocessing.active_children()) <= before
 
 
+def test_a_ctrl_c_cutting_the_pools_shutdown_short_waits_for_its_manager_thread(
+    boom, batch, serial, monkeypatch
+):
+    """After a Ctrl-C cut the pool's shutdown short, CPython's manager thread goes on
+    joining the workers while plan_many joins them too. plan_many returns once that thread
+    has ended: before, a worker that thread had reaped first was still in
+    multiprocessing.active_children() for a moment (the test above failed 1 time in 8
+    with both cores busy). Here the thread is held for 0.3 s after it joined the workers."""
+    made = module._process_pool
+    managers: list = []
+
+    def pool_interrupted_at_shutdown(workers, specs):
+        pool = made(workers, specs)
+        shutdown = pool.shutdown
+
+        def ctrl_c_then_shutdown(*args, **kwargs):
+            if not managers:
+                manager = pool._executor_manager_thread
+                managers.append(manager)
+                join_internals = manager.join_executor_internals
+
+                def slowly() -> None:
+                    join_internals()
+                    time.sleep(0.3)
+
+                manager.join_executor_internals = slowly
+                shutdown(wait=False, cancel_futures=True)
+                raise KeyboardInterrupt
+            return shutdown(*args, **kwargs)
+
+        pool.shutdown = ctrl_c_then_shutdown
+        return pool
+
+    monkeypatch.setattr(module, "_process_pool", pool_interrupted_at_shutdown)
+    monkeypatch.setattr(module, "_machine_cores", lambda: 2)
+    results = boomplan.plan_many(boom, *batch, method="awni", progress=False)
+    assert managers and results.interrupted
+    assert_same(results, serial, boom)
+    assert not managers[0].is_alive()
+
+
 def test_ctrl_c_as_the_default_pool_starts_leaves_no_worker_behind(
     boom, batch, serial, monkeypatch
 ):

@@ -539,12 +539,19 @@ def _shut_down(pool: cf.Executor) -> bool:
     # A join that a Ctrl-C interrupted counts the joined thread as ended (CPython 3.11,
     # bpo-45274), so a second shutdown returns at once: join the workers themselves.
     processes = list((getattr(pool, "_processes", None) or {}).values())  # CPython's
+    # And the executor's manager thread, which joins the workers too: when a Ctrl-C cut
+    # the first shutdown short, it reaps them while this thread joins them, and a join
+    # that finds its worker already reaped returns before multiprocessing has recorded
+    # the worker's end (active_children() still listed it, under load 13 times in 40).
+    manager = getattr(pool, "_executor_manager_thread", None)  # CPython's
     interrupted = False
     while True:
         try:
             pool.shutdown(wait=True, cancel_futures=True)
             for process in processes:
                 process.join()
+            if manager is not None:
+                manager.join()
             return interrupted
         except KeyboardInterrupt:
             interrupted = True
