@@ -266,7 +266,7 @@ def plan_batch_alone(side: int) -> float:
     """In a pool worker: plan the ``side`` sweep batch serially; its wall time, s."""
     boom = _worker_paper_boom()
     starts, paths = sweep_batch(boom, side)
-    return timed(lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)])
+    return timed(plan_serially, boom, starts, paths)
 
 
 def _worker_paper_boom() -> boomplan.BoomModel:
@@ -347,10 +347,8 @@ def batch_runs(
         return time.perf_counter() - started
 
     def serial() -> float:
-        [boomplan.plan(boom, q, p) for q, p in zip(starts[::4], paths[::4], strict=True)]
-        return timed(
-            lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)]
-        )
+        plan_serially(boom, starts[::4], paths[::4])  # untimed: see above
+        return timed(plan_serially, boom, starts, paths)
 
     return {
         "serial": serial,

@@ -45,7 +45,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from common import RESULTS, command_line, load_now, run_settings_table, utc_now
-from speed import sweep_batch
+from speed import plan_serially, sweep_batch
 
 import boomplan
 from boomplan.io import atomic_write_text
@@ -141,10 +141,8 @@ def runs(
         [future.result() for future in futures]
 
     def serial() -> float:
-        [boomplan.plan(boom, q, p) for q, p in zip(starts[::4], paths[::4], strict=True)]
-        return timed(
-            lambda: [boomplan.plan(boom, q, p) for q, p in zip(starts, paths, strict=True)]
-        )
+        plan_serially(boom, starts[::4], paths[::4])  # untimed: see the module's docstring
+        return timed(lambda: plan_serially(boom, starts, paths))
 
     return {
         "serial": serial,

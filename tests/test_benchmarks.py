@@ -31,6 +31,9 @@ def scripts():
                 "planning",
                 "scaling",
                 "breakdown",
+                "speed",
+                "throughput_parts",
+                "machine_steadiness",
             )
         }
     finally:
@@ -112,42 +115,28 @@ def test_timing_benchmark_runs(capsys):
     assert "cost per 100-waypoint plan" in out and "duration / plain TOPP-RA's" in out
 
 
-def test_throughput_parts_times_each_part(tmp_path):
-    sys.path.insert(0, str(BENCHMARKS))
-    try:
-        parts = importlib.import_module("throughput_parts")
-        out = tmp_path / "parts.md"
-        assert parts.main(["--rounds", "1", "--output", str(out)]) == 0
-    finally:
-        sys.path.remove(str(BENCHMARKS))
+def test_throughput_parts_times_each_part(scripts, tmp_path):
+    out = tmp_path / "parts.md"
+    assert scripts["throughput_parts"].main(["--rounds", "1", "--output", str(out)]) == 0
     text = out.read_text()
     for run in ("| serial |", "| plan_many |", "| plans + results |", "| plans only |"):
         assert run in text
     assert "the results' trip" in text
 
 
-def test_machine_steadiness_writes_its_rates(tmp_path):
-    sys.path.insert(0, str(BENCHMARKS))
-    try:
-        steadiness = importlib.import_module("machine_steadiness")
-        out = tmp_path / "steadiness.md"
-        assert steadiness.main(["--seconds", "0.5", "--output", str(out)]) == 0
-    finally:
-        sys.path.remove(str(BENCHMARKS))
+def test_machine_steadiness_writes_its_rates(scripts, tmp_path):
+    out = tmp_path / "steadiness.md"
+    assert scripts["machine_steadiness"].main(["--seconds", "0.5", "--output", str(out)]) == 0
     rates = out.read_text().split("## Rates", 1)[1]
     assert rates.count("\n| 1 |") == 1 and rates.count("\n| 2 |") == 2  # 1 process, then 2
     assert "| CPU share: median |" in rates and "CPU share: " in rates.split("## Samples")[1]
 
 
 @pytest.mark.parametrize("n", [2, 3, 4, 5, 6, 7])
-def test_throughput_parts_orders_balance_what_precedes_each_kind(n):
+def test_throughput_parts_orders_balance_what_precedes_each_kind(scripts, n):
     # Counted here, not taken from the design's construction: every row a permutation,
     # each kind in each position and straight after each other kind equally often.
-    sys.path.insert(0, str(BENCHMARKS))
-    try:
-        orders = importlib.import_module("throughput_parts").balanced_orders(n)
-    finally:
-        sys.path.remove(str(BENCHMARKS))
+    orders = scripts["throughput_parts"].balanced_orders(n)
     assert all(sorted(row) == list(range(n)) for row in orders)
     positions = {(k, row.index(k)) for row in orders for k in row}
     assert len(positions) == n * n
@@ -158,14 +147,10 @@ def test_throughput_parts_orders_balance_what_precedes_each_kind(n):
     assert len(follows) == n * (n - 1) and len(set(follows.values())) == 1
 
 
-def test_executor_floor_units_are_cpu_time_and_calibrated_in_cpu_time():
+def test_executor_floor_units_are_cpu_time_and_calibrated_in_cpu_time(scripts):
     # The floor's units spin on this process's CPU time, so their length must be a
     # plan's CPU time too: a sleep costs wall time, almost no CPU time.
-    sys.path.insert(0, str(BENCHMARKS))
-    try:
-        speed = importlib.import_module("speed")
-    finally:
-        sys.path.remove(str(BENCHMARKS))
+    speed = scripts["speed"]
     assert speed.cpu_timed(time.sleep, 0.05) < 0.02
     assert speed.cpu_timed(speed.cpu_units, 2, 0.01, 5) >= 0.02
     assert speed.cpu_units(2, 0.0, 5) == [bytes(5), bytes(5)]
