@@ -26,11 +26,8 @@ import statistics
 import sys
 import time
 from collections.abc import Sequence
-from pathlib import Path
 
-from common import RESULTS, command_line, load_now, run_settings_table, utc_now
-
-from boomplan.io import atomic_write_text
+from common import RESULTS, command_line, load_now, run_settings_table, utc_now, write_report
 
 #: Length of one sample, s.
 QUARTER = 0.25
@@ -105,10 +102,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         + "\n".join(samples)
         + "\n"
     )
-    print(text)
     if args.output:
-        atomic_write_text(Path(args.output), text)
-        print(f"wrote {args.output}")
+        write_report([text], args.output)  # prints it too
+    else:
+        print(text)
     return 0
 
 

@@ -42,13 +42,11 @@ import statistics
 import sys
 import time
 from collections.abc import Callable, Sequence
-from pathlib import Path
 
-from common import RESULTS, command_line, load_now, run_settings_table, utc_now
+from common import RESULTS, command_line, load_now, run_settings_table, utc_now, write_report
 from speed import plan_serially, sweep_batch
 
 import boomplan
-from boomplan.io import atomic_write_text
 from boomplan.planning.batch import chunk_sizes
 
 #: The grid side of the batch (4·side² plans): speed.py's headline batch.
@@ -230,10 +228,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         + shares
         + "\n"
     )
-    print(text)
     if args.output:
-        atomic_write_text(Path(args.output), text)
-        print(f"wrote {args.output}")
+        write_report([text], args.output)  # prints it too
+    else:
+        print(text)
     return 0
 
 
